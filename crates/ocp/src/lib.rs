@@ -1,0 +1,28 @@
+//! The optimal-control problem model of rrt-control.
+//!
+//! A problem is a [`System`] (dynamics with compile-time state and control dimensions),
+//! a [`RunningCost`], a state box, control bounds, a start, a goal ball, a time step and a
+//! horizon. [`Propagator`] integrates the cost-augmented state z = (x, s) over one `dt` with
+//! the control held constant. Problems are read from TOML ([`spec`]) and validated into a
+//! typed [`Problem`] ([`load_problem`]); every error names the file, the key and the reason.
+
+pub mod bounds;
+pub mod cost;
+pub mod error;
+pub mod integrator;
+pub mod problem;
+pub mod spec;
+pub mod system;
+pub mod systems;
+mod validate;
+
+pub use bounds::BoxBounds;
+pub use cost::RunningCost;
+pub use error::{SpecError, SpecErrorKind};
+pub use integrator::{IntegrationFailure, IntegratorKind, Propagator};
+pub use problem::{AnyProblem, Problem, ProblemDefinition, load_problem, parse_problem};
+pub use system::{LinearForm, System};
+pub use systems::Oscillator;
+
+/// Re-exported so downstream crates name the same nalgebra types.
+pub use nalgebra;

@@ -1,0 +1,158 @@
+//! The typed, validated problem.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::SVector;
+
+use crate::bounds::BoxBounds;
+use crate::cost::RunningCost;
+use crate::error::{SpecError, SpecErrorKind};
+use crate::integrator::{IntegratorKind, NotLinear, Propagator};
+use crate::spec::ProblemFile;
+use crate::system::System;
+use crate::systems::Oscillator;
+
+/// An optimal-control problem with `NX` states and `NU` controls.
+#[derive(Debug, Clone)]
+pub struct Problem<const NX: usize, const NU: usize, S: System<NX, NU>> {
+    /// The dynamics.
+    pub system: S,
+    /// The running cost.
+    pub cost: RunningCost<NU>,
+    /// Start state.
+    pub x0: SVector<f64, NX>,
+    /// Goal state.
+    pub goal: SVector<f64, NX>,
+    /// Goal-ball radius.
+    pub goal_tol: f64,
+    /// Valid states.
+    pub state_box: BoxBounds<NX>,
+    /// Admissible controls.
+    pub control_box: BoxBounds<NU>,
+    /// Integration step.
+    pub dt: f64,
+    /// Time budget.
+    pub t_max: f64,
+    /// One-step integrator.
+    pub integrator: IntegratorKind,
+}
+
+impl<const NX: usize, const NU: usize, S: System<NX, NU>> Problem<NX, NU, S> {
+    /// The paper's iteration budget max_iter = floor(t_max / dt) (robust to the rounding of
+    /// e.g. 100 / 0.1).
+    pub fn max_iter(&self) -> usize {
+        ((self.t_max / self.dt) * (1.0 + 1e-12)).floor() as usize
+    }
+
+    /// Whether `x` is inside the goal ball.
+    #[inline]
+    pub fn goal_reached(&self, x: &SVector<f64, NX>) -> bool {
+        (x - self.goal).norm_squared() <= self.goal_tol * self.goal_tol
+    }
+
+    /// The one-step propagator for this problem's integrator.
+    pub fn propagator(&self) -> Result<Propagator<NX, NU, S>, NotLinear> {
+        self.propagator_with(self.integrator)
+    }
+
+    /// A propagator with another integrator (e.g. `exact` for re-simulation checks).
+    pub fn propagator_with(
+        &self,
+        kind: IntegratorKind,
+    ) -> Result<Propagator<NX, NU, S>, NotLinear> {
+        Propagator::new(self.system.clone(), self.cost, self.dt, kind)
+    }
+
+    /// The same problem from another start.
+    pub fn with_start(&self, x0: SVector<f64, NX>) -> Self {
+        Self { x0, ..self.clone() }
+    }
+}
+
+/// A validated problem of any built-in system (state and control dimensions resolved).
+#[derive(Debug, Clone)]
+pub enum AnyProblem {
+    /// The oscillator (2 states, 1 control).
+    Oscillator(Problem<2, 1, Oscillator>),
+}
+
+/// Run `$body` with `$p` bound to the typed problem inside an [`AnyProblem`].
+#[macro_export]
+macro_rules! with_problem {
+    ($any:expr, $p:ident => $body:expr) => {
+        match $any {
+            $crate::AnyProblem::Oscillator($p) => $body,
+        }
+    };
+}
+
+/// A problem file after validation: the typed problem plus its planners and experiments.
+#[derive(Debug, Clone)]
+pub struct ProblemDefinition {
+    /// Where it was read from.
+    pub file: PathBuf,
+    /// Its name (the `name` key, else the file stem).
+    pub name: String,
+    /// The file as parsed (planners, experiments, assumptions).
+    pub spec: ProblemFile,
+    /// The typed problem.
+    pub problem: AnyProblem,
+}
+
+/// Read, parse and validate a problem file.
+pub fn load_problem(path: &Path) -> Result<ProblemDefinition, SpecError> {
+    let text = std::fs::read_to_string(path).map_err(|e| SpecError {
+        file: path.to_path_buf(),
+        key: String::new(),
+        reason: format!("cannot read the file: {e}"),
+        kind: SpecErrorKind::Io,
+    })?;
+    parse_problem(path, &text)
+}
+
+/// Parse and validate problem-file text; `path` names the file in errors.
+pub fn parse_problem(path: &Path, text: &str) -> Result<ProblemDefinition, SpecError> {
+    let spec = parse_spec(path, text)?;
+    let name = spec.name.clone().unwrap_or_else(|| {
+        path.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "problem".into())
+    });
+    let problem = crate::validate::validate(path, &spec)?;
+    Ok(ProblemDefinition {
+        file: path.to_path_buf(),
+        name,
+        spec,
+        problem,
+    })
+}
+
+fn parse_spec(path: &Path, text: &str) -> Result<ProblemFile, SpecError> {
+    let parse_err = |key: String, reason: String| SpecError {
+        file: path.to_path_buf(),
+        key,
+        reason,
+        kind: SpecErrorKind::Parse,
+    };
+    let de =
+        toml::Deserializer::parse(text).map_err(|e| parse_err(String::new(), locate(text, &e)))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let key = e.path().to_string();
+        let key = if key == "." { String::new() } else { key };
+        parse_err(key, locate(text, e.inner()))
+    })
+}
+
+/// The message of a TOML error with its line and column.
+fn locate(text: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().trim_end();
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("{msg} (line {line}, column {col})")
+        }
+        None => msg.to_string(),
+    }
+}
