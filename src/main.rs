@@ -1,1 +1,59 @@
-fn main() {}
+//! `rrt-control`: run the paper's sampled-control RRT and its variants, and measure them
+//! against optimal-control references.
+
+mod cmd;
+mod experiment;
+mod problem_path;
+mod progress;
+mod stats;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Sampled-control RRT for optimal control, measured against Pontryagin and QP references.
+#[derive(Debug, Parser)]
+#[command(name = "rrt-control", version, about, long_about = None)]
+struct Cli {
+    /// Worker threads for trials (default: every core). Results do not depend on it.
+    #[arg(long, global = true, value_name = "N")]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Plan once and print the first solution's iterations, steps and cost.
+    Run(cmd::run::RunArgs),
+    /// Run a named experiment of the problem file (many seeded trials) and summarise it.
+    Experiment(cmd::experiment::ExperimentArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            eprintln!("error: --threads must be at least 1");
+            return ExitCode::from(2);
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
+            eprintln!("error: cannot set up {n} worker threads: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    let outcome = match &cli.command {
+        Command::Run(args) => cmd::run::run(args),
+        Command::Experiment(args) => cmd::experiment::run(args),
+    };
+    match outcome {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

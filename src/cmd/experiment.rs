@@ -1,0 +1,147 @@
+//! `rrt-control experiment`: a named experiment of the problem file, summarised beside the
+//! paper's figures.
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::Args;
+use ocp::spec::PaperFigures;
+use ocp::{Problem, ProblemDefinition, System, with_problem};
+use serde::Serialize;
+
+use super::opt;
+use crate::experiment::{
+    PlannerSummary, TrialRecord, experiment, experiment_planners, planner_config, record,
+    run_planner_trials, trial_setups,
+};
+use crate::progress::Progress;
+
+/// Arguments of `experiment`.
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// Problem file, or a name in problems/ (e.g. `oscillator`).
+    pub problem: String,
+    /// Experiment name from the problem file (e.g. `single`, `random_starts`).
+    pub name: String,
+    /// Trials per planner (default: the experiment's `trials`).
+    #[arg(long)]
+    pub trials: Option<u32>,
+    /// Run only these planner configurations (repeatable).
+    #[arg(long = "planner")]
+    pub planners: Vec<String>,
+    /// Print the summary (and every trial) as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct ExperimentOutput<'a> {
+    problem: &'a str,
+    experiment: &'a str,
+    seed: u64,
+    trials: u32,
+    summaries: Vec<PlannerSummary>,
+    paper: Option<&'a PaperFigures>,
+    records: Vec<TrialRecord>,
+}
+
+/// Run `experiment`.
+pub fn run(args: &ExperimentArgs) -> Result<ExitCode> {
+    let def = super::load(&args.problem)?;
+    with_problem!(&def.problem, p => run_typed(&def, p, args))
+}
+
+fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    def: &ProblemDefinition,
+    problem: &Problem<NX, NU, S>,
+    args: &ExperimentArgs,
+) -> Result<ExitCode> {
+    let exp = experiment(def, &args.name)?;
+    let trials = args.trials.unwrap_or(exp.trials);
+    if trials == 0 {
+        anyhow::bail!("--trials must be at least 1");
+    }
+    let names = if args.planners.is_empty() {
+        experiment_planners(def, exp)
+    } else {
+        args.planners.clone()
+    };
+    let configs = names
+        .iter()
+        .map(|n| planner_config(def, problem, n))
+        .collect::<Result<Vec<_>>>()?;
+    let setups = trial_setups(problem, exp, u64::from(trials));
+    let mut records = Vec::new();
+    let mut summaries = Vec::new();
+    for (name, config) in names.iter().zip(&configs) {
+        let progress = Progress::new(name, setups.len() as u64, args.json);
+        let recs = run_planner_trials(problem, config, &setups, &progress, |s, r, t| {
+            record(&args.name, name, s, r, t)
+        });
+        progress.finish();
+        summaries.push(PlannerSummary::of(&args.name, name, &recs));
+        records.extend(recs);
+    }
+    if args.json {
+        let out = ExperimentOutput {
+            problem: &def.name,
+            experiment: &args.name,
+            seed: exp.seed,
+            trials,
+            summaries,
+            paper: exp.paper.as_ref(),
+            records,
+        };
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!(
+            "experiment `{}` on `{}`: {} trials per planner, seed {}",
+            args.name, def.name, trials, exp.seed
+        );
+        print!("{}", summary_table(&summaries, exp.paper.as_ref()));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The terminal table of an experiment: one row per planner, then the paper's row.
+pub fn summary_table(summaries: &[PlannerSummary], paper: Option<&PaperFigures>) -> String {
+    let mut out = String::new();
+    out.push_str(&format!(
+        "{:<16} {:>7} {:>17} {:>10} {:>8} {:>7} {:>8} {:>8}\n",
+        "planner", "trials", "success (95% CI)", "it. mean", "it. med", "steps", "J mean", "J med"
+    ));
+    for s in summaries {
+        let ci = format!(
+            "{:.1}% ({:.0}-{:.0})",
+            100.0 * s.success.rate,
+            100.0 * s.success.lower,
+            100.0 * s.success.upper
+        );
+        out.push_str(&format!(
+            "{:<16} {:>7} {:>17} {:>10} {:>8} {:>7} {:>8} {:>8}\n",
+            s.planner,
+            s.success.trials,
+            ci,
+            opt(s.first_iteration.map(|v| v.mean), 1),
+            opt(s.first_iteration.map(|v| v.median), 0),
+            opt(s.first_steps.map(|v| v.mean), 1),
+            opt(s.first_cost.map(|v| v.mean), 3),
+            opt(s.first_cost.map(|v| v.median), 3),
+        ));
+    }
+    if let Some(p) = paper {
+        out.push_str(&format!(
+            "{:<16} {:>7} {:>17} {:>10} {:>8} {:>7} {:>8} {:>8}\n",
+            "(the paper)",
+            p.trials.map_or("-".into(), |t| t.to_string()),
+            opt(p.success_rate.map(|r| 100.0 * r), 0)
+                + if p.success_rate.is_some() { "%" } else { "" },
+            opt(p.iterations, 0),
+            "-",
+            opt(p.steps, 0),
+            opt(p.cost, 3),
+            "-",
+        ));
+    }
+    out
+}

@@ -1,0 +1,119 @@
+//! `rrt-control run`: one plan.
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::Args;
+use ocp::{Problem, ProblemDefinition, System, with_problem};
+use serde::Serialize;
+
+use crate::experiment::{TrialSetup, planner_config, record, run_trial};
+
+/// Arguments of `run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Problem file, or a name in problems/ (e.g. `oscillator`).
+    pub problem: String,
+    /// Planner configuration from the problem file (default: the first one, by name).
+    #[arg(long)]
+    pub planner: Option<String>,
+    /// Planner seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print the result as JSON (with the path's states and controls).
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct RunOutput<'a> {
+    problem: &'a str,
+    #[serde(flatten)]
+    record: crate::experiment::TrialRecord,
+    stop_reason: String,
+    path_states: Vec<Vec<f64>>,
+    path_controls: Vec<Vec<f64>>,
+}
+
+/// Run `run`.
+pub fn run(args: &RunArgs) -> Result<ExitCode> {
+    let def = super::load(&args.problem)?;
+    with_problem!(&def.problem, p => run_typed(&def, p, args))
+}
+
+fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    def: &ProblemDefinition,
+    problem: &Problem<NX, NU, S>,
+    args: &RunArgs,
+) -> Result<ExitCode> {
+    let name = match &args.planner {
+        Some(n) => n.clone(),
+        None => def.spec.planners.keys().next().cloned().ok_or_else(|| {
+            anyhow::anyhow!("{}: the file defines no [planners]", def.file.display())
+        })?,
+    };
+    let config = planner_config(def, problem, &name)?;
+    let setup = TrialSetup {
+        trial: 0,
+        seed: args.seed,
+        start: problem.x0,
+    };
+    let (result, seconds) = run_trial(problem, &config, &setup);
+    let rec = record("run", &name, &setup, &result, seconds);
+    if args.json {
+        let out = RunOutput {
+            problem: &def.name,
+            record: rec,
+            stop_reason: format!("{:?}", result.stop_reason),
+            path_states: result
+                .best
+                .as_ref()
+                .map(|b| {
+                    b.states
+                        .iter()
+                        .map(|x| x.iter().copied().collect())
+                        .collect()
+                })
+                .unwrap_or_default(),
+            path_controls: result
+                .best
+                .as_ref()
+                .map(|b| {
+                    b.controls
+                        .iter()
+                        .map(|u| u.iter().copied().collect())
+                        .collect()
+                })
+                .unwrap_or_default(),
+        };
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!("problem {}  planner {}  seed {}", def.name, name, args.seed);
+        match &result.first {
+            Some(first) => {
+                println!("success: yes");
+                println!(
+                    "first solution after {} iterations: {} steps, J = {:.4}",
+                    first.iteration, first.steps, first.cost
+                );
+                if let Some(best) = &result.best {
+                    if best.iteration != first.iteration {
+                        println!(
+                            "best solution (iteration {}): {} steps, J = {:.4}",
+                            best.iteration, best.steps, best.cost
+                        );
+                    }
+                }
+            }
+            None => println!("success: no"),
+        }
+        println!(
+            "{} iterations, {} nodes, stopped: {:?}, {:.3} ms",
+            result.iterations,
+            result.tree.len(),
+            result.stop_reason,
+            seconds * 1e3
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,244 @@
+//! The experiment runner: seeded trials of named planners, in parallel, reproducibly.
+//!
+//! Trial k of an experiment uses planner seed `trial_seed(seed, k)` and, for random starts,
+//! a start drawn from a generator seeded with `trial_seed(seed ^ START_STREAM, k)`; every
+//! planner of the experiment sees the same starts. Results do not depend on thread count.
+
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use nalgebra::SVector;
+use ocp::spec::{ExperimentSpec, StartsSpec};
+use ocp::{Problem, ProblemDefinition, System};
+use planners::{NoObserver, PlanResult, PlannerConfig};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::progress::Progress;
+use crate::stats::{Proportion, Summary};
+
+/// Separates the start-state stream from the planner stream.
+const START_STREAM: u64 = 0x5354_4152_5453_0001;
+
+/// One trial's outcome (a row of trials.csv).
+#[derive(Debug, Clone, Serialize)]
+pub struct TrialRecord {
+    /// Experiment name.
+    pub experiment: String,
+    /// Planner configuration name.
+    pub planner: String,
+    /// Trial index k.
+    pub trial: u64,
+    /// The planner's seed.
+    pub seed: u64,
+    /// Start state.
+    pub start: Vec<f64>,
+    /// Whether a path reached the goal ball.
+    pub success: bool,
+    /// 1-based iteration of the first solution.
+    pub first_iteration: Option<usize>,
+    /// Steps of the first solution.
+    pub first_steps: Option<usize>,
+    /// Cost of the first solution.
+    pub first_cost: Option<f64>,
+    /// Steps of the best solution at the end.
+    pub best_steps: Option<usize>,
+    /// Cost of the best solution at the end.
+    pub best_cost: Option<f64>,
+    /// Iterations run.
+    pub iterations: usize,
+    /// Nodes in the final tree.
+    pub tree_nodes: usize,
+    /// Wall time of the plan (s).
+    pub seconds: f64,
+}
+
+/// One trial's start and seeds.
+#[derive(Debug, Clone, Copy)]
+pub struct TrialSetup<const NX: usize> {
+    /// Trial index.
+    pub trial: u64,
+    /// Planner seed.
+    pub seed: u64,
+    /// Start state.
+    pub start: SVector<f64, NX>,
+}
+
+/// The starts and seeds of an experiment's trials.
+pub fn trial_setups<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    exp: &ExperimentSpec,
+    trials: u64,
+) -> Vec<TrialSetup<NX>> {
+    (0..trials)
+        .map(|k| {
+            let start = match exp.starts {
+                StartsSpec::X0 => problem.x0,
+                StartsSpec::Uniform => {
+                    let mut rng =
+                        ChaCha8Rng::seed_from_u64(planners::trial_seed(exp.seed ^ START_STREAM, k));
+                    loop {
+                        let x = problem.state_box.sample(&mut rng);
+                        if !problem.goal_reached(&x) {
+                            break x;
+                        }
+                    }
+                }
+            };
+            TrialSetup {
+                trial: k,
+                seed: planners::trial_seed(exp.seed, k),
+                start,
+            }
+        })
+        .collect()
+}
+
+/// The planner configuration `name` of the problem file.
+pub fn planner_config<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    def: &ProblemDefinition,
+    problem: &Problem<NX, NU, S>,
+    name: &str,
+) -> Result<PlannerConfig> {
+    let spec = def.spec.planners.get(name).with_context(|| {
+        let known: Vec<&str> = def.spec.planners.keys().map(String::as_str).collect();
+        format!(
+            "{}: no planner `{name}` in [planners] (known: {})",
+            def.file.display(),
+            known.join(", ")
+        )
+    })?;
+    Ok(PlannerConfig::from_spec(spec, problem.max_iter()))
+}
+
+/// The planner names an experiment runs.
+pub fn experiment_planners(def: &ProblemDefinition, exp: &ExperimentSpec) -> Vec<String> {
+    exp.planners
+        .clone()
+        .unwrap_or_else(|| def.spec.planners.keys().cloned().collect())
+}
+
+/// The named experiment of the problem file.
+pub fn experiment<'a>(def: &'a ProblemDefinition, name: &str) -> Result<&'a ExperimentSpec> {
+    match def.spec.experiments.get(name) {
+        Some(e) => Ok(e),
+        None => {
+            let known: Vec<&str> = def.spec.experiments.keys().map(String::as_str).collect();
+            bail!(
+                "{}: no experiment `{name}` in [experiments] (known: {})",
+                def.file.display(),
+                if known.is_empty() {
+                    "none".into()
+                } else {
+                    known.join(", ")
+                }
+            )
+        }
+    }
+}
+
+/// Run one trial and record it, handing the full result to `keep`.
+pub fn run_trial<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    config: &PlannerConfig,
+    setup: &TrialSetup<NX>,
+) -> (PlanResult<NX, NU>, f64) {
+    let p = problem.with_start(setup.start);
+    let t0 = Instant::now();
+    let result = planners::plan(&p, config, setup.seed, &mut NoObserver);
+    (result, t0.elapsed().as_secs_f64())
+}
+
+/// A trial's record from its result.
+pub fn record<const NX: usize, const NU: usize>(
+    experiment: &str,
+    planner: &str,
+    setup: &TrialSetup<NX>,
+    result: &PlanResult<NX, NU>,
+    seconds: f64,
+) -> TrialRecord {
+    TrialRecord {
+        experiment: experiment.to_string(),
+        planner: planner.to_string(),
+        trial: setup.trial,
+        seed: setup.seed,
+        start: setup.start.iter().copied().collect(),
+        success: result.best.is_some(),
+        first_iteration: result.first.as_ref().map(|f| f.iteration),
+        first_steps: result.first.as_ref().map(|f| f.steps),
+        first_cost: result.first.as_ref().map(|f| f.cost),
+        best_steps: result.best.as_ref().map(|b| b.steps),
+        best_cost: result.best.as_ref().map(|b| b.cost),
+        iterations: result.iterations,
+        tree_nodes: result.tree.len(),
+        seconds,
+    }
+}
+
+/// Run every trial of one planner in parallel; `post` maps each result to a record (it may
+/// compute more, e.g. gaps) and runs on the worker thread.
+pub fn run_planner_trials<const NX: usize, const NU: usize, S, R, F>(
+    problem: &Problem<NX, NU, S>,
+    config: &PlannerConfig,
+    setups: &[TrialSetup<NX>],
+    progress: &Progress,
+    post: F,
+) -> Vec<R>
+where
+    S: System<NX, NU>,
+    R: Send,
+    F: Fn(&TrialSetup<NX>, &PlanResult<NX, NU>, f64) -> R + Sync,
+{
+    setups
+        .par_iter()
+        .map(|setup| {
+            let (result, seconds) = run_trial(problem, config, setup);
+            let r = post(setup, &result, seconds);
+            progress.tick();
+            r
+        })
+        .collect()
+}
+
+/// Aggregate figures of one planner in one experiment.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlannerSummary {
+    /// Experiment name.
+    pub experiment: String,
+    /// Planner configuration name.
+    pub planner: String,
+    /// Success rate and its 95% Wilson interval.
+    pub success: Proportion,
+    /// Iterations to the first solution, among successes.
+    pub first_iteration: Option<Summary>,
+    /// Steps of the first solution, among successes.
+    pub first_steps: Option<Summary>,
+    /// Cost of the first solution, among successes.
+    pub first_cost: Option<Summary>,
+    /// Cost of the best solution at the end, among successes.
+    pub best_cost: Option<Summary>,
+    /// Total wall time of all plans (s), summed over trials.
+    pub plan_seconds: f64,
+}
+
+impl PlannerSummary {
+    /// Summarise the records of one (experiment, planner).
+    pub fn of(experiment: &str, planner: &str, records: &[TrialRecord]) -> Self {
+        let ok: Vec<&TrialRecord> = records.iter().filter(|r| r.success).collect();
+        let col = |f: &dyn Fn(&TrialRecord) -> Option<f64>| {
+            Summary::of(&ok.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
+        };
+        Self {
+            experiment: experiment.to_string(),
+            planner: planner.to_string(),
+            success: Proportion::wilson(ok.len(), records.len()),
+            first_iteration: col(&|r| r.first_iteration.map(|v| v as f64)),
+            first_steps: col(&|r| r.first_steps.map(|v| v as f64)),
+            first_cost: col(&|r| r.first_cost),
+            best_cost: col(&|r| r.best_cost),
+            plan_seconds: records.iter().map(|r| r.seconds).sum(),
+        }
+    }
+}
