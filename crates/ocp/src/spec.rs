@@ -35,6 +35,68 @@ pub struct ProblemFile {
     /// Experiment configurations by name.
     #[serde(default)]
     pub experiments: BTreeMap<String, ExperimentSpec>,
+    /// Gap checks that `compare --check` enforces.
+    #[serde(default)]
+    pub checks: Vec<CheckSpec>,
+}
+
+/// A measured quantity of one planner in one experiment that a check bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CheckMetric {
+    /// Fraction of trials that reached the goal.
+    SuccessRate,
+    /// Median of J_tree / J*_QP(N) at each path's own N steps.
+    MedianRatioOwn,
+    /// Smallest such ratio (the lower-bound invariant: must stay >= 1 up to integration error).
+    MinRatioOwn,
+    /// Largest such ratio.
+    MaxRatioOwn,
+    /// Median of J_tree / J*_QP at the best horizon N <= max_iter.
+    MedianRatioBest,
+    /// Median cost of the first solution.
+    MedianFirstCost,
+    /// Median cost of the best solution.
+    MedianBestCost,
+    /// Mean iterations to the first solution.
+    MeanFirstIteration,
+}
+
+impl CheckMetric {
+    /// The name used in problem files and reports.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::SuccessRate => "success_rate",
+            Self::MedianRatioOwn => "median_ratio_own",
+            Self::MinRatioOwn => "min_ratio_own",
+            Self::MaxRatioOwn => "max_ratio_own",
+            Self::MedianRatioBest => "median_ratio_best",
+            Self::MedianFirstCost => "median_first_cost",
+            Self::MedianBestCost => "median_best_cost",
+            Self::MeanFirstIteration => "mean_first_iteration",
+        }
+    }
+}
+
+/// A `[[checks]]` entry: `metric` of `planner` in `experiment` must lie in [min, max].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckSpec {
+    /// Experiment name.
+    pub experiment: String,
+    /// Planner configuration name.
+    pub planner: String,
+    /// What is measured.
+    pub metric: CheckMetric,
+    /// Smallest allowed value.
+    #[serde(default)]
+    pub min: Option<f64>,
+    /// Largest allowed value.
+    #[serde(default)]
+    pub max: Option<f64>,
+    /// Why the bound is what it is.
+    #[serde(default)]
+    pub reason: Option<String>,
 }
 
 /// The `[system]` table: `kind` and the system's parameters.

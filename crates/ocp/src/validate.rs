@@ -58,6 +58,7 @@ pub(crate) fn validate(file: &Path, spec: &ProblemFile) -> Result<AnyProblem, Sp
     };
     validate_planners(&ctx, spec)?;
     validate_experiments(&ctx, spec)?;
+    validate_checks(&ctx, spec)?;
     Ok(problem)
 }
 
@@ -257,6 +258,45 @@ fn validate_experiments(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> 
                         format!("must be in [0, 1] (got {r})"),
                     ));
                 }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn validate_checks(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
+    for (i, check) in spec.checks.iter().enumerate() {
+        let key = |k: &str| format!("checks[{i}].{k}");
+        let Some(exp) = spec.experiments.get(&check.experiment) else {
+            return Err(ctx.err(
+                key("experiment"),
+                format!("no experiment `{}` in [experiments]", check.experiment),
+            ));
+        };
+        let runs_planner = match &exp.planners {
+            Some(list) => list.contains(&check.planner),
+            None => spec.planners.contains_key(&check.planner),
+        };
+        if !runs_planner {
+            return Err(ctx.err(
+                key("planner"),
+                format!(
+                    "experiment `{}` does not run a planner `{}`",
+                    check.experiment, check.planner
+                ),
+            ));
+        }
+        if check.min.is_none() && check.max.is_none() {
+            return Err(ctx.err(key("min"), "a check needs `min`, `max` or both"));
+        }
+        for (k, v) in [("min", check.min), ("max", check.max)] {
+            if let Some(v) = v {
+                ctx.finite(&key(k), v)?;
+            }
+        }
+        if let (Some(lo), Some(hi)) = (check.min, check.max) {
+            if lo > hi {
+                return Err(ctx.err(key("min"), format!("{lo} is above max = {hi}")));
             }
         }
     }
