@@ -1,0 +1,107 @@
+//! What a planning run returns.
+
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+use crate::tree::Tree;
+
+/// Why planning stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// A first solution was found and the config says `stop_at_first`.
+    FirstSolution,
+    /// The iteration budget `max_iter` was used up.
+    MaxIterations,
+    /// The tree reached the configured `max_nodes`.
+    MaxNodes,
+}
+
+/// A path from the root into the goal ball, with the controls that drive it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution<const NX: usize, const NU: usize> {
+    /// Tree index of the path's last node.
+    pub node: usize,
+    /// States x_0 .. x_N (N + 1 entries).
+    pub states: Vec<SVector<f64, NX>>,
+    /// Accumulated costs s_0 .. s_N (s_0 = 0).
+    pub costs: Vec<f64>,
+    /// Controls u_0 .. u_{N-1}, each held for one dt.
+    pub controls: Vec<SVector<f64, NU>>,
+    /// J = s_N.
+    pub cost: f64,
+    /// N, the number of steps.
+    pub steps: usize,
+    /// 1-based iteration at which it was found.
+    pub iteration: usize,
+}
+
+impl<const NX: usize, const NU: usize> Solution<NX, NU> {
+    /// The path from the root to node `node` of `tree`, found at `iteration`.
+    ///
+    /// # Panics
+    /// If `node` is not an index of `tree`.
+    pub fn from_tree(tree: &Tree<NX, NU>, node: usize, iteration: usize) -> Self {
+        let path = tree.path_to(node);
+        let nodes = path.iter().map(|&i| tree.node(i));
+        let states = nodes.clone().map(|n| n.x).collect();
+        let costs = nodes.clone().map(|n| n.cost).collect();
+        let controls = nodes.skip(1).map(|n| n.control).collect();
+        Self {
+            node,
+            states,
+            costs,
+            controls,
+            cost: tree.node(node).cost,
+            steps: path.len() - 1,
+            iteration,
+        }
+    }
+
+    /// Duration N dt of the path.
+    pub fn duration(&self, dt: f64) -> f64 {
+        self.steps as f64 * dt
+    }
+}
+
+/// Summary of the first solution found (kept even when later ones improve on it).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FirstSolution {
+    /// 1-based iteration at which it was found.
+    pub iteration: usize,
+    /// Its cost J.
+    pub cost: f64,
+    /// Its number of steps.
+    pub steps: usize,
+}
+
+/// The outcome of one planning run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanResult<const NX: usize, const NU: usize> {
+    /// The whole tree.
+    pub tree: Tree<NX, NU>,
+    /// The cheapest path into the goal ball, if any.
+    pub best: Option<Solution<NX, NU>>,
+    /// The first path found, if any.
+    pub first: Option<FirstSolution>,
+    /// Iterations executed.
+    pub iterations: usize,
+    /// Children discarded because x left the state box.
+    pub rejected_out_of_bounds: usize,
+    /// Children discarded because the integration failed.
+    pub rejected_integration: usize,
+    /// Why planning stopped.
+    pub stop_reason: StopReason,
+}
+
+impl<const NX: usize, const NU: usize> PlanResult<NX, NU> {
+    /// Whether a path to the goal was found.
+    pub fn solved(&self) -> bool {
+        self.best.is_some()
+    }
+
+    /// Cost of the best path (+inf without one).
+    pub fn best_cost(&self) -> f64 {
+        self.best.as_ref().map_or(f64::INFINITY, |s| s.cost)
+    }
+}
