@@ -1,1 +1,31 @@
-//! reference
+//! Optimal-control references for rrt-control: the rulers the planners are measured with.
+//!
+//! - [`solve_pmp`]: Pontryagin for the oscillator family x'' + w^2 x = u (w = 0: the double
+//!   integrator), minimum control energy over a fixed horizon T; the Gramian closed form when
+//!   no control bound is active, shooting on the costate when one is.
+//! - [`solve_qp`]: Clarabel on the exact zero-order-hold discretisation with the problem's dt
+//!   and N steps, for any linear system: box on u, optional box on every x_k, terminal
+//!   equality or the goal ball as a second-order cone.
+//! - [`best_horizon`]: min over N <= N_max of J*_QP(N), by branch and bound on the closed-form
+//!   unconstrained optimum with QP checks; [`QpCache`] holds J*_QP(N) per N.
+//!
+//! Every result carries a [`Status`]; an infeasible problem is a status, never an error.
+//! [`ReferenceError`] is for bad input only. Results are serde-serialisable.
+
+pub mod costate_control;
+pub mod error;
+pub mod horizon;
+pub mod min_energy;
+pub mod oscillator_closed_form;
+pub mod pontryagin;
+pub mod qp;
+pub mod shooting;
+pub mod status;
+pub mod terminal;
+
+pub use error::ReferenceError;
+pub use horizon::{BestHorizon, HorizonCheck, QpCache, best_horizon, unconstrained_costs};
+pub use pontryagin::{PmpMethod, PmpOptions, PmpSample, PmpSolution, solve_pmp, solve_pmp_with};
+pub use qp::{QpOptions, QpSolution, solve_qp};
+pub use status::Status;
+pub use terminal::Terminal;

@@ -1,0 +1,24 @@
+//! Errors: bad input to a reference solver (an infeasible problem is a [`crate::Status`]).
+
+/// Why a reference solve could not be set up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReferenceError {
+    /// The QP needs the linear form of the system.
+    #[error("the QP reference needs a linear system; `{0}` is not linear")]
+    NotLinear(&'static str),
+    /// The number of steps must be at least 1.
+    #[error("the number of steps must be at least 1")]
+    ZeroSteps,
+    /// The horizon must be a finite positive number.
+    #[error("the horizon must be finite and > 0 (got {0})")]
+    BadHorizon(f64),
+    /// The goal-ball radius must be a finite positive number.
+    #[error("the goal-ball radius must be finite and > 0 (got {0})")]
+    BadGoalTolerance(f64),
+    /// The problem data are not finite (a bound, the start, the goal, dt or a weight).
+    #[error("the problem data are not finite or not positive where required: {0}")]
+    BadProblem(&'static str),
+    /// Clarabel rejected the problem data or the settings.
+    #[error("Clarabel rejected the problem: {0}")]
+    Solver(String),
+}
