@@ -74,7 +74,7 @@ fn phase_box_corners_are_plot_corners() {
         .expect("tree path");
     let d = path.attr("d").expect("d");
     let nums: Vec<f64> = d
-        .split(|c: char| c == 'M' || c == 'l' || c == ' ')
+        .split(['M', 'l', ' '])
         .filter(|s| !s.is_empty())
         .map(|s| s.parse().expect("number"))
         .collect();
