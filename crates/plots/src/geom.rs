@@ -108,8 +108,18 @@ impl Rect {
                 }
             }
         }
-        let at = |t: f64| [a[0] + t * dx, a[1] + t * dy];
-        Some((at(t0), at(t1)))
+        // Unclipped ends are returned exactly, so consecutive segments still join.
+        let p = if t0 > 0.0 {
+            [a[0] + t0 * dx, a[1] + t0 * dy]
+        } else {
+            a
+        };
+        let q = if t1 < 1.0 {
+            [a[0] + t1 * dx, a[1] + t1 * dy]
+        } else {
+            b
+        };
+        Some((p, q))
     }
 
     /// The pieces of a polyline inside the rectangle, each a polyline of its own; non-finite
@@ -236,6 +246,24 @@ mod tests {
         assert_eq!(pieces.len(), 2);
         assert_eq!(pieces[0][0], [0.5, 0.5]);
         assert_eq!(pieces[1][1], [0.6, 0.5]);
+    }
+
+    #[test]
+    fn inside_polylines_stay_whole() {
+        let r = Rect {
+            x: (0.0, 10.0),
+            y: (-2.0, 2.0),
+        };
+        // Knots like k * 0.1 where a + (b - a) != b in floating point.
+        let pts: Vec<[f64; 2]> = (0..60)
+            .map(|k| {
+                [
+                    (k / 2) as f64 * 0.1 + (k % 2) as f64 * 0.1,
+                    (k as f64).sin(),
+                ]
+            })
+            .collect();
+        assert_eq!(r.clip_polyline(&pts), vec![pts.clone()]);
     }
 
     #[test]
