@@ -10,7 +10,7 @@ use anyhow::{Context, Result, bail};
 use nalgebra::SVector;
 use ocp::spec::{ExperimentSpec, StartsSpec};
 use ocp::{Problem, ProblemDefinition, System};
-use planners::{NoObserver, PlanResult, PlannerConfig};
+use planners::{NoObserver, Observer, PlanError, PlanResult, PlannerConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -110,7 +110,11 @@ pub fn planner_config<const NX: usize, const NU: usize, S: System<NX, NU>>(
             known.join(", ")
         )
     })?;
-    Ok(PlannerConfig::from_spec(spec, problem.max_iter()))
+    let config = PlannerConfig::from_spec(spec, problem.max_iter());
+    config
+        .validate()
+        .with_context(|| format!("{}: planner `{name}`", def.file.display()))?;
+    Ok(config)
 }
 
 /// The planner names an experiment runs.
@@ -139,16 +143,30 @@ pub fn experiment<'a>(def: &'a ProblemDefinition, name: &str) -> Result<&'a Expe
     }
 }
 
-/// Run one trial and record it, handing the full result to `keep`.
+/// Run one trial with an observer; returns the result and the wall time of the plan (s).
+pub fn run_trial_observed<const NX: usize, const NU: usize, S, O>(
+    problem: &Problem<NX, NU, S>,
+    config: &PlannerConfig,
+    setup: &TrialSetup<NX>,
+    observer: &mut O,
+) -> Result<(PlanResult<NX, NU>, f64), PlanError>
+where
+    S: System<NX, NU>,
+    O: Observer<NX, NU>,
+{
+    let p = problem.with_start(setup.start);
+    let t0 = Instant::now();
+    let result = planners::plan(&p, config, setup.seed, observer)?;
+    Ok((result, t0.elapsed().as_secs_f64()))
+}
+
+/// Run one trial; returns the result and the wall time of the plan (s).
 pub fn run_trial<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     config: &PlannerConfig,
     setup: &TrialSetup<NX>,
-) -> (PlanResult<NX, NU>, f64) {
-    let p = problem.with_start(setup.start);
-    let t0 = Instant::now();
-    let result = planners::plan(&p, config, setup.seed, &mut NoObserver);
-    (result, t0.elapsed().as_secs_f64())
+) -> Result<(PlanResult<NX, NU>, f64), PlanError> {
+    run_trial_observed(problem, config, setup, &mut NoObserver)
 }
 
 /// A trial's record from its result.
@@ -185,7 +203,7 @@ pub fn run_planner_trials<const NX: usize, const NU: usize, S, R, F>(
     setups: &[TrialSetup<NX>],
     progress: &Progress,
     post: F,
-) -> Vec<R>
+) -> Result<Vec<R>, PlanError>
 where
     S: System<NX, NU>,
     R: Send,
@@ -194,10 +212,10 @@ where
     setups
         .par_iter()
         .map(|setup| {
-            let (result, seconds) = run_trial(problem, config, setup);
+            let (result, seconds) = run_trial(problem, config, setup)?;
             let r = post(setup, &result, seconds);
             progress.tick();
-            r
+            Ok(r)
         })
         .collect()
 }

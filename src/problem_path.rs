@@ -37,7 +37,10 @@ pub fn resolve_problem(arg: &str) -> Result<PathBuf> {
         .filter_map(|e| e.ok())
         .filter_map(|e| {
             let p = e.path();
-            (p.extension()? == "toml").then(|| p.file_stem()?.to_string_lossy().into_owned())
+            if p.extension()? != "toml" {
+                return None;
+            }
+            Some(p.file_stem()?.to_string_lossy().into_owned())
         })
         .collect();
     known.sort();

@@ -77,7 +77,7 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         let progress = Progress::new(name, setups.len() as u64, args.json);
         let recs = run_planner_trials(problem, config, &setups, &progress, |s, r, t| {
             record(&args.name, name, s, r, t)
-        });
+        })?;
         progress.finish();
         summaries.push(PlannerSummary::of(&args.name, name, &recs));
         records.extend(recs);

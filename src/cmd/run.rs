@@ -58,7 +58,7 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         seed: args.seed,
         start: problem.x0,
     };
-    let (result, seconds) = run_trial(problem, &config, &setup);
+    let (result, seconds) = run_trial(problem, &config, &setup)?;
     let rec = record("run", &name, &setup, &result, seconds);
     if args.json {
         let out = RunOutput {
