@@ -43,7 +43,9 @@ mod tests {
         assert_eq!(seeds.len(), 10_000);
         assert_ne!(trial_seed(1, 0), trial_seed(2, 0));
         assert_ne!(trial_seed(0, 0), 0);
-        // Pinned, so a change of the mixing (which would change every report) is noticed.
-        assert_eq!(trial_seed(1, 0), trial_seed(1, 0));
+        // Pinned (computed independently in Python), so a change of the mixing, which would
+        // change every report, is noticed.
+        assert_eq!(trial_seed(1, 0), 0xbfef_8030_ddc2_d772);
+        assert_eq!(trial_seed(1, 1), 0x5f55_2ce4_82f2_aa47);
     }
 }
