@@ -1,1 +1,37 @@
-//! viz
+//! Rerun logging for rrt-control: one `.rrd` recording per comparison.
+//!
+//! The only crate of the workspace that depends on `rerun` (pinned to 0.36.3, the viewer
+//! version users install with `pip install rerun-sdk==0.36.3`).
+//!
+//! * [`ComparisonRecording`] owns a recording that is written whole: to a temporary file in
+//!   the target's directory, renamed onto the target by [`ComparisonRecording::finish`].
+//! * [`scene`], [`tree`], [`series`] log primitive data (points `[f64; 2]`, edges, `(t, u)`
+//!   samples) to the entities of [`paths`], on the timelines [`paths::ITERATION`] and
+//!   [`paths::TIME`].
+//! * [`blueprint::comparison_blueprint`] lays out the viewer.
+//!
+//! Entity layout: `phase/{state_box,goal,start}` (static), `phase/tree/<planner>/<batch>`
+//! and `phase/best/<planner>` (on `iteration`), `phase/reference/<solver>` (static),
+//! `control/<solver>` (on `time`), `cost/<planner>` and `gap/<planner>` (on `iteration`),
+//! `summary` (static Markdown).
+
+pub mod blueprint;
+pub mod error;
+pub mod geometry;
+pub mod paths;
+mod recording;
+pub mod scene;
+pub mod series;
+mod sink;
+pub mod style;
+pub mod timeline;
+pub mod tree;
+
+pub use error::VizError;
+pub use geometry::Point;
+pub use recording::ComparisonRecording;
+pub use scene::Scene;
+pub use series::Interpolation;
+
+/// The Rerun SDK this crate logs with, for callers that need its types.
+pub use rerun;

@@ -1,0 +1,93 @@
+//! Timeline names and entity paths: the recording's layout, in one place.
+//!
+//! Names given by callers (planner and solver names) become a single path part each, so a
+//! name containing `/` or spaces cannot create or escape a sub-tree.
+
+use rerun::{EntityPath, EntityPathPart};
+
+/// Sequence timeline along which the tree grows (the planner's 1-based iteration).
+pub const ITERATION: &str = "iteration";
+/// Duration timeline in seconds along a trajectory; carries controls.
+pub const TIME: &str = "time";
+
+/// Root of the 2-D phase plane.
+pub const PHASE: &str = "phase";
+/// The state box, as a rectangle.
+pub const STATE_BOX: &str = "phase/state_box";
+/// The goal ball, as a closed line strip.
+pub const GOAL: &str = "phase/goal";
+/// The start state, as a point.
+pub const START: &str = "phase/start";
+/// Root of all control series.
+pub const CONTROL: &str = "control";
+/// Root of all best-cost series.
+pub const COST: &str = "cost";
+/// Root of all gap series.
+pub const GAP: &str = "gap";
+/// A Markdown summary of the comparison.
+pub const SUMMARY: &str = "summary";
+
+fn join(prefix: &[&str], name: &str) -> EntityPath {
+    let mut parts: Vec<EntityPathPart> = prefix.iter().map(|p| EntityPathPart::new(*p)).collect();
+    parts.push(EntityPathPart::new(name));
+    EntityPath::new(parts)
+}
+
+/// `phase/tree/<planner>`: parent of the planner's edge batches.
+pub fn tree(planner: &str) -> EntityPath {
+    join(&["phase", "tree"], planner)
+}
+
+/// `phase/tree/<planner>/<batch>`: one batch of edges, logged once (see [`crate::tree`]).
+pub fn tree_batch(planner: &str, batch: usize) -> EntityPath {
+    tree(planner).join(&EntityPath::new(vec![EntityPathPart::new(format!(
+        "{batch:05}"
+    ))]))
+}
+
+/// `phase/best/<planner>`: the planner's best path so far.
+pub fn best(planner: &str) -> EntityPath {
+    join(&["phase", "best"], planner)
+}
+
+/// `phase/reference/<solver>`: a reference solver's optimal trajectory.
+pub fn reference(solver: &str) -> EntityPath {
+    join(&["phase", "reference"], solver)
+}
+
+/// `control/<solver>`: u(t) of a solver (a planner's best path or a reference).
+pub fn control(solver: &str) -> EntityPath {
+    join(&[CONTROL], solver)
+}
+
+/// `control/<solver>/u<k>`: component k of a multi-input control.
+pub fn control_component(solver: &str, k: usize) -> EntityPath {
+    control(solver).join(&EntityPath::new(vec![EntityPathPart::new(format!("u{k}"))]))
+}
+
+/// `cost/<planner>`: best cost over iterations.
+pub fn cost(planner: &str) -> EntityPath {
+    join(&[COST], planner)
+}
+
+/// `gap/<planner>`: gap to the reference over iterations.
+pub fn gap(planner: &str) -> EntityPath {
+    join(&[GAP], planner)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_single_parts() {
+        assert_eq!(tree("paper").to_string(), "/phase/tree/paper");
+        assert_eq!(
+            tree_batch("paper", 3).to_string(),
+            "/phase/tree/paper/00003"
+        );
+        assert_eq!(control("qp").to_string(), "/control/qp");
+        // A slash in a name stays inside one part instead of adding a level.
+        assert_eq!(best("a/b").len(), 3);
+    }
+}

@@ -1,0 +1,99 @@
+//! The static part of the phase plane: state box, goal ball, start, reference trajectories,
+//! and a Markdown summary. Static data is visible on every timeline.
+
+use rerun::components::MediaType;
+use rerun::{Boxes2D, LineStrips2D, Points2D, RecordingStream, TextDocument};
+
+use crate::error::VizError;
+use crate::geometry::{Point, all_to_f32, circle, invalid, to_f32};
+use crate::{paths, style};
+
+/// Vertices used to draw the goal ball.
+const GOAL_SEGMENTS: usize = 96;
+
+/// The fixed geometry of a problem, projected on the phase plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scene {
+    /// Lower corner of the state box.
+    pub box_min: Point,
+    /// Upper corner of the state box.
+    pub box_max: Point,
+    /// Centre of the goal ball.
+    pub goal: Point,
+    /// Radius of the goal ball (`goal_tol`).
+    pub goal_radius: f64,
+    /// Start state.
+    pub start: Point,
+}
+
+/// Logs the state box, goal ball and start (see [`log_state_box`], [`log_goal`], [`log_start`]).
+pub fn log_scene(rec: &RecordingStream, scene: &Scene) -> Result<(), VizError> {
+    log_state_box(rec, scene.box_min, scene.box_max)?;
+    log_goal(rec, scene.goal, scene.goal_radius)?;
+    log_start(rec, scene.start)
+}
+
+/// `phase/state_box`: the rectangle `[min, max]`, static.
+pub fn log_state_box(rec: &RecordingStream, min: Point, max: Point) -> Result<(), VizError> {
+    let lo = to_f32(paths::STATE_BOX, min)?;
+    let hi = to_f32(paths::STATE_BOX, max)?;
+    if !(lo[0] < hi[0] && lo[1] < hi[1]) {
+        return Err(invalid(
+            paths::STATE_BOX,
+            format!("min {min:?} is not below max {max:?}"),
+        ));
+    }
+    let boxes = Boxes2D::from_mins_and_sizes([lo], [[hi[0] - lo[0], hi[1] - lo[1]]])
+        .with_colors([style::OUTLINE])
+        .with_radii([style::outline_radius()])
+        .with_labels(["state box"]);
+    Ok(rec.log_static(paths::STATE_BOX, &boxes)?)
+}
+
+/// `phase/goal`: the goal ball as a closed line strip of radius `radius`, static.
+pub fn log_goal(rec: &RecordingStream, center: Point, radius: f64) -> Result<(), VizError> {
+    let c = to_f32(paths::GOAL, center)?;
+    if !(radius.is_finite() && radius > 0.0) {
+        return Err(invalid(
+            paths::GOAL,
+            format!("radius {radius} is not positive"),
+        ));
+    }
+    let strip = circle(c, radius as f32, GOAL_SEGMENTS);
+    let lines = LineStrips2D::new([strip])
+        .with_colors([style::GOAL])
+        .with_radii([style::outline_radius()])
+        .with_labels(["goal"]);
+    Ok(rec.log_static(paths::GOAL, &lines)?)
+}
+
+/// `phase/start`: the start state as a point, static.
+pub fn log_start(rec: &RecordingStream, start: Point) -> Result<(), VizError> {
+    let p = to_f32(paths::START, start)?;
+    let points = Points2D::new([p])
+        .with_colors([style::START])
+        .with_radii([style::start_radius()])
+        .with_labels(["start"]);
+    Ok(rec.log_static(paths::START, &points)?)
+}
+
+/// `phase/reference/<solver>`: a reference solver's optimal trajectory, static.
+pub fn log_reference_trajectory(
+    rec: &RecordingStream,
+    solver: &str,
+    points: &[Point],
+) -> Result<(), VizError> {
+    let entity = paths::reference(solver);
+    let strip = all_to_f32(&entity.to_string(), points)?;
+    let lines = LineStrips2D::new([strip])
+        .with_colors([style::color_for(solver)])
+        .with_radii([style::path_radius()])
+        .with_labels([solver]);
+    Ok(rec.log_static(entity, &lines)?)
+}
+
+/// `summary`: a Markdown document (problem, costs, gaps), static.
+pub fn log_summary(rec: &RecordingStream, markdown: &str) -> Result<(), VizError> {
+    let doc = TextDocument::new(markdown).with_media_type(MediaType::markdown());
+    Ok(rec.log_static(paths::SUMMARY, &doc)?)
+}

@@ -1,0 +1,213 @@
+//! Scalar series: controls u(t) on the `time` timeline, best cost and gap on `iteration`.
+//!
+//! Whole series go in one chunk each (`send_columns`); single points (as a planner improves)
+//! go through [`log_cost`] / [`log_gap`]. Each series entity also gets a static
+//! `SeriesLines` style (legend name, colour, interpolation).
+
+use rerun::components::InterpolationMode;
+use rerun::log::TimeColumn;
+use rerun::{EntityPath, RecordingStream, Scalars, SeriesLines};
+
+use crate::error::VizError;
+use crate::geometry::invalid;
+use crate::timeline::{at_iteration, saturating_i64, send_at};
+use crate::{paths, style};
+
+/// How the viewer joins consecutive samples of a series.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Straight segments (a continuous control, e.g. Pontryagin's).
+    Linear,
+    /// Hold each value until the next sample (piecewise-constant controls, best cost).
+    StepAfter,
+}
+
+impl From<Interpolation> for InterpolationMode {
+    fn from(i: Interpolation) -> Self {
+        match i {
+            Interpolation::Linear => Self::Linear,
+            Interpolation::StepAfter => Self::StepAfter,
+        }
+    }
+}
+
+/// Samples `(t_k, u_k)` of a zero-order-hold control `u_0 .. u_{N-1}` with step `dt`, plus
+/// `(N dt, u_{N-1})` so a [`Interpolation::StepAfter`] plot shows the last step's full width.
+pub fn zoh_samples(dt: f64, controls: &[f64]) -> Vec<(f64, f64)> {
+    let mut samples: Vec<(f64, f64)> = controls
+        .iter()
+        .enumerate()
+        .map(|(k, u)| (k as f64 * dt, *u))
+        .collect();
+    if let Some(&last) = controls.last() {
+        samples.push((controls.len() as f64 * dt, last));
+    }
+    samples
+}
+
+/// `control/<solver>`: u(t) of a solver, one sample per `(t seconds, u)`, on `time`.
+pub fn log_control_series(
+    rec: &RecordingStream,
+    solver: &str,
+    samples: &[(f64, f64)],
+    interpolation: Interpolation,
+) -> Result<(), VizError> {
+    log_time_series(
+        rec,
+        paths::control(solver),
+        solver,
+        solver,
+        samples,
+        interpolation,
+    )
+}
+
+/// `control/<solver>/u<k>`: component `k` of a multi-input control, on `time`.
+pub fn log_control_component_series(
+    rec: &RecordingStream,
+    solver: &str,
+    k: usize,
+    samples: &[(f64, f64)],
+    interpolation: Interpolation,
+) -> Result<(), VizError> {
+    let label = format!("{solver} u{k}");
+    let entity = paths::control_component(solver, k);
+    log_time_series(rec, entity, &label, solver, samples, interpolation)
+}
+
+/// `cost/<planner>`: best cost against iteration, as a step series.
+pub fn log_cost_series(
+    rec: &RecordingStream,
+    planner: &str,
+    samples: &[(u64, f64)],
+) -> Result<(), VizError> {
+    log_iteration_series(rec, paths::cost(planner), planner, samples)
+}
+
+/// `gap/<planner>`: gap to the reference against iteration, as a step series.
+pub fn log_gap_series(
+    rec: &RecordingStream,
+    planner: &str,
+    samples: &[(u64, f64)],
+) -> Result<(), VizError> {
+    log_iteration_series(rec, paths::gap(planner), planner, samples)
+}
+
+/// One point of `cost/<planner>` at `iteration` (style it once with [`style_iteration_series`]).
+pub fn log_cost(
+    rec: &RecordingStream,
+    planner: &str,
+    iteration: u64,
+    cost: f64,
+) -> Result<(), VizError> {
+    log_scalar(rec, paths::cost(planner), iteration, cost)
+}
+
+/// One point of `gap/<planner>` at `iteration` (style it once with [`style_iteration_series`]).
+pub fn log_gap(
+    rec: &RecordingStream,
+    planner: &str,
+    iteration: u64,
+    gap: f64,
+) -> Result<(), VizError> {
+    log_scalar(rec, paths::gap(planner), iteration, gap)
+}
+
+/// Static legend name, colour and step interpolation for `cost/<planner>` and `gap/<planner>`.
+pub fn style_iteration_series(rec: &RecordingStream, planner: &str) -> Result<(), VizError> {
+    for entity in [paths::cost(planner), paths::gap(planner)] {
+        log_style(rec, entity, planner, planner, Interpolation::StepAfter)?;
+    }
+    Ok(())
+}
+
+fn log_style(
+    rec: &RecordingStream,
+    entity: EntityPath,
+    label: &str,
+    color_key: &str,
+    interpolation: Interpolation,
+) -> Result<(), VizError> {
+    let style = SeriesLines::new()
+        .with_names([label])
+        .with_colors([style::color_for(color_key)])
+        .with_interpolation_mode(interpolation);
+    Ok(rec.log_static(entity, &style)?)
+}
+
+fn check_finite(
+    entity: &EntityPath,
+    values: impl IntoIterator<Item = f64>,
+) -> Result<(), VizError> {
+    match values.into_iter().find(|v| !v.is_finite()) {
+        Some(v) => Err(invalid(
+            &entity.to_string(),
+            format!("non-finite value {v}"),
+        )),
+        None => Ok(()),
+    }
+}
+
+fn log_time_series(
+    rec: &RecordingStream,
+    entity: EntityPath,
+    label: &str,
+    color_key: &str,
+    samples: &[(f64, f64)],
+    interpolation: Interpolation,
+) -> Result<(), VizError> {
+    check_finite(&entity, samples.iter().flat_map(|(t, u)| [*t, *u]))?;
+    log_style(rec, entity.clone(), label, color_key, interpolation)?;
+    let times = TimeColumn::new_duration_secs(paths::TIME, samples.iter().map(|(t, _)| *t));
+    let values = Scalars::new(samples.iter().map(|(_, u)| *u)).columns_of_unit_batches()?;
+    Ok(rec.send_columns(entity, [times], values)?)
+}
+
+fn log_iteration_series(
+    rec: &RecordingStream,
+    entity: EntityPath,
+    planner: &str,
+    samples: &[(u64, f64)],
+) -> Result<(), VizError> {
+    check_finite(&entity, samples.iter().map(|(_, v)| *v))?;
+    log_style(
+        rec,
+        entity.clone(),
+        planner,
+        planner,
+        Interpolation::StepAfter,
+    )?;
+    let times = TimeColumn::new_sequence(
+        paths::ITERATION,
+        samples.iter().map(|(i, _)| saturating_i64(*i)),
+    );
+    let values = Scalars::new(samples.iter().map(|(_, v)| *v)).columns_of_unit_batches()?;
+    Ok(rec.send_columns(entity, [times], values)?)
+}
+
+fn log_scalar(
+    rec: &RecordingStream,
+    entity: EntityPath,
+    iteration: u64,
+    value: f64,
+) -> Result<(), VizError> {
+    check_finite(&entity, [value])?;
+    send_at(
+        rec,
+        entity,
+        at_iteration(iteration),
+        &Scalars::single(value),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zoh_samples_hold_the_last_control_to_the_horizon() {
+        let s = zoh_samples(0.5, &[1.0, -2.0, 3.0]);
+        assert_eq!(s, vec![(0.0, 1.0), (0.5, -2.0), (1.0, 3.0), (1.5, 3.0)]);
+        assert!(zoh_samples(0.1, &[]).is_empty());
+    }
+}
