@@ -89,7 +89,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         center: [1.0, 1.0],
         radius: 0.1,
     };
-    let nodes = grow_tree(&mut rng, 4000, bx);
+    let nodes = grow_tree(&mut rng, 10_000, bx);
     let edges: Vec<[[f64; 2]; 2]> = nodes
         .iter()
         .skip(1)

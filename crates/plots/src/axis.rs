@@ -35,6 +35,8 @@ pub(crate) fn nondegenerate(lo: f64, hi: f64) -> (f64, f64) {
     } else {
         (0.0, 1.0)
     };
+    // Keep the width finite: beyond ±1e300 the subtraction would overflow.
+    (lo, hi) = (lo.clamp(-1e300, 1e300), hi.clamp(-1e300, 1e300));
     let scale = lo.abs().max(hi.abs());
     if hi - lo <= scale * 1e-12 || hi - lo < f64::MIN_POSITIVE * 1e6 {
         let half = if scale > 0.0 {
@@ -325,6 +327,11 @@ mod tests {
         let a = Axis::linear(3.0, 3.0);
         let (lo, hi) = a.bounds();
         assert!(lo < 3.0 && hi > 3.0);
+        let huge = Axis::linear(-f64::MAX, f64::MAX);
+        assert!(huge.major_ticks().iter().all(|v| v.is_finite()));
+        assert!(!huge.major_ticks().is_empty());
+        let tiny = Axis::linear(1e-300, 1e-300);
+        assert!(tiny.major_ticks().iter().all(|v| v.is_finite()));
         let b = Axis::linear(f64::NAN, f64::NAN);
         assert_eq!(b.bounds(), (0.0, 1.0));
         let c = Axis::log(0.0, -1.0);

@@ -44,7 +44,7 @@ pub struct ControlSeries {
 pub struct ControlsPlot {
     /// Title above the plot; empty for none.
     pub title: String,
-    /// Horizontal axis description, "t [s]" by default.
+    /// Horizontal axis description, `"t [s]"` by default.
     pub x_label: String,
     /// Vertical axis description, "u" by default.
     pub y_label: String,

@@ -217,7 +217,13 @@ pub(crate) fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
     let h = (sorted.len() - 1) as f64 * q.clamp(0.0, 1.0);
     let lo = h.floor() as usize;
     let hi = h.ceil() as usize;
-    Some(sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo]))
+    let f = h - lo as f64;
+    // Weighted sum rather than a + f * (b - a): b - a overflows for ends near ±f64::MAX.
+    Some(if f == 0.0 {
+        sorted[lo]
+    } else {
+        sorted[lo] * (1.0 - f) + sorted[hi] * f
+    })
 }
 
 #[cfg(test)]
@@ -293,5 +299,6 @@ mod tests {
         assert_eq!(quantile(&d, 0.0), Some(1.0));
         assert_eq!(quantile(&d, 1.0), Some(4.0));
         assert_eq!(quantile(&[], 0.5), None);
+        assert_eq!(quantile(&[-f64::MAX, f64::MAX], 0.5), Some(0.0));
     }
 }

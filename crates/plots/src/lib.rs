@@ -18,6 +18,8 @@
 //! plotters' font-free size estimate, so no font files or system libraries are needed to
 //! render; the viewer picks the actual font.
 
+#![warn(missing_docs)]
+
 mod anytime;
 mod axis;
 mod controls;

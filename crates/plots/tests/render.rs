@@ -11,7 +11,13 @@ use svgcheck::{Element, by_tag, parse, texts, tree_segments};
 fn check(svg: &str) -> Vec<Element> {
     let els = parse(svg).unwrap_or_else(|e| panic!("malformed SVG: {e}"));
     for bad in ["NaN", "inf"] {
-        assert!(!svg.contains(bad), "SVG contains {bad}");
+        if let Some(i) = svg.find(bad) {
+            let from = svg[..i].rfind('<').unwrap_or(0);
+            panic!(
+                "SVG contains {bad}: {}",
+                &svg[from..(i + 40).min(svg.len())]
+            );
+        }
     }
     els
 }
@@ -633,4 +639,62 @@ fn anytime_curves_degenerate_inputs() {
         anytime_curves(&plot),
         Err(PlotError::InvalidInput(_))
     ));
+}
+
+#[test]
+fn extreme_finite_values_do_not_break_the_layout() {
+    for (a, b) in [
+        (-f64::MAX, f64::MAX),
+        (1e-300, 2e-300),
+        (1e300, 1e300),
+        (-0.0, 0.0),
+    ] {
+        let phase = PhasePlot {
+            start: Some([a, b]),
+            best_path: Some(Curve {
+                name: "p".into(),
+                points: vec![[a, a], [b, b]],
+                ..Curve::default()
+            }),
+            edges: vec![[[a, b], [b, a]]],
+            ..PhasePlot::default()
+        };
+        check(&phase_portrait(&phase).expect("phase"));
+        let controls = ControlsPlot {
+            series: vec![ControlSeries {
+                name: "u".into(),
+                times: vec![a, b],
+                values: vec![b],
+                ..ControlSeries::default()
+            }],
+            bounds: Some([a, b]),
+            ..ControlsPlot::default()
+        };
+        check(&controls_plot(&controls).expect("controls"));
+        for log_x in [false, true] {
+            let ratios = RatioPlot {
+                groups: vec![RatioGroup {
+                    name: "r".into(),
+                    ratios: vec![a, b],
+                    color: None,
+                }],
+                log_x,
+                ..RatioPlot::default()
+            };
+            check(&ratio_distribution(&ratios).expect("ratios"));
+        }
+        let any = AnytimePlot {
+            series: vec![AnytimeSeries {
+                name: "s".into(),
+                iterations: vec![a.abs().max(1.0), b.abs().max(2.0)],
+                median: vec![a, b],
+                lower: vec![a, a],
+                upper: vec![b, b],
+                color: None,
+            }],
+            log_x: false,
+            ..AnytimePlot::default()
+        };
+        check(&anytime_curves(&any).expect("anytime"));
+    }
 }
