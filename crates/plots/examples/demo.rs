@@ -158,6 +158,15 @@ fn main() -> Result<(), Box<dyn Error>> {
         ..PhasePlot::default()
     };
     write(&out, "phase.svg", &phase_portrait(&phase)?)?;
+    // A run that found nothing: the tree only, no best path, no references.
+    let failed = PhasePlot {
+        title: "No path found".to_string(),
+        best_path: None,
+        references: Vec::new(),
+        edges: phase.edges[..300].to_vec(),
+        ..phase.clone()
+    };
+    write(&out, "phase-no-path.svg", &phase_portrait(&failed)?)?;
 
     // --- Controls -------------------------------------------------------------------
     let dt = 0.1;
@@ -226,6 +235,28 @@ fn main() -> Result<(), Box<dyn Error>> {
         ..RatioPlot::default()
     };
     write(&out, "ratios.svg", &ratio_distribution(&ratios)?)?;
+    // Linear axis, a group with failed trials (infinite ratios) and one with none usable.
+    let mut with_failures = ratios.groups[0].clone();
+    with_failures.name = "with failures".to_string();
+    with_failures.ratios.extend([f64::INFINITY; 6]);
+    let degenerate = RatioPlot {
+        title: "Linear axis, failures and an empty group".to_string(),
+        groups: vec![
+            with_failures,
+            RatioGroup {
+                name: "never solved".to_string(),
+                ratios: vec![f64::INFINITY; 10],
+                color: None,
+            },
+        ],
+        log_x: false,
+        ..RatioPlot::default()
+    };
+    write(
+        &out,
+        "ratios-degenerate.svg",
+        &ratio_distribution(&degenerate)?,
+    )?;
 
     // --- Anytime curves -------------------------------------------------------------
     let iterations: Vec<f64> = (0..=40).map(|k| 10f64.powf(1.0 + k as f64 * 0.1)).collect();

@@ -97,12 +97,13 @@ pub(crate) fn build_chart<'a, 'b>(
     Ok(chart)
 }
 
-/// Closes the frame around the plotting area (plotters draws only the left and bottom axes).
+/// Closes the frame around the plotting area: plotters draws the left and bottom axes, this
+/// adds the top and right sides.
 pub(crate) fn draw_frame(chart: &Chart<'_, '_>) -> Result<(), PlotError> {
     let (x0, x1) = chart.x_range().into_inner_pair();
     let (y0, y1) = chart.y_range().into_inner_pair();
-    chart.plotting_area().draw(&Rectangle::new(
-        [(x0, y0), (x1, y1)],
+    chart.plotting_area().draw(&PathElement::new(
+        vec![(x0, y1), (x1, y1), (x1, y0)],
         ShapeStyle::from(RGBColor(60, 60, 60)).stroke_width(1),
     ))?;
     Ok(())
