@@ -8,6 +8,9 @@
 //! * [`scene`], [`tree`], [`series`] log primitive data (points `[f64; 2]`, edges, `(t, u)`
 //!   samples) to the entities of [`paths`], on the timelines [`paths::ITERATION`] and
 //!   [`paths::TIME`].
+//! * [`TreeRecorder`] is a `planners::Observer` that logs a planning run as it happens
+//!   (tree growth, best paths, cost and gap); [`problem::scene_of`] projects a problem's
+//!   box, goal and start.
 //! * [`blueprint::comparison_blueprint`] lays out the viewer.
 //!
 //! Entity layout: `phase/{state_box,goal,start}` (static), `phase/tree/<planner>/<batch>`
@@ -18,7 +21,9 @@
 pub mod blueprint;
 pub mod error;
 pub mod geometry;
+pub mod observer;
 pub mod paths;
+pub mod problem;
 mod recording;
 pub mod scene;
 pub mod series;
@@ -29,6 +34,7 @@ pub mod tree;
 
 pub use error::VizError;
 pub use geometry::Point;
+pub use observer::{Axes, RecorderSummary, TreeRecorder};
 pub use recording::ComparisonRecording;
 pub use scene::Scene;
 pub use series::Interpolation;

@@ -1,0 +1,288 @@
+//! [`TreeRecorder`]: a planner [`Observer`] that logs tree growth, best paths and cost.
+//!
+//! Planners know nothing of Rerun; this adapter turns their events into the entities of
+//! [`crate::paths`]:
+//!
+//! * `NodeAdded`: the edge parent -> child, projected on two state coordinates, is buffered
+//!   and flushed as one batch per window of iterations (see [`TreeRecorder::new`]), so a tree
+//!   of 10^5 nodes costs a few hundred rows, not one per node;
+//! * `SolutionImproved`: pending edges are flushed (the path's last edge is drawn), then the
+//!   best path goes to `phase/best/<planner>`, its cost to `cost/<planner>` and, with a
+//!   reference, the ratio J / J* to `gap/<planner>`, all at that iteration;
+//! * `Finished`: the remaining edges are flushed, cost and gap are repeated at the last
+//!   iteration so their step plots reach the end, and with [`TreeRecorder::with_dt`] the best
+//!   path's controls go to `control/<planner>` on the `time` timeline.
+//!
+//! Logging errors cannot be returned from `observe`; the first one stops the recorder and is
+//! returned by [`TreeRecorder::finish`].
+
+use nalgebra::SVector;
+use planners::{Observer, PlannerEvent, Solution};
+use rerun::RecordingStream;
+
+use crate::error::VizError;
+use crate::geometry::invalid;
+use crate::paths;
+use crate::series::{self, Interpolation, zoh_samples};
+use crate::tree::{self, Edge};
+
+/// At most about this many edge batches per planner with the default batching.
+pub const DEFAULT_MAX_BATCHES: usize = 250;
+
+/// Which two state coordinates span the phase plane.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Axes {
+    /// Index of the horizontal coordinate.
+    pub x: usize,
+    /// Index of the vertical coordinate.
+    pub y: usize,
+}
+
+impl Default for Axes {
+    /// Coordinates 0 and 1 (position and velocity for the oscillator).
+    fn default() -> Self {
+        Self { x: 0, y: 1 }
+    }
+}
+
+impl Axes {
+    /// `state` projected on these axes, as viewer coordinates.
+    pub fn project<const NX: usize>(&self, state: &SVector<f64, NX>) -> [f32; 2] {
+        [state[self.x] as f32, state[self.y] as f32]
+    }
+
+    /// `state` projected on these axes, in the problem's units.
+    pub fn project_f64<const NX: usize>(&self, state: &SVector<f64, NX>) -> [f64; 2] {
+        [state[self.x], state[self.y]]
+    }
+
+    /// An error unless both indices are below `nx`.
+    pub fn check(&self, nx: usize) -> Result<(), VizError> {
+        if self.x < nx && self.y < nx {
+            Ok(())
+        } else {
+            Err(invalid(
+                paths::PHASE,
+                format!(
+                    "axes ({}, {}) outside a {nx}-dimensional state",
+                    self.x, self.y
+                ),
+            ))
+        }
+    }
+}
+
+/// What a [`TreeRecorder`] logged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RecorderSummary {
+    /// Tree edges logged (nodes added; the tree has one more node, its root).
+    pub edges: usize,
+    /// Edge batches (entities under `phase/tree/<planner>`).
+    pub batches: usize,
+    /// Best-path improvements logged.
+    pub improvements: usize,
+    /// Iterations the planner reported at `Finished` (0 if it never finished).
+    pub iterations: usize,
+}
+
+/// J* for a path of N steps (`None`: no reference at that horizon).
+type ReferenceCost<'a> = Box<dyn Fn(usize) -> Option<f64> + 'a>;
+
+/// Logs one planning run of planner `planner` (see the module docs).
+pub struct TreeRecorder<'a> {
+    rec: &'a RecordingStream,
+    planner: String,
+    axes: Axes,
+    iterations_per_batch: usize,
+    dt: Option<f64>,
+    reference: Option<ReferenceCost<'a>>,
+    pending: Vec<Edge>,
+    /// Batch window (`(iteration - 1) / iterations_per_batch`) of the pending edges.
+    pending_window: usize,
+    /// Iteration of the last pending edge: the batch is stamped with it.
+    pending_iteration: usize,
+    best: Option<(usize, f64)>,
+    best_controls: Vec<Vec<f64>>,
+    summary: RecorderSummary,
+    styled: bool,
+    error: Option<VizError>,
+}
+
+impl<'a> TreeRecorder<'a> {
+    /// A recorder for `planner` on `rec`, with axes (0, 1) and edge batches of
+    /// `ceil(max_iter / DEFAULT_MAX_BATCHES)` iterations (`max_iter`: the planner's budget).
+    pub fn new(rec: &'a RecordingStream, planner: impl Into<String>, max_iter: usize) -> Self {
+        Self {
+            rec,
+            planner: planner.into(),
+            axes: Axes::default(),
+            iterations_per_batch: max_iter.div_ceil(DEFAULT_MAX_BATCHES).max(1),
+            dt: None,
+            reference: None,
+            pending: Vec::new(),
+            pending_window: 0,
+            pending_iteration: 0,
+            best: None,
+            best_controls: Vec::new(),
+            summary: RecorderSummary::default(),
+            styled: false,
+            error: None,
+        }
+    }
+
+    /// Project states on coordinates `axes.x` and `axes.y` instead of 0 and 1.
+    pub fn with_axes(mut self, axes: Axes) -> Self {
+        self.axes = axes;
+        self
+    }
+
+    /// Flush tree edges every `k` iterations (at least 1); `k = 1` animates every iteration.
+    pub fn with_iterations_per_batch(mut self, k: usize) -> Self {
+        self.iterations_per_batch = k.max(1);
+        self
+    }
+
+    /// The planner's step: at `Finished`, log the best path's controls u(t) on `time`.
+    pub fn with_dt(mut self, dt: f64) -> Self {
+        self.dt = Some(dt);
+        self
+    }
+
+    /// J*(N) of a reference for paths of N steps: log gap = J / J*(N) at each improvement.
+    /// For one fixed reference cost use `|_| Some(j_star)`.
+    pub fn with_reference_cost(mut self, reference: impl Fn(usize) -> Option<f64> + 'a) -> Self {
+        self.reference = Some(Box::new(reference));
+        self
+    }
+
+    /// What was logged, or the first logging error.
+    pub fn finish(self) -> Result<RecorderSummary, VizError> {
+        match self.error {
+            Some(err) => Err(err),
+            None => Ok(self.summary),
+        }
+    }
+
+    fn try_observe<const NX: usize, const NU: usize>(
+        &mut self,
+        event: &PlannerEvent<'_, NX, NU>,
+    ) -> Result<(), VizError> {
+        if !self.styled {
+            self.axes.check(NX)?;
+            series::style_iteration_series(self.rec, &self.planner)?;
+            self.styled = true;
+        }
+        match *event {
+            PlannerEvent::NodeAdded {
+                iteration,
+                node,
+                parent,
+                ..
+            } => {
+                let window = iteration.saturating_sub(1) / self.iterations_per_batch;
+                if window != self.pending_window {
+                    self.flush()?;
+                    self.pending_window = window;
+                }
+                self.pending
+                    .push([self.axes.project(&parent.x), self.axes.project(&node.x)]);
+                self.pending_iteration = iteration;
+                self.summary.edges += 1;
+            }
+            PlannerEvent::SolutionImproved {
+                iteration,
+                solution,
+            } => {
+                self.flush()?;
+                self.log_improvement(iteration, solution)?;
+            }
+            PlannerEvent::Finished { iterations, .. } => {
+                self.flush()?;
+                self.summary.iterations = iterations;
+                if let Some((steps, cost)) = self.best {
+                    self.log_cost_and_gap(iterations, steps, cost)?;
+                    self.log_controls()?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<(), VizError> {
+        if self.pending.is_empty() {
+            return Ok(());
+        }
+        let iteration = self.pending_iteration as u64;
+        let batch = self.summary.batches;
+        tree::log_tree_edges(self.rec, &self.planner, batch, iteration, &self.pending)?;
+        self.summary.batches += 1;
+        self.pending.clear();
+        Ok(())
+    }
+
+    fn log_improvement<const NX: usize, const NU: usize>(
+        &mut self,
+        iteration: usize,
+        solution: &Solution<NX, NU>,
+    ) -> Result<(), VizError> {
+        let strip = solution
+            .states
+            .iter()
+            .map(|x| self.axes.project(x))
+            .collect();
+        tree::log_best_path_f32(self.rec, &self.planner, iteration as u64, strip)?;
+        self.log_cost_and_gap(iteration, solution.steps, solution.cost)?;
+        self.best = Some((solution.steps, solution.cost));
+        self.best_controls.clear();
+        self.best_controls
+            .extend((0..NU).map(|k| solution.controls.iter().map(|u| u[k]).collect::<Vec<f64>>()));
+        self.summary.improvements += 1;
+        Ok(())
+    }
+
+    fn log_cost_and_gap(&self, iteration: usize, steps: usize, cost: f64) -> Result<(), VizError> {
+        let iteration = iteration as u64;
+        series::log_cost(self.rec, &self.planner, iteration, cost)?;
+        if let Some(j_star) = self.reference.as_ref().and_then(|r| r(steps))
+            && j_star > 0.0
+        {
+            series::log_gap(self.rec, &self.planner, iteration, cost / j_star)?;
+        }
+        Ok(())
+    }
+
+    fn log_controls(&self) -> Result<(), VizError> {
+        let Some(dt) = self.dt else { return Ok(()) };
+        match self.best_controls.as_slice() {
+            [u] => series::log_control_series(
+                self.rec,
+                &self.planner,
+                &zoh_samples(dt, u),
+                Interpolation::StepAfter,
+            ),
+            components => {
+                for (k, u) in components.iter().enumerate() {
+                    series::log_control_component_series(
+                        self.rec,
+                        &self.planner,
+                        k,
+                        &zoh_samples(dt, u),
+                        Interpolation::StepAfter,
+                    )?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+impl<const NX: usize, const NU: usize> Observer<NX, NU> for TreeRecorder<'_> {
+    fn observe(&mut self, event: &PlannerEvent<'_, NX, NU>) {
+        if self.error.is_some() {
+            return;
+        }
+        if let Err(err) = self.try_observe(event) {
+            self.error = Some(err);
+        }
+    }
+}

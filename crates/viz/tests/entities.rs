@@ -1,0 +1,223 @@
+//! The low-level loggers put the right data at the right entity, on the right timeline.
+
+mod common;
+
+use common::{read, scratch_dir};
+use viz::series::{self, Interpolation, zoh_samples};
+use viz::{ComparisonRecording, Scene, VizError, paths, scene, tree};
+
+const NS: f64 = 1e9;
+
+fn sample_recording(name: &str) -> common::Rrd {
+    let dir = scratch_dir(name);
+    let target = dir.join("osc.rrd");
+    let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
+    let s = rec.stream();
+    scene::log_scene(
+        s,
+        &Scene {
+            box_min: [-2.0, -2.0],
+            box_max: [2.0, 2.0],
+            goal: [1.0, 1.0],
+            goal_radius: 0.1,
+            start: [0.0, 0.0],
+        },
+    )
+    .expect("scene");
+    scene::log_reference_trajectory(s, "qp", &[[0.0, 0.0], [0.5, 0.8], [1.0, 1.0]]).expect("qp");
+    scene::log_reference_trajectory(s, "pontryagin", &[[0.0, 0.0], [1.0, 1.0]]).expect("pmp");
+    tree::log_tree_edges(s, "paper", 0, 3, &[[[0.0, 0.0], [0.1, 0.0]]; 2]).expect("batch 0");
+    tree::log_tree_edges(s, "paper", 1, 7, &[[[0.1, 0.0], [0.2, 0.1]]; 3]).expect("batch 1");
+    tree::log_best_path(s, "paper", 5, &[[0.0, 0.0], [1.0, 1.05]]).expect("best 5");
+    tree::log_best_path(s, "paper", 7, &[[0.0, 0.0], [0.5, 0.5], [1.0, 1.0]]).expect("best 7");
+    series::log_control_series(
+        s,
+        "paper",
+        &zoh_samples(0.1, &[1.0, -3.0]),
+        Interpolation::StepAfter,
+    )
+    .expect("paper u");
+    series::log_control_series(
+        s,
+        "qp",
+        &zoh_samples(0.1, &[0.5, 0.4]),
+        Interpolation::StepAfter,
+    )
+    .expect("qp u");
+    let pmp: Vec<(f64, f64)> = (0..=20)
+        .map(|k| (k as f64 * 0.01, (k as f64).sin()))
+        .collect();
+    series::log_control_series(s, "pontryagin", &pmp, Interpolation::Linear).expect("pmp u");
+    series::log_cost_series(s, "paper", &[(5, 3.2), (7, 3.0)]).expect("cost");
+    series::log_gap_series(s, "paper", &[(5, 1.6), (7, 1.5)]).expect("gap");
+    scene::log_summary(s, "# oscillator\nJ* = 2.0").expect("summary");
+    rec.finish().expect("finish");
+    read(&target)
+}
+
+#[test]
+fn entity_paths_and_timelines() {
+    let rrd = sample_recording("entities");
+    let expected = [
+        "/phase/state_box",
+        "/phase/goal",
+        "/phase/start",
+        "/phase/reference/qp",
+        "/phase/reference/pontryagin",
+        "/phase/tree/paper/00000",
+        "/phase/tree/paper/00001",
+        "/phase/best/paper",
+        "/control/paper",
+        "/control/qp",
+        "/control/pontryagin",
+        "/cost/paper",
+        "/gap/paper",
+        "/summary",
+    ];
+    let found = rrd.entities();
+    let missing: Vec<_> = expected.iter().filter(|e| !found.contains(**e)).collect();
+    assert!(missing.is_empty(), "missing {missing:?} in {found:?}");
+    // Recording properties (`/__properties`) aside, nothing unexpected.
+    let extra: Vec<_> = found
+        .iter()
+        .filter(|e| !expected.contains(&e.as_str()) && !e.starts_with("/__"))
+        .collect();
+    assert!(extra.is_empty(), "unexpected {extra:?}");
+
+    // Only the two timelines of the design: no wall-clock `log_time`.
+    let timelines = rrd.timelines();
+    assert_eq!(
+        timelines,
+        [paths::ITERATION, paths::TIME].map(String::from).into(),
+        "{timelines:?}"
+    );
+    for e in [
+        "/phase/state_box",
+        "/phase/goal",
+        "/phase/start",
+        "/phase/reference/qp",
+        "/summary",
+    ] {
+        assert!(rrd.rows_of(e).all(|r| r.is_static), "{e} must be static");
+    }
+    for e in [
+        "/phase/tree/paper/00000",
+        "/phase/best/paper",
+        "/cost/paper",
+        "/gap/paper",
+    ] {
+        let rows: Vec<_> = rrd.rows_of(e).filter(|r| !r.is_static).collect();
+        assert!(!rows.is_empty(), "{e} has temporal rows");
+        assert!(
+            rows.iter().all(|r| r.times.keys().eq([paths::ITERATION])),
+            "{e} only on iteration"
+        );
+    }
+    let control_rows: Vec<_> = rrd
+        .rows_of("/control/qp")
+        .filter(|r| !r.is_static)
+        .collect();
+    assert!(
+        control_rows
+            .iter()
+            .all(|r| r.times.keys().eq([paths::TIME]))
+    );
+}
+
+#[test]
+fn geometry_and_values_round_trip() {
+    let rrd = sample_recording("values");
+    let goal = rrd.strips_at("/phase", paths::ITERATION, 0);
+    // At iteration 0 only static strips: goal circle and two reference trajectories.
+    assert_eq!(goal.len(), 3, "{goal:?}");
+    let circle = rrd.rows_of("/phase/goal").next().expect("goal row").strips[0].clone();
+    assert_eq!(circle.first(), circle.last(), "goal circle is closed");
+    for p in &circle {
+        let r = ((p[0] - 1.0).powi(2) + (p[1] - 1.0).powi(2)).sqrt();
+        assert!((r - 0.1).abs() < 1e-5, "goal radius {r}");
+    }
+    assert_eq!(
+        rrd.rows_of("/phase/start").next().expect("start").points,
+        vec![[0.0, 0.0]]
+    );
+
+    // Controls: ZOH samples at k dt, in nanoseconds on `time`, with the last value held.
+    let u: Vec<(i64, f64)> = rrd
+        .rows_of("/control/paper")
+        .filter(|r| !r.is_static)
+        .map(|r| (r.times[paths::TIME], r.scalars[0]))
+        .collect();
+    assert_eq!(
+        u,
+        vec![
+            (0, 1.0),
+            ((0.1 * NS) as i64, -3.0),
+            ((0.2 * NS).round() as i64, -3.0)
+        ]
+    );
+    let pmp = rrd
+        .rows_of("/control/pontryagin")
+        .filter(|r| !r.is_static)
+        .count();
+    assert_eq!(pmp, 21);
+
+    let cost: Vec<(i64, f64)> = rrd
+        .rows_of("/cost/paper")
+        .filter(|r| !r.is_static)
+        .map(|r| (r.times[paths::ITERATION], r.scalars[0]))
+        .collect();
+    assert_eq!(cost, vec![(5, 3.2), (7, 3.0)]);
+}
+
+#[test]
+fn tree_batches_accumulate_and_best_path_is_the_latest() {
+    let rrd = sample_recording("tree");
+    let tree_at = |t| {
+        rrd.strips_at("/phase/tree/paper", paths::ITERATION, t)
+            .len()
+    };
+    assert_eq!(tree_at(2), 0);
+    assert_eq!(tree_at(3), 2);
+    assert_eq!(tree_at(6), 2);
+    assert_eq!(tree_at(7), 5);
+    assert_eq!(tree_at(1000), 5);
+    let best_at = |t| rrd.strips_at("/phase/best/paper", paths::ITERATION, t);
+    assert!(best_at(4).is_empty());
+    assert_eq!(best_at(6)[0].len(), 2);
+    assert_eq!(best_at(7)[0].len(), 3);
+}
+
+#[test]
+fn one_control_series_per_solver() {
+    let rrd = sample_recording("controls");
+    let controls: Vec<String> = rrd
+        .entities()
+        .into_iter()
+        .filter(|e| e.starts_with("/control/"))
+        .collect();
+    assert_eq!(
+        controls,
+        ["/control/paper", "/control/pontryagin", "/control/qp"]
+    );
+}
+
+#[test]
+fn invalid_input_is_an_error_not_a_silent_gap() {
+    let dir = scratch_dir("invalid");
+    let rec = ComparisonRecording::create("rrt-control", dir.join("x.rrd")).expect("create");
+    let s = rec.stream();
+    let bad = [
+        scene::log_state_box(s, [1.0, 0.0], [0.0, 1.0]),
+        scene::log_goal(s, [1.0, 1.0], 0.0),
+        scene::log_start(s, [f64::NAN, 0.0]),
+        scene::log_reference_trajectory(s, "qp", &[[0.0, f64::INFINITY]]),
+        series::log_cost(s, "paper", 3, f64::INFINITY),
+        series::log_control_series(s, "qp", &[(0.0, f64::NAN)], Interpolation::Linear),
+    ];
+    for (k, r) in bad.into_iter().enumerate() {
+        assert!(
+            matches!(r, Err(VizError::InvalidInput { .. })),
+            "case {k}: {r:?}"
+        );
+    }
+}

@@ -1,0 +1,264 @@
+//! `TreeRecorder` on real planning runs of the paper's oscillator: the recording shows the
+//! whole tree at the last iteration, the tree as it was at every flush, and the best paths.
+
+mod common;
+
+use std::path::Path;
+
+use common::{read, scratch_dir};
+use ocp::{AnyProblem, Problem, systems::Oscillator};
+use planners::{NoObserver, Observer, PlanResult, PlannerConfig, PlannerEvent};
+use viz::observer::DEFAULT_MAX_BATCHES;
+use viz::{Axes, ComparisonRecording, VizError, paths};
+
+fn oscillator() -> Problem<2, 1, Oscillator> {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator.toml");
+    let def = ocp::load_problem(&file).expect("problem file");
+    let AnyProblem::Oscillator(problem) = def.problem;
+    problem
+}
+
+/// All `max_iter` iterations (no stop at the first solution), so paths improve.
+fn config(problem: &Problem<2, 1, Oscillator>) -> PlannerConfig {
+    PlannerConfig::paper(problem.max_iter())
+}
+
+/// The first seed whose run improves its path at least twice.
+fn seed_with_improvements(problem: &Problem<2, 1, Oscillator>) -> u64 {
+    (0..100)
+        .find(|&seed| {
+            let mut count = ImprovementCount(0);
+            planners::plan(problem, &config(problem), seed, &mut count).expect("plan");
+            count.0 >= 2
+        })
+        .expect("some seed improves twice")
+}
+
+struct ImprovementCount(usize);
+impl Observer<2, 1> for ImprovementCount {
+    fn observe(&mut self, event: &PlannerEvent<'_, 2, 1>) {
+        if let PlannerEvent::SolutionImproved { .. } = event {
+            self.0 += 1;
+        }
+    }
+}
+
+/// Iterations of every NodeAdded and every SolutionImproved, in order.
+#[derive(Default)]
+struct EventLog {
+    node_iterations: Vec<usize>,
+    improvements: Vec<(usize, f64)>,
+}
+impl Observer<2, 1> for EventLog {
+    fn observe(&mut self, event: &PlannerEvent<'_, 2, 1>) {
+        match event {
+            PlannerEvent::NodeAdded { iteration, .. } => self.node_iterations.push(*iteration),
+            PlannerEvent::SolutionImproved {
+                iteration,
+                solution,
+            } => {
+                self.improvements.push((*iteration, solution.cost));
+            }
+            PlannerEvent::Finished { .. } => {}
+        }
+    }
+}
+
+struct Run {
+    rrd: common::Rrd,
+    result: PlanResult<2, 1>,
+    events: EventLog,
+    summary: viz::RecorderSummary,
+}
+
+fn record(name: &str, iterations_per_batch: Option<usize>) -> Run {
+    let problem = oscillator();
+    let config = config(&problem);
+    let seed = seed_with_improvements(&problem);
+    let dir = scratch_dir(name);
+    let target = dir.join("osc.rrd");
+    let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
+    let mut recorder = viz::TreeRecorder::new(rec.stream(), "paper", config.max_iter)
+        .with_dt(problem.dt)
+        .with_reference_cost(|_steps| Some(2.0));
+    if let Some(k) = iterations_per_batch {
+        recorder = recorder.with_iterations_per_batch(k);
+    }
+    let mut events = EventLog::default();
+    let result =
+        planners::plan(&problem, &config, seed, &mut (&mut recorder, &mut events)).expect("plan");
+    let summary = recorder.finish().expect("recorder");
+    rec.finish().expect("finish");
+    Run {
+        rrd: read(&target),
+        result,
+        events,
+        summary,
+    }
+}
+
+fn sorted(mut edges: Vec<Vec<[f32; 2]>>) -> Vec<Vec<[f32; 2]>> {
+    edges.sort_by(|a, b| a.partial_cmp(b).expect("finite"));
+    edges
+}
+
+#[test]
+fn last_iteration_shows_every_edge_of_the_tree() {
+    let run = record("observer-all", None);
+    let nodes = run.result.tree.len();
+    assert!(nodes > 50, "a real tree ({nodes} nodes)");
+    assert_eq!(run.summary.edges, nodes - 1);
+    let shown = run.rrd.strips_at(
+        "/phase/tree/paper",
+        paths::ITERATION,
+        run.result.iterations as i64,
+    );
+    assert_eq!(
+        shown.len(),
+        nodes - 1,
+        "edges at the last iteration = nodes - 1"
+    );
+
+    // And they are the tree's edges, parent -> child, projected on (x0, x1).
+    let expected: Vec<Vec<[f32; 2]>> = run.result.tree.nodes()[1..]
+        .iter()
+        .map(|n| {
+            let p = run.result.tree.node(n.parent().expect("non-root"));
+            vec![Axes::default().project(&p.x), Axes::default().project(&n.x)]
+        })
+        .collect();
+    assert_eq!(sorted(shown), sorted(expected));
+
+    // Batched: a bounded number of entities, not one per node.
+    let batches = run
+        .rrd
+        .entities()
+        .into_iter()
+        .filter(|e| e.starts_with("/phase/tree/paper/"))
+        .count();
+    assert_eq!(batches, run.summary.batches);
+    assert!(
+        batches <= DEFAULT_MAX_BATCHES + run.summary.improvements + 1,
+        "{batches} batches"
+    );
+    assert!(batches < nodes / 2, "{batches} batches for {nodes} nodes");
+}
+
+#[test]
+fn tree_at_each_flush_is_the_tree_at_that_iteration() {
+    for k in [1, 7] {
+        let run = record(&format!("observer-k{k}"), Some(k));
+        let stamps: std::collections::BTreeSet<i64> = run
+            .rrd
+            .rows
+            .iter()
+            .filter(|r| r.entity.starts_with("/phase/tree/paper/"))
+            .map(|r| r.times[paths::ITERATION])
+            .collect();
+        assert!(stamps.len() > 10);
+        for t in stamps {
+            let added = run
+                .events
+                .node_iterations
+                .iter()
+                .filter(|&&i| i as i64 <= t)
+                .count();
+            let shown = run
+                .rrd
+                .strips_at("/phase/tree/paper", paths::ITERATION, t)
+                .len();
+            assert_eq!(shown, added, "k = {k}, iteration {t}");
+        }
+        if k == 1 {
+            let mut distinct = run.events.node_iterations.clone();
+            distinct.dedup();
+            assert_eq!(
+                run.summary.batches,
+                distinct.len(),
+                "one batch per iteration"
+            );
+        }
+    }
+}
+
+#[test]
+fn best_path_cost_gap_and_controls_follow_the_improvements() {
+    let run = record("observer-best", None);
+    let best = run.result.best.as_ref().expect("solved");
+    assert_eq!(run.summary.improvements, run.events.improvements.len());
+
+    // The best path shown at the end is the result's best path.
+    let last = run.result.iterations as i64;
+    let shown = run
+        .rrd
+        .strips_at("/phase/best/paper", paths::ITERATION, last);
+    let expected: Vec<[f32; 2]> = best
+        .states
+        .iter()
+        .map(|x| Axes::default().project(x))
+        .collect();
+    assert_eq!(shown, vec![expected]);
+    // Before the first improvement there is none.
+    let first = run.events.improvements[0].0 as i64;
+    assert!(
+        run.rrd
+            .strips_at("/phase/best/paper", paths::ITERATION, first - 1)
+            .is_empty()
+    );
+
+    // Cost at each improvement, repeated at the last iteration; gap = J / J* with J* = 2.
+    let series = |e: &str| -> Vec<(i64, f64)> {
+        run.rrd
+            .rows_of(e)
+            .filter(|r| !r.is_static)
+            .map(|r| (r.times[paths::ITERATION], r.scalars[0]))
+            .collect()
+    };
+    let mut expected_cost: Vec<(i64, f64)> = run
+        .events
+        .improvements
+        .iter()
+        .map(|&(i, c)| (i as i64, c))
+        .collect();
+    expected_cost.push((last, best.cost));
+    assert_eq!(series("/cost/paper"), expected_cost);
+    let gap: Vec<(i64, f64)> = expected_cost.iter().map(|&(i, c)| (i, c / 2.0)).collect();
+    assert_eq!(series("/gap/paper"), gap);
+
+    // Controls of the best path on `time`: N steps of dt plus the held last value.
+    let u: Vec<(i64, f64)> = run
+        .rrd
+        .rows_of("/control/paper")
+        .filter(|r| !r.is_static)
+        .map(|r| (r.times[paths::TIME], r.scalars[0]))
+        .collect();
+    assert_eq!(u.len(), best.steps + 1);
+    for (k, (t, v)) in u.iter().enumerate() {
+        let expected_t = (k as f64 * 0.1 * 1e9).round() as i64;
+        assert_eq!(*t, expected_t, "sample {k}");
+        let control = best.controls[k.min(best.steps - 1)][0];
+        assert_eq!(*v, control, "sample {k}");
+    }
+}
+
+#[test]
+fn axes_outside_the_state_are_reported_and_log_nothing() {
+    let problem = oscillator();
+    let dir = scratch_dir("observer-axes");
+    let target = dir.join("osc.rrd");
+    let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
+    let mut recorder =
+        viz::TreeRecorder::new(rec.stream(), "paper", 100).with_axes(Axes { x: 0, y: 2 });
+    planners::plan(&problem, &PlannerConfig::paper(100), 1, &mut recorder).expect("plan");
+    let err = recorder.finish().expect_err("axis 2 of a 2-D state");
+    assert!(matches!(err, VizError::InvalidInput { .. }), "{err}");
+    rec.finish().expect("finish");
+    let rrd = read(&target);
+    assert!(!rrd.entities().iter().any(|e| e.starts_with("/phase/tree")));
+    // NoObserver and the recorder see the same run: recording changes nothing.
+    let a = planners::plan(&problem, &PlannerConfig::paper(100), 1, &mut NoObserver).expect("a");
+    let disabled = viz::rerun::RecordingStream::disabled();
+    let mut quiet = viz::TreeRecorder::new(&disabled, "paper", 100);
+    let b = planners::plan(&problem, &PlannerConfig::paper(100), 1, &mut quiet).expect("b");
+    assert_eq!(a, b);
+}
