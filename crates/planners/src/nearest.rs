@@ -15,7 +15,7 @@
 //! of order 2^-50 per query (systems whose reachable states lie on a lattice, e.g. the double
 //! integrator under integer controls, make near-duplicate states and thus such ties likelier).
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
 use kiddo::SquaredEuclidean;
@@ -106,18 +106,18 @@ const SHARED_PER_BUCKET: usize = 2;
 /// A k-d tree (kiddo) answering exactly as [`LinearScan`] does (see the module docs).
 ///
 /// `B` is kiddo's bucket size. Points that would crowd one coordinate value on one axis
-/// (at least `B / 2` stored points with that value, possible on lattices and at equilibria)
-/// are kept in a small list scanned linearly instead, so kiddo never sees a bucket it cannot
-/// split.
+/// (`B / 2` stored points with that value already, as on lattices) are kept in a list scanned
+/// linearly instead, so kiddo never meets a bucket it cannot split. Exact duplicates are
+/// detected without a set of all points: a duplicate's coordinates all occur already, so only
+/// then is the tree queried for a point at distance zero.
 #[derive(Debug, Clone)]
 pub struct KdTreeIndex<const NX: usize, const B: usize = 32> {
     tree: kiddo::float::kdtree::KdTree<f64, u64, NX, B, u32>,
     inserted: usize,
-    /// Bit patterns of every distinct point stored (tree or overflow).
-    stored: HashSet<[u64; NX], BitsHash>,
-    /// Per axis: how many points in `tree` have each coordinate value.
+    duplicates: usize,
+    /// Per axis: how many points in `tree` have each coordinate value (bit pattern).
     axis_counts: [HashMap<u64, u32, BitsHash>; NX],
-    /// Points kept out of `tree` because their coordinate value is crowded.
+    /// Points kept out of `tree` because a coordinate value is crowded.
     overflow: Vec<(usize, [f64; NX])>,
 }
 
@@ -128,9 +128,9 @@ impl<const NX: usize, const B: usize> KdTreeIndex<NX, B> {
         m as u32
     };
 
-    /// Distinct points stored (exact duplicates are not stored).
-    pub fn distinct(&self) -> usize {
-        self.stored.len()
+    /// Exact duplicates seen (not stored: the earlier copy wins every tie).
+    pub fn duplicates(&self) -> usize {
+        self.duplicates
     }
 
     /// Points kept in the linearly scanned overflow list.
@@ -146,7 +146,7 @@ impl<const NX: usize, const B: usize> NearestIndex<NX> for KdTreeIndex<NX, B> {
         Self {
             tree,
             inserted: 0,
-            stored: HashSet::with_capacity_and_hasher(capacity, BitsHash::default()),
+            duplicates: 0,
             axis_counts: std::array::from_fn(|_| {
                 HashMap::with_capacity_and_hasher(capacity, BitsHash::default())
             }),
@@ -158,21 +158,29 @@ impl<const NX: usize, const B: usize> NearestIndex<NX> for KdTreeIndex<NX, B> {
     fn insert(&mut self, index: usize, x: &SVector<f64, NX>) {
         self.inserted += 1;
         let p = to_array(x);
-        let bits = p.map(f64::to_bits);
-        if !self.stored.insert(bits) {
-            return; // An exact duplicate: the stored copy has a lower index and wins ties.
-        }
-        let crowded = (0..NX).any(|i| {
-            self.axis_counts[i]
-                .get(&bits[i])
-                .is_some_and(|&c| c >= Self::MAX_SHARED)
+        let mut maps = self.axis_counts.iter_mut();
+        let counts: [&mut u32; NX] = std::array::from_fn(|i| {
+            maps.next()
+                .expect("one map per axis")
+                .entry(p[i].to_bits())
+                .or_insert(0)
         });
-        if crowded {
+        // A duplicate of a tree point has every coordinate value in the tree already. Distance
+        // zero means equal coordinates up to differences below 1e-154, which no query from a
+        // box of ordinary size can tell apart either.
+        if counts.iter().all(|c| **c > 0)
+            && self.tree.nearest_one::<SquaredEuclidean>(&p).distance == 0.0
+        {
+            self.duplicates += 1;
+            return;
+        }
+        if counts.iter().any(|c| **c >= Self::MAX_SHARED) {
+            // Duplicates of overflow points may land here too; harmless, the lower index wins.
             self.overflow.push((index, p));
             return;
         }
-        for (counts, b) in self.axis_counts.iter_mut().zip(bits) {
-            *counts.entry(b).or_insert(0) += 1;
+        for c in counts {
+            *c += 1;
         }
         self.tree.add(&p, index as u64);
     }
@@ -271,7 +279,7 @@ mod tests {
         let q = Vector2::new(0.1, 0.0);
         assert_eq!(lin.nearest(&q), 1);
         assert_eq!(kd.nearest(&q), 1);
-        assert_eq!(kd.distinct(), 2, "-0.0 and 0.0 are the same point");
+        assert_eq!(kd.duplicates(), 2, "-0.0 and 0.0 are the same point");
         assert_eq!(kd.len(), 4);
     }
 

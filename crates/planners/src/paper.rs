@@ -82,13 +82,14 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
         observer: &mut O,
     ) -> PlanResult<NX, NU> {
         match self.config.nearest {
-            NearestKind::Linear => self.run::<LinearScan<NX>, O>(x0, seed, observer),
-            NearestKind::KdTree => self.run::<KdTreeIndex<NX>, O>(x0, seed, observer),
+            NearestKind::Linear => self.plan_with::<LinearScan<NX>, O>(x0, seed, observer),
+            NearestKind::KdTree => self.plan_with::<KdTreeIndex<NX>, O>(x0, seed, observer),
         }
     }
 
-    /// The loop, generic over the nearest-neighbour index so each is monomorphised.
-    fn run<I: NearestIndex<NX>, O: Observer<NX, NU>>(
+    /// Plan with a nearest-neighbour index of the caller's choice (ignoring `config.nearest`),
+    /// e.g. a k-d tree with another bucket size. The loop is monomorphised per index type.
+    pub fn plan_with<I: NearestIndex<NX>, O: Observer<NX, NU>>(
         &self,
         x0: &SVector<f64, NX>,
         seed: u64,
