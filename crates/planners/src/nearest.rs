@@ -326,4 +326,31 @@ mod tests {
             );
         }
     }
+
+    proptest::proptest! {
+        /// Points on a coarse grid (many exact duplicates, many shared coordinate values) mixed
+        /// with random ones: the k-d index answers exactly as the linear scan.
+        #[test]
+        fn kd_equals_linear_with_duplicates_and_shared_coordinates(
+            grid in proptest::collection::vec((0u8..6, 0u8..6, proptest::bool::ANY), 1..600),
+            seed in proptest::prelude::any::<u64>(),
+        ) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let pts: Vec<_> = grid
+                .iter()
+                .map(|&(i, j, on_grid)| {
+                    if on_grid {
+                        Vector2::new(f64::from(i) / 4.0, f64::from(j) / 4.0)
+                    } else {
+                        Vector2::new(f64::from(i) / 4.0, rng.random::<f64>() * 1.5)
+                    }
+                })
+                .collect();
+            let (lin, kd) = both(&pts);
+            for _ in 0..200 {
+                let q = Vector2::new(rng.random::<f64>() * 1.5, rng.random::<f64>() * 1.5);
+                proptest::prop_assert_eq!(lin.nearest(&q), kd.nearest(&q));
+            }
+        }
+    }
 }

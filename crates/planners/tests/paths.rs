@@ -99,6 +99,15 @@ fn check_best_path(planner: &PaperPlanner<2, 1, ocp::Oscillator>, r: &PlanResult
     // The exact zero-order hold: within the integrator's error.
     let exact = p.propagator_with(IntegratorKind::Exact).unwrap();
     let z = exact.rollout(&best.states[0], &best.controls).unwrap();
+    let worst = z
+        .iter()
+        .zip(best.states.iter().zip(&best.costs))
+        .map(|((x, s), (bx, bs))| (x - bx).norm().max((s - bs).abs()))
+        .fold(0.0, f64::max);
+    eprintln!(
+        "{} steps: largest deviation from the exact re-simulation {worst:.2e}",
+        best.steps
+    );
     for (k, (x, s)) in z.iter().enumerate() {
         assert!(
             (x - best.states[k]).norm() <= tol,
