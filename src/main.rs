@@ -2,7 +2,9 @@
 //! against optimal-control references.
 
 mod cmd;
+mod compare;
 mod experiment;
+mod output;
 mod problem_path;
 mod progress;
 mod stats;
@@ -28,6 +30,9 @@ enum Command {
     Run(cmd::run::RunArgs),
     /// Run a named experiment of the problem file (many seeded trials) and summarise it.
     Experiment(cmd::experiment::ExperimentArgs),
+    /// The comparison: every experiment and planner against the references, with gaps,
+    /// checks, report files and a Rerun recording under reports/<problem>/.
+    Compare(compare::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +53,7 @@ fn main() -> ExitCode {
     let outcome = match &cli.command {
         Command::Run(args) => cmd::run::run(args),
         Command::Experiment(args) => cmd::experiment::run(args),
+        Command::Compare(args) => compare::run(args),
     };
     match outcome {
         Ok(code) => code,

@@ -1,0 +1,78 @@
+//! The gap checks of a problem file, evaluated on the comparison's results.
+
+use ocp::spec::{CheckMetric, CheckSpec};
+use serde::Serialize;
+
+use super::results::PlannerResult;
+
+/// One check and what was measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckOutcome {
+    /// The check as written in the problem file.
+    pub check: CheckSpec,
+    /// The measured value (None when nothing could be measured, e.g. no successful trial).
+    pub measured: Option<f64>,
+    /// Whether the measured value lies within the bounds.
+    pub passed: bool,
+}
+
+impl CheckOutcome {
+    /// A one-line description for terminals and reports.
+    pub fn describe(&self) -> String {
+        let c = &self.check;
+        let bound = match (c.min, c.max) {
+            (Some(lo), Some(hi)) => format!("in [{lo}, {hi}]"),
+            (Some(lo), None) => format!(">= {lo}"),
+            (None, Some(hi)) => format!("<= {hi}"),
+            (None, None) => "unbounded".into(),
+        };
+        let measured = self
+            .measured
+            .map_or("not measured".into(), |v| format!("{v:.6}"));
+        format!(
+            "{} {}/{}: {} = {} (must be {})",
+            if self.passed { "PASS" } else { "FAIL" },
+            c.experiment,
+            c.planner,
+            c.metric.name(),
+            measured,
+            bound
+        )
+    }
+}
+
+/// The value of `metric` for one planner's results.
+pub fn measure(metric: CheckMetric, r: &PlannerResult) -> Option<f64> {
+    match metric {
+        CheckMetric::SuccessRate => Some(r.summary.success.rate),
+        CheckMetric::MedianRatioOwn => r.gaps.ratio_own.map(|s| s.median),
+        CheckMetric::MinRatioOwn => r.gaps.ratio_own.map(|s| s.min),
+        CheckMetric::MaxRatioOwn => r.gaps.ratio_own.map(|s| s.max),
+        CheckMetric::MedianRatioBest => r.gaps.ratio_best.map(|s| s.median),
+        CheckMetric::MedianFirstCost => r.summary.first_cost.map(|s| s.median),
+        CheckMetric::MedianBestCost => r.summary.best_cost.map(|s| s.median),
+        CheckMetric::MeanFirstIteration => r.summary.first_iteration.map(|s| s.mean),
+    }
+}
+
+/// Evaluate every check against the results (found by experiment and planner name).
+pub fn evaluate<'a>(
+    checks: &[CheckSpec],
+    find: impl Fn(&str, &str) -> Option<&'a PlannerResult>,
+) -> Vec<CheckOutcome> {
+    checks
+        .iter()
+        .map(|check| {
+            let measured =
+                find(&check.experiment, &check.planner).and_then(|r| measure(check.metric, r));
+            let passed = measured.is_some_and(|v| {
+                check.min.is_none_or(|lo| v >= lo) && check.max.is_none_or(|hi| v <= hi)
+            });
+            CheckOutcome {
+                check: check.clone(),
+                measured,
+                passed,
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,108 @@
+//! Gaps: each successful trial's cost against the QP optimum at its own horizon and at the
+//! best horizon, from the same start, with the same goal ball and bounds.
+
+use std::collections::HashMap;
+
+use ocp::{Problem, System};
+use rayon::prelude::*;
+use reference::{QpOptions, Terminal};
+
+use super::results::TrialRow;
+use crate::experiment::TrialRecord;
+
+/// QP figures of one (start, N).
+#[derive(Debug, Clone)]
+struct OwnQp {
+    cost: Option<f64>,
+    status: String,
+}
+
+/// Best horizon of one start.
+#[derive(Debug, Clone, Copy)]
+struct Best {
+    steps: Option<usize>,
+    cost: Option<f64>,
+}
+
+fn start_key(start: &[f64]) -> Vec<u64> {
+    start.iter().map(|v| v.to_bits()).collect()
+}
+
+/// Add the gaps to every record (references solved in parallel, each distinct (start, N) and
+/// each distinct start once).
+pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    records: Vec<TrialRecord>,
+) -> anyhow::Result<Vec<TrialRow>> {
+    let terminal = Terminal::goal_ball(problem.goal_tol);
+    let options = QpOptions { state_box: true };
+    let n_max = problem.max_iter();
+    let start_of = |r: &TrialRecord| nalgebra::SVector::<f64, NX>::from_column_slice(&r.start);
+
+    let mut own_keys: Vec<(Vec<u64>, usize, usize)> = Vec::new(); // (start, N, record index)
+    let mut seen_own = HashMap::new();
+    let mut starts: Vec<(Vec<u64>, usize)> = Vec::new();
+    let mut seen_start = HashMap::new();
+    for (i, r) in records.iter().enumerate() {
+        let Some(n) = r.best_steps else { continue };
+        let key = start_key(&r.start);
+        if seen_own.insert((key.clone(), n), ()).is_none() {
+            own_keys.push((key.clone(), n, i));
+        }
+        if seen_start.insert(key.clone(), ()).is_none() {
+            starts.push((key, i));
+        }
+    }
+    let own: HashMap<(Vec<u64>, usize), OwnQp> = own_keys
+        .par_iter()
+        .map(|(key, n, i)| {
+            let p = problem.with_start(start_of(&records[*i]));
+            let qp = reference::solve_qp(&p, *n, terminal, options)?;
+            Ok((
+                (key.clone(), *n),
+                OwnQp {
+                    cost: qp.cost.filter(|_| qp.status.is_solved()),
+                    status: qp.status.name().to_string(),
+                },
+            ))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let best: HashMap<Vec<u64>, Best> = starts
+        .par_iter()
+        .map(|(key, i)| {
+            let p = problem.with_start(start_of(&records[*i]));
+            let b = reference::best_horizon(&p, n_max, terminal, options)?;
+            Ok((
+                key.clone(),
+                Best {
+                    steps: b.best_steps,
+                    cost: b.cost.filter(|_| b.status.is_solved()),
+                },
+            ))
+        })
+        .collect::<anyhow::Result<_>>()?;
+
+    Ok(records
+        .into_iter()
+        .map(|record| {
+            let key = start_key(&record.start);
+            let own_qp = record.best_steps.and_then(|n| own.get(&(key.clone(), n)));
+            let best = record.best_steps.and(best.get(&key)).copied();
+            let ratio = |j: Option<f64>| match (record.best_cost, j) {
+                (Some(c), Some(j)) if j > 0.0 => Some(c / j),
+                _ => None,
+            };
+            let qp_own = own_qp.and_then(|q| q.cost);
+            let qp_best = best.and_then(|b| b.cost);
+            TrialRow {
+                qp_own,
+                qp_own_status: own_qp.map(|q| q.status.clone()),
+                ratio_own: ratio(qp_own),
+                best_horizon_steps: best.and_then(|b| b.steps),
+                qp_best,
+                ratio_best: ratio(qp_best),
+                record,
+            }
+        })
+        .collect())
+}

@@ -1,0 +1,399 @@
+//! `rrt-control compare`: every experiment of a problem file for every planner it lists, the
+//! references at each successful trial's own horizon and at the best horizon, the gaps, the
+//! gap checks, and the report files and Rerun recording under `reports/<problem>/`.
+
+mod checks;
+mod figures;
+mod gaps;
+mod pmp;
+mod recording;
+mod report;
+mod results;
+mod showcase;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use ocp::spec::StartsSpec;
+use ocp::{Problem, ProblemDefinition, with_problem};
+
+use self::pmp::PontryaginReference;
+use self::report::{CompareSummary, Versions};
+use self::results::{ExperimentResult, GapSummary, PlannerResult, StageTime, TrialRow};
+use crate::experiment::{
+    PlannerSummary, experiment_planners, planner_config, record, run_planner_trials, trial_setups,
+};
+use crate::output::write_atomic;
+use crate::progress::Progress;
+use crate::stats::Summary;
+
+/// Arguments of `compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// Problem file, or a name in problems/ (e.g. `oscillator`).
+    pub problem: String,
+    /// Output directory (default: reports/<problem>/).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Trials per planner in every experiment (default: each experiment's `trials`).
+    #[arg(long)]
+    pub trials: Option<u32>,
+    /// Exit non-zero, naming each failure, when a gap check of the problem file fails.
+    #[arg(long)]
+    pub check: bool,
+    /// Do not write the Rerun recording.
+    #[arg(long)]
+    pub no_rrd: bool,
+    /// No progress output.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Run `compare`.
+pub fn run(args: &CompareArgs) -> Result<ExitCode> {
+    let def = crate::cmd::load(&args.problem)?;
+    with_problem!(&def.problem, p => compare(&def, p, args))
+}
+
+struct Stages(Vec<StageTime>, Instant);
+
+impl Stages {
+    fn lap(&mut self, stage: &str) {
+        let now = Instant::now();
+        self.0.push(StageTime {
+            stage: stage.into(),
+            seconds: (now - self.1).as_secs_f64(),
+        });
+        self.1 = now;
+    }
+}
+
+fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
+    def: &ProblemDefinition,
+    problem: &Problem<NX, NU, S>,
+    args: &CompareArgs,
+) -> Result<ExitCode> {
+    let started = Instant::now();
+    let mut stages = Stages(Vec::new(), started);
+    let out_dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("reports").join(&def.name));
+    if let Some(0) = args.trials {
+        anyhow::bail!("--trials must be at least 1");
+    }
+
+    // 1. Trials of every planner in every experiment.
+    let mut rows_by_exp = Vec::new();
+    for (exp_name, exp) in &def.spec.experiments {
+        let trials = args.trials.unwrap_or(exp.trials);
+        let setups = trial_setups(problem, exp, u64::from(trials));
+        let mut records = Vec::new();
+        for name in experiment_planners(def, exp) {
+            let config = planner_config(def, problem, &name)?;
+            let progress = Progress::new(
+                &format!("{exp_name}/{name}"),
+                setups.len() as u64,
+                args.quiet,
+            );
+            records.extend(run_planner_trials(
+                problem,
+                &config,
+                &setups,
+                &progress,
+                |s, r, t| record(exp_name, &name, s, r, t),
+            )?);
+            progress.finish();
+        }
+        rows_by_exp.push((exp_name.clone(), exp, trials, setups, records));
+    }
+    stages.lap("planner trials");
+
+    // 2. Gaps to the QP at each trial's own horizon and at the best horizon.
+    let mut rows: Vec<TrialRow> = Vec::new();
+    let mut experiments = Vec::new();
+    for (exp_name, exp, trials, _, records) in &rows_by_exp {
+        let exp_rows = gaps::with_gaps(problem, records.clone())
+            .with_context(|| format!("references for experiment `{exp_name}`"))?;
+        let planners = experiment_planners(def, exp)
+            .iter()
+            .map(|name| planner_result(exp_name, name, &exp_rows))
+            .collect();
+        experiments.push(ExperimentResult {
+            name: exp_name.clone(),
+            description: exp.description.clone(),
+            starts: match exp.starts {
+                StartsSpec::X0 => "x0".into(),
+                StartsSpec::Uniform => "uniform".into(),
+            },
+            trials: *trials,
+            seed: exp.seed,
+            paper: exp.paper.clone(),
+            planners,
+        });
+        rows.extend(exp_rows);
+    }
+    stages.lap("references and gaps");
+
+    // 3. Checks.
+    let checks = checks::evaluate(&def.spec.checks, |e, p| {
+        experiments
+            .iter()
+            .find(|x| x.name == e)
+            .and_then(|x| x.planners.iter().find(|r| r.summary.planner == p))
+    });
+
+    // 4. The showcase run: figures and the recording.
+    let mut files = vec![
+        "report.md".to_string(),
+        "trials.csv".into(),
+        "summary.json".into(),
+    ];
+    let showcase_pick = rows_by_exp
+        .iter()
+        .find(|(_, e, ..)| e.starts == StartsSpec::X0)
+        .or(rows_by_exp.first())
+        .and_then(|(name, exp, _, setups, records)| {
+            let planners = experiment_planners(def, exp);
+            let first = planners.first()?;
+            let k = records
+                .iter()
+                .find(|r| &r.planner == first && r.success)
+                .map(|r| r.trial)?;
+            Some((name.clone(), planners, setups[k as usize]))
+        });
+    let mut svgs: Vec<(String, String)> = Vec::new();
+    let mut showcase_desc = None;
+    let rrd_name = format!("{}.rrd", def.name);
+    let mut rrd_recording = None;
+    if let Some((exp_name, planner_names, setup)) = &showcase_pick {
+        let configs = planner_names
+            .iter()
+            .map(|n| Ok((n.clone(), planner_config(def, problem, n)?)))
+            .collect::<Result<Vec<_>>>()?;
+        let p = problem.with_start(setup.start);
+        let rec = if args.no_rrd {
+            None
+        } else {
+            Some(viz::ComparisonRecording::create(
+                &format!("rrt-control/{}", def.name),
+                out_dir.join(&rrd_name),
+            )?)
+        };
+        let runs = showcase::run_planners(
+            problem,
+            &configs,
+            setup,
+            |name| {
+                recording::MaybeRecorder(
+                    rec.as_ref()
+                        .map(|r| recording::recorder(r.stream(), &p, name, problem.max_iter())),
+                )
+            },
+            |observer| {
+                if let Some(r) = observer.0 {
+                    r.finish()?;
+                }
+                Ok(())
+            },
+        )?;
+        let n = runs
+            .first()
+            .and_then(|r| r.result.best.as_ref())
+            .map(|b| b.steps)
+            .context("the showcase trial has no path")?;
+        let refs = showcase::references(problem, setup.start, n)?;
+        let desc = showcase::describe(exp_name, setup, &runs, &refs);
+        if let Some(rec) = &rec {
+            recording::log_static(rec.stream(), &p, &refs, &showcase_markdown(def, &desc))?;
+        }
+        svgs.push(("phase.svg".into(), figures::phase_svg(&p, &runs[0], &refs)?));
+        svgs.push((
+            "controls.svg".into(),
+            figures::controls_svg(&p, &runs, &refs)?,
+        ));
+        showcase_desc = Some(desc);
+        rrd_recording = rec;
+    }
+    let groups: Vec<(String, String)> = experiments
+        .iter()
+        .flat_map(|e| {
+            e.planners
+                .iter()
+                .map(|p| (e.name.clone(), p.summary.planner.clone()))
+        })
+        .collect();
+    svgs.push((
+        "ratios_own.svg".into(),
+        figures::ratios_svg(&rows, &groups, false)?,
+    ));
+    svgs.push((
+        "ratios_best.svg".into(),
+        figures::ratios_svg(&rows, &groups, true)?,
+    ));
+    files.extend(svgs.iter().map(|(n, _)| n.clone()));
+    if rrd_recording.is_some() {
+        files.push(rrd_name.clone());
+    }
+    stages.lap("showcase, figures and recording");
+
+    // 5. Files, each whole.
+    for (name, svg) in &svgs {
+        write_atomic(&out_dir.join(name), svg.as_bytes())?;
+    }
+    if let Some(rec) = rrd_recording {
+        rec.finish()?;
+    }
+    write_atomic(&out_dir.join("trials.csv"), &report::trials_csv(&rows)?)?;
+    stages.lap("writing files");
+    stages.0.push(StageTime {
+        stage: "total".into(),
+        seconds: started.elapsed().as_secs_f64(),
+    });
+    let summary = CompareSummary {
+        problem: def.name.clone(),
+        file: def.file.display().to_string(),
+        spec: def.spec.clone(),
+        versions: Versions::current(),
+        experiments,
+        showcase: showcase_desc,
+        checks,
+        timings: stages.0,
+        files,
+    };
+    write_atomic(
+        &out_dir.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    let command = format!("rrt-control compare {}", args.problem);
+    write_atomic(
+        &out_dir.join("report.md"),
+        report::report_markdown(&summary, &command).as_bytes(),
+    )?;
+
+    print!("{}", terminal_table(&summary));
+    println!(
+        "wrote {}/ ({})",
+        out_dir.display(),
+        summary.files.join(", ")
+    );
+    let failed: Vec<_> = summary.checks.iter().filter(|c| !c.passed).collect();
+    if args.check && !failed.is_empty() {
+        for c in &failed {
+            eprintln!("check failed: {}", c.describe());
+        }
+        return Ok(ExitCode::FAILURE);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn planner_result(exp: &str, planner: &str, rows: &[TrialRow]) -> PlannerResult {
+    let mine: Vec<&TrialRow> = rows
+        .iter()
+        .filter(|r| r.record.planner == planner)
+        .collect();
+    let records: Vec<_> = mine.iter().map(|r| r.record.clone()).collect();
+    let col = |f: fn(&TrialRow) -> Option<f64>| {
+        Summary::of(&mine.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
+    };
+    PlannerResult {
+        summary: PlannerSummary::of(exp, planner, &records),
+        gaps: GapSummary {
+            ratio_own: col(|r| r.ratio_own),
+            ratio_best: col(|r| r.ratio_best),
+            qp_own_unsolved: mine
+                .iter()
+                .filter(|r| r.record.success && r.qp_own.is_none())
+                .count(),
+        },
+    }
+}
+
+fn showcase_markdown(def: &ProblemDefinition, s: &results::ShowcaseRun) -> String {
+    let mut md = format!(
+        "# {}\n\nShowcase: experiment `{}`, trial {}, seed {}.\n\n| planner | steps | J |\n|---|---:|---:|\n",
+        def.name, s.experiment, s.trial, s.seed
+    );
+    for (name, steps, cost, _) in &s.paths {
+        md.push_str(&format!(
+            "| {name} | {} | {} |\n",
+            steps.map_or("-".into(), |v| v.to_string()),
+            crate::cmd::opt(*cost, 4)
+        ));
+    }
+    md.push_str("\n| reference | terminal | N | J* |\n|---|---|---:|---:|\n");
+    for r in &s.references {
+        md.push_str(&format!(
+            "| {} | {} | {} | {} |\n",
+            r.solver,
+            r.terminal,
+            r.steps,
+            crate::cmd::opt(r.cost, 6)
+        ));
+    }
+    md
+}
+
+/// The terminal summary: per experiment and planner, success, cost and gaps; then checks.
+fn terminal_table(s: &CompareSummary) -> String {
+    use crate::cmd::opt;
+    let mut out = String::new();
+    for e in &s.experiments {
+        out.push_str(&format!(
+            "experiment `{}` ({} trials per planner, seed {})\n",
+            e.name, e.trials, e.seed
+        ));
+        out.push_str(&format!(
+            "  {:<16} {:>17} {:>9} {:>7} {:>8} {:>13} {:>13}\n",
+            "planner",
+            "success (95% CI)",
+            "it. mean",
+            "steps",
+            "J med",
+            "ratio own med",
+            "ratio best med"
+        ));
+        for p in &e.planners {
+            let m = &p.summary;
+            out.push_str(&format!(
+                "  {:<16} {:>17} {:>9} {:>7} {:>8} {:>13} {:>13}\n",
+                m.planner,
+                format!(
+                    "{:.1}% ({:.0}-{:.0})",
+                    100.0 * m.success.rate,
+                    100.0 * m.success.lower,
+                    100.0 * m.success.upper
+                ),
+                opt(m.first_iteration.map(|v| v.mean), 1),
+                opt(m.first_steps.map(|v| v.mean), 1),
+                opt(m.best_cost.map(|v| v.median), 3),
+                opt(p.gaps.ratio_own.map(|v| v.median), 3),
+                opt(p.gaps.ratio_best.map(|v| v.median), 1),
+            ));
+        }
+        if let Some(p) = &e.paper {
+            out.push_str(&format!(
+                "  {:<16} {:>17} {:>9} {:>7} {:>8}\n",
+                "(the paper)",
+                p.success_rate
+                    .map_or("-".into(), |r| format!("{:.0}%", 100.0 * r)),
+                opt(p.iterations, 0),
+                opt(p.steps, 0),
+                opt(p.cost, 3)
+            ));
+        }
+    }
+    for c in &s.checks {
+        out.push_str(&format!("{}\n", c.describe()));
+    }
+    let total = s
+        .timings
+        .iter()
+        .find(|t| t.stage == "total")
+        .map_or(0.0, |t| t.seconds);
+    out.push_str(&format!("total {total:.2} s\n"));
+    out
+}

@@ -1,0 +1,26 @@
+//! Which systems have a Pontryagin reference: the oscillator family has one; others do not.
+
+use ocp::{Oscillator, Problem, System};
+use reference::{PmpSolution, ReferenceError, Terminal};
+
+/// A system for which the comparison can ask for a Pontryagin optimum.
+pub trait PontryaginReference<const NX: usize, const NU: usize>: System<NX, NU> {
+    /// The Pontryagin optimum over horizon `t`, or None when the system has no such reference.
+    fn pontryagin(
+        _problem: &Problem<NX, NU, Self>,
+        _t: f64,
+        _terminal: Terminal,
+    ) -> Option<Result<PmpSolution, ReferenceError>> {
+        None
+    }
+}
+
+impl PontryaginReference<2, 1> for Oscillator {
+    fn pontryagin(
+        problem: &Problem<2, 1, Self>,
+        t: f64,
+        terminal: Terminal,
+    ) -> Option<Result<PmpSolution, ReferenceError>> {
+        Some(reference::solve_pmp(problem, t, terminal))
+    }
+}

@@ -1,0 +1,78 @@
+//! The comparison's Rerun recording: scene, tree growth through the planners' observer,
+//! references, controls, cost and gap series, and the blueprint (all in `viz`).
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+
+use ocp::{Problem, System};
+use planners::{Observer, PlannerEvent};
+use reference::{QpOptions, Terminal};
+use viz::rerun::RecordingStream;
+use viz::series::{Interpolation, zoh_samples};
+use viz::{Axes, TreeRecorder};
+
+use super::showcase::ShowcaseReferences;
+
+/// A recorder, or nothing when no recording is written.
+pub struct MaybeRecorder<'a>(pub Option<TreeRecorder<'a>>);
+
+impl<const NX: usize, const NU: usize> Observer<NX, NU> for MaybeRecorder<'_> {
+    fn observe(&mut self, event: &PlannerEvent<'_, NX, NU>) {
+        if let Some(r) = &mut self.0 {
+            r.observe(event);
+        }
+    }
+}
+
+/// A tree recorder for `planner` whose gap series is J / J*_QP(N) from `problem`'s start.
+pub fn recorder<'a, const NX: usize, const NU: usize, S: System<NX, NU>>(
+    rec: &'a RecordingStream,
+    problem: &'a Problem<NX, NU, S>,
+    planner: &str,
+    max_iter: usize,
+) -> TreeRecorder<'a> {
+    let cache: RefCell<HashMap<usize, Option<f64>>> = RefCell::new(HashMap::new());
+    let ball = Terminal::goal_ball(problem.goal_tol);
+    TreeRecorder::new(rec, planner, max_iter)
+        .with_axes(Axes { x: 0, y: 1 })
+        .with_dt(problem.dt)
+        .with_reference_cost(move |n| {
+            *cache.borrow_mut().entry(n).or_insert_with(|| {
+                reference::solve_qp(problem, n, ball, QpOptions { state_box: true })
+                    .ok()
+                    .filter(|q| q.status.is_solved())
+                    .and_then(|q| q.cost)
+            })
+        })
+}
+
+/// Log the static scene and the reference trajectories and controls.
+pub fn log_static<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    rec: &RecordingStream,
+    problem: &Problem<NX, NU, S>,
+    refs: &ShowcaseReferences<NX, NU>,
+    summary_markdown: &str,
+) -> anyhow::Result<()> {
+    viz::scene::log_scene(rec, &viz::problem::scene_of(problem, Axes { x: 0, y: 1 }))?;
+    if let Some(p) = refs.pmp_ball.as_ref().filter(|p| p.status.is_solved()) {
+        let pts: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.x[0], s.x[1]]).collect();
+        viz::scene::log_reference_trajectory(rec, "pontryagin", &pts)?;
+        let u: Vec<(f64, f64)> = p.samples.iter().map(|s| (s.t, s.u)).collect();
+        viz::series::log_control_series(rec, "pontryagin", &u, Interpolation::Linear)?;
+    }
+    for (name, q) in [("qp", &refs.qp_ball), ("qp_best_horizon", &refs.qp_best)] {
+        if let Some(q) = q.as_ref().filter(|q| q.status.is_solved()) {
+            let pts: Vec<[f64; 2]> = q.states.iter().map(|x| [x[0], x[1]]).collect();
+            viz::scene::log_reference_trajectory(rec, name, &pts)?;
+            let u: Vec<f64> = q.controls.iter().map(|u| u[0]).collect();
+            viz::series::log_control_series(
+                rec,
+                name,
+                &zoh_samples(problem.dt, &u),
+                Interpolation::StepAfter,
+            )?;
+        }
+    }
+    viz::scene::log_summary(rec, summary_markdown)?;
+    Ok(())
+}

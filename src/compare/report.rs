@@ -1,0 +1,377 @@
+//! report.md, trials.csv and summary.json.
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use super::checks::CheckOutcome;
+use super::results::{ExperimentResult, ShowcaseRun, StageTime, TrialRow};
+use crate::cmd::opt;
+use crate::stats::Summary;
+
+/// Everything summary.json holds (and report.md shows).
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareSummary {
+    /// Problem name.
+    pub problem: String,
+    /// Problem file.
+    pub file: String,
+    /// The problem file's parameters, as parsed.
+    pub spec: ocp::spec::ProblemFile,
+    /// Versions of the tool and the solvers.
+    pub versions: Versions,
+    /// Per experiment and planner.
+    pub experiments: Vec<ExperimentResult>,
+    /// The run shown in the figures and the recording.
+    pub showcase: Option<ShowcaseRun>,
+    /// Gap checks.
+    pub checks: Vec<CheckOutcome>,
+    /// Wall time per stage.
+    pub timings: Vec<StageTime>,
+    /// Output files written (relative to the output directory).
+    pub files: Vec<String>,
+}
+
+/// Versions that the numbers depend on.
+#[derive(Debug, Clone, Serialize)]
+pub struct Versions {
+    /// rrt-control.
+    pub rrt_control: String,
+    /// clarabel (the QP reference).
+    pub clarabel: String,
+    /// ode_solvers (the dopri5 and rk4 integrators).
+    pub ode_solvers: String,
+    /// rerun (the recording format).
+    pub rerun: String,
+}
+
+impl Versions {
+    /// The versions this binary was built with.
+    pub fn current() -> Self {
+        Self {
+            rrt_control: env!("CARGO_PKG_VERSION").into(),
+            clarabel: "0.11.1".into(),
+            ode_solvers: "0.6.2".into(),
+            rerun: "0.36.3".into(),
+        }
+    }
+}
+
+/// Column names of trials.csv.
+pub const CSV_HEADER: &[&str] = &[
+    "experiment",
+    "planner",
+    "trial",
+    "seed",
+    "start",
+    "success",
+    "first_iteration",
+    "first_steps",
+    "first_cost",
+    "best_steps",
+    "best_cost",
+    "iterations",
+    "tree_nodes",
+    "qp_own_cost",
+    "qp_own_status",
+    "ratio_own",
+    "best_horizon_steps",
+    "qp_best_cost",
+    "ratio_best",
+    "plan_seconds",
+];
+
+fn cell<T: ToString>(v: Option<T>) -> String {
+    v.map_or_else(String::new, |v| v.to_string())
+}
+
+/// trials.csv: one row per trial (floats in full precision, empty cells for missing values).
+pub fn trials_csv(rows: &[TrialRow]) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(CSV_HEADER)?;
+    for row in rows {
+        let r = &row.record;
+        let start: Vec<String> = r.start.iter().map(|v| v.to_string()).collect();
+        w.write_record([
+            r.experiment.clone(),
+            r.planner.clone(),
+            r.trial.to_string(),
+            r.seed.to_string(),
+            start.join(" "),
+            r.success.to_string(),
+            cell(r.first_iteration),
+            cell(r.first_steps),
+            cell(r.first_cost),
+            cell(r.best_steps),
+            cell(r.best_cost),
+            r.iterations.to_string(),
+            r.tree_nodes.to_string(),
+            cell(row.qp_own),
+            row.qp_own_status.clone().unwrap_or_default(),
+            cell(row.ratio_own),
+            cell(row.best_horizon_steps),
+            cell(row.qp_best),
+            cell(row.ratio_best),
+            format!("{:.6}", r.seconds),
+        ])?;
+    }
+    Ok(w.into_inner()?)
+}
+
+fn summary_cells(s: Option<&Summary>, digits: usize) -> String {
+    match s {
+        Some(s) => format!(
+            "{} | {} | {} | {} | {}",
+            opt(Some(s.median), digits),
+            opt(Some(s.q1), digits),
+            opt(Some(s.q3), digits),
+            opt(Some(s.min), digits),
+            opt(Some(s.max), digits)
+        ),
+        None => "- | - | - | - | -".into(),
+    }
+}
+
+/// report.md.
+pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "# Comparison: `{}`\n", s.problem);
+    if let Some(d) = &s.spec.description {
+        let _ = writeln!(md, "{d}\n");
+    }
+    let _ = writeln!(
+        md,
+        "Written by `{command}` (rrt-control {}). Every number below comes from that command; \
+         trials.csv has one row per trial and summary.json all of this page.\n",
+        s.versions.rrt_control
+    );
+
+    let _ = writeln!(md, "## The paper's figures beside ours\n");
+    let _ = writeln!(
+        md,
+        "Iterations, steps and J are those of the first solution, over successful trials \
+         (mean; median in parentheses). Success is within the iteration budget, with its 95% \
+         Wilson interval.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| experiment | planner | trials | success (95% CI) | iterations | steps | J |"
+    );
+    let _ = writeln!(md, "|---|---|---:|---|---:|---:|---:|");
+    for e in &s.experiments {
+        for p in &e.planners {
+            let m = &p.summary;
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {:.1}% ({:.1}–{:.1}) | {} ({}) | {} ({}) | {} ({}) |",
+                e.name,
+                m.planner,
+                m.success.trials,
+                100.0 * m.success.rate,
+                100.0 * m.success.lower,
+                100.0 * m.success.upper,
+                opt(m.first_iteration.map(|v| v.mean), 1),
+                opt(m.first_iteration.map(|v| v.median), 0),
+                opt(m.first_steps.map(|v| v.mean), 1),
+                opt(m.first_steps.map(|v| v.median), 0),
+                opt(m.first_cost.map(|v| v.mean), 3),
+                opt(m.first_cost.map(|v| v.median), 3),
+            );
+        }
+        if let Some(p) = &e.paper {
+            let _ = writeln!(
+                md,
+                "| {} | **the paper** | {} | {} | {} | {} | {} |",
+                e.name,
+                p.trials.map_or("-".into(), |t| t.to_string()),
+                p.success_rate
+                    .map_or("-".into(), |r| format!("{:.0}%", 100.0 * r)),
+                opt(p.iterations, 0),
+                opt(p.steps, 0),
+                opt(p.cost, 3),
+            );
+        }
+    }
+
+    let _ = writeln!(md, "\n## Gaps to the QP optimum\n");
+    let _ = writeln!(
+        md,
+        "ratio = J_tree / J*_QP from the same start, with the same dt, goal ball and bounds. \
+         *Own horizon*: the QP over the path's own N steps — a true lower bound, so every \
+         ratio is >= 1 up to integration error. *Best horizon*: the QP at the N* <= max_iter \
+         that minimises J*; a planner that keeps its paths short is far from it.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| experiment | planner | horizon | median | q1 | q3 | min | max | n |"
+    );
+    let _ = writeln!(md, "|---|---|---|---:|---:|---:|---:|---:|---:|");
+    for e in &s.experiments {
+        for p in &e.planners {
+            for (label, sum) in [
+                ("own N", &p.gaps.ratio_own),
+                ("best N*", &p.gaps.ratio_best),
+            ] {
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | {} | {} |",
+                    e.name,
+                    p.summary.planner,
+                    label,
+                    summary_cells(sum.as_ref(), 3),
+                    sum.map_or(0, |s| s.n)
+                );
+            }
+        }
+    }
+    if s.experiments
+        .iter()
+        .flat_map(|e| &e.planners)
+        .any(|p| p.gaps.qp_own_unsolved > 0)
+    {
+        let _ = writeln!(
+            md,
+            "\nSome own-horizon QPs were not solved; see trials.csv (`qp_own_status`)."
+        );
+    }
+
+    if let Some(show) = &s.showcase {
+        let _ = writeln!(md, "\n## The showcase run and its references\n");
+        let start: Vec<String> = show.start.iter().map(|v| format!("{v:.3}")).collect();
+        let _ = writeln!(
+            md,
+            "Experiment `{}`, trial {} (planner seed {}), start ({}). Figures and the recording \
+             show this run.\n",
+            show.experiment,
+            show.trial,
+            show.seed,
+            start.join(", ")
+        );
+        let _ = writeln!(md, "| planner | first solution at iteration | steps | J |");
+        let _ = writeln!(md, "|---|---:|---:|---:|");
+        for (name, steps, cost, first) in &show.paths {
+            let _ = writeln!(
+                md,
+                "| {name} | {} | {} | {} |",
+                cell(*first),
+                cell(*steps),
+                opt(*cost, 4)
+            );
+        }
+        let _ = writeln!(
+            md,
+            "\n| reference | terminal | N | T [s] | status | J* | max \\|u\\| | solve time |"
+        );
+        let _ = writeln!(md, "|---|---|---:|---:|---|---:|---:|---:|");
+        for r in &show.references {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {:.2} | {} | {} | {} | {:.2} ms |",
+                r.solver,
+                r.terminal,
+                r.steps,
+                r.horizon,
+                r.status,
+                opt(r.cost, 6),
+                opt(r.max_abs_control, 3),
+                1e3 * r.solve_seconds
+            );
+        }
+    }
+
+    let _ = writeln!(md, "\n## Figures\n");
+    for f in s.files.iter().filter(|f| f.ends_with(".svg")) {
+        let _ = writeln!(md, "![{f}]({f})\n");
+    }
+    if let Some(rrd) = s.files.iter().find(|f| f.ends_with(".rrd")) {
+        let _ = writeln!(
+            md,
+            "The Rerun recording `{rrd}` (git-ignored) animates the tree on the `iteration` \
+             timeline: `rerun {rrd}` after `pip install rerun-sdk=={}`.\n",
+            s.versions.rerun
+        );
+    }
+
+    let _ = writeln!(md, "## Gap checks\n");
+    if s.checks.is_empty() {
+        let _ = writeln!(md, "The problem file defines no checks.\n");
+    } else {
+        let _ = writeln!(
+            md,
+            "| result | experiment | planner | metric | measured | bound | why |"
+        );
+        let _ = writeln!(md, "|---|---|---|---|---:|---|---|");
+        for c in &s.checks {
+            let k = &c.check;
+            let bound = match (k.min, k.max) {
+                (Some(lo), Some(hi)) => format!("[{lo}, {hi}]"),
+                (Some(lo), None) => format!(">= {lo}"),
+                (None, Some(hi)) => format!("<= {hi}"),
+                (None, None) => "-".into(),
+            };
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {} |",
+                if c.passed { "pass" } else { "**FAIL**" },
+                k.experiment,
+                k.planner,
+                k.metric.name(),
+                opt(c.measured, 6),
+                bound,
+                k.reason.clone().unwrap_or_default()
+            );
+        }
+    }
+
+    let _ = writeln!(md, "\n## The problem\n");
+    let p = &s.spec.problem;
+    let _ = writeln!(md, "- file: `{}`; system: `{:?}`", s.file, s.spec.system);
+    let _ = writeln!(
+        md,
+        "- x0 = {:?}, goal = {:?}, goal_tol = {}, state box {:?}..{:?}, u in {:?}..{:?}",
+        p.x0, p.goal, p.goal_tol, p.state_min, p.state_max, p.u_min, p.u_max
+    );
+    let _ = writeln!(
+        md,
+        "- dt = {}, t_max = {} (max_iter = floor(t_max / dt)), integrator `{}`",
+        p.dt,
+        p.t_max,
+        s.spec.integrator.name()
+    );
+    for (name, planner) in &s.spec.planners {
+        let _ = writeln!(md, "- planner `{name}`: {planner:?}");
+    }
+    for e in &s.experiments {
+        let _ = writeln!(
+            md,
+            "- experiment `{}`: starts `{}`, {} trials, seed {}{}",
+            e.name,
+            e.starts,
+            e.trials,
+            e.seed,
+            e.description
+                .as_ref()
+                .map_or(String::new(), |d| format!(" — {d}"))
+        );
+    }
+    if !s.spec.assumptions.is_empty() {
+        let _ = writeln!(md, "\nAssumptions where the source is silent:\n");
+        for (k, v) in &s.spec.assumptions {
+            let _ = writeln!(md, "- `{k}`: {v}");
+        }
+    }
+
+    let _ = writeln!(md, "\n## Versions and timings\n");
+    let v = &s.versions;
+    let _ = writeln!(
+        md,
+        "rrt-control {}, clarabel {}, ode_solvers {}, rerun {}.\n",
+        v.rrt_control, v.clarabel, v.ode_solvers, v.rerun
+    );
+    let _ = writeln!(md, "| stage | wall time |");
+    let _ = writeln!(md, "|---|---:|");
+    for t in &s.timings {
+        let _ = writeln!(md, "| {} | {:.2} s |", t.stage, t.seconds);
+    }
+    md
+}

@@ -1,0 +1,112 @@
+//! The comparison's results: what report.md, trials.csv, summary.json and the terminal show.
+
+use serde::Serialize;
+
+use crate::experiment::{PlannerSummary, TrialRecord};
+use crate::stats::Summary;
+
+/// One trial with its gaps to the references.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrialRow {
+    /// The planner's outcome.
+    pub record: TrialRecord,
+    /// J*_QP at the path's own N steps, same start, goal ball and bounds.
+    pub qp_own: Option<f64>,
+    /// Status of that QP (when one was solved).
+    pub qp_own_status: Option<String>,
+    /// J_tree / J*_QP(N own).
+    pub ratio_own: Option<f64>,
+    /// The best horizon N* <= max_iter from the same start.
+    pub best_horizon_steps: Option<usize>,
+    /// J*_QP(N*).
+    pub qp_best: Option<f64>,
+    /// J_tree / J*_QP(N*).
+    pub ratio_best: Option<f64>,
+}
+
+/// Gap statistics of one planner in one experiment.
+#[derive(Debug, Clone, Serialize)]
+pub struct GapSummary {
+    /// Ratio at the path's own horizon, over successful trials.
+    pub ratio_own: Option<Summary>,
+    /// Ratio against the best horizon.
+    pub ratio_best: Option<Summary>,
+    /// Successful trials whose own-horizon QP was not solved (should be 0: the tree path is
+    /// itself feasible for it).
+    pub qp_own_unsolved: usize,
+}
+
+/// One planner in one experiment.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlannerResult {
+    /// Success, iterations, steps, cost.
+    pub summary: PlannerSummary,
+    /// Gaps to the QP reference.
+    pub gaps: GapSummary,
+}
+
+/// One experiment.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExperimentResult {
+    /// Its name.
+    pub name: String,
+    /// What it measures.
+    pub description: Option<String>,
+    /// `x0` or `uniform`.
+    pub starts: String,
+    /// Trials per planner.
+    pub trials: u32,
+    /// Experiment seed.
+    pub seed: u64,
+    /// The paper's figures, when it reports some.
+    pub paper: Option<ocp::spec::PaperFigures>,
+    /// One entry per planner.
+    pub planners: Vec<PlannerResult>,
+}
+
+/// A reference solve shown in the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReferenceValue {
+    /// `pmp` or `qp`.
+    pub solver: String,
+    /// `exact` or `ball`.
+    pub terminal: String,
+    /// Steps N (QP) or N dt = T (Pontryagin).
+    pub steps: usize,
+    /// Horizon T = N dt.
+    pub horizon: f64,
+    /// Outcome.
+    pub status: String,
+    /// J*.
+    pub cost: Option<f64>,
+    /// max |u|.
+    pub max_abs_control: Option<f64>,
+    /// Solve time (s).
+    pub solve_seconds: f64,
+}
+
+/// The run shown in the figures and the recording.
+#[derive(Debug, Clone, Serialize)]
+pub struct ShowcaseRun {
+    /// Experiment it comes from.
+    pub experiment: String,
+    /// Trial index.
+    pub trial: u64,
+    /// Planner seed.
+    pub seed: u64,
+    /// Start state.
+    pub start: Vec<f64>,
+    /// (planner, steps, cost, first-solution iteration) of each planner's path.
+    pub paths: Vec<(String, Option<usize>, Option<f64>, Option<usize>)>,
+    /// References at the first planner's horizon, and the best horizon.
+    pub references: Vec<ReferenceValue>,
+}
+
+/// Time spent in one stage.
+#[derive(Debug, Clone, Serialize)]
+pub struct StageTime {
+    /// Stage name.
+    pub stage: String,
+    /// Seconds of wall time.
+    pub seconds: f64,
+}
