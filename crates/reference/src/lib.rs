@@ -26,6 +26,6 @@ pub mod terminal;
 pub use error::ReferenceError;
 pub use horizon::{BestHorizon, HorizonCheck, QpCache, best_horizon, unconstrained_costs};
 pub use pontryagin::{PmpMethod, PmpOptions, PmpSample, PmpSolution, solve_pmp, solve_pmp_with};
-pub use qp::{QpOptions, QpSolution, solve_qp};
+pub use qp::{Formulation, QpOptions, QpSolution, solve_qp};
 pub use status::Status;
 pub use terminal::Terminal;

@@ -7,7 +7,9 @@ mod common;
 use common::{oscillator, paper_problem};
 use nalgebra::{SMatrix, SVector, Vector2};
 use ocp::{BoxBounds, IntegratorKind, LinearForm, Problem, RunningCost, System};
-use reference::{QpOptions, Status, Terminal, solve_pmp, solve_qp, unconstrained_costs};
+use reference::{
+    Formulation, QpOptions, Status, Terminal, solve_pmp, solve_qp, unconstrained_costs,
+};
 
 /// Checks every constraint of a solved QP against the problem, to solver tolerance.
 fn assert_feasible<const NX: usize, const NU: usize, S: System<NX, NU>>(
@@ -50,6 +52,8 @@ fn paper_case_qp_is_feasible_and_resimulates_exactly() {
         for n in [10, 18, 40] {
             let sol = solve_qp(&p, n, terminal, QpOptions::default()).unwrap();
             assert_eq!(sol.status, Status::Solved);
+            // The state box is inactive: the screened condensed program is the optimum.
+            assert_eq!((sol.formulation, sol.solves), (Formulation::Condensed, 1));
             assert_feasible(&p, &sol);
             // Re-simulating the controls with ocp's exact integrator gives the QP's states
             // and its cost.
@@ -61,6 +65,46 @@ fn paper_case_qp_is_feasible_and_resimulates_exactly() {
             assert!((roll[n].1 - j).abs() < 1e-12 * j.max(1.0));
         }
     }
+}
+
+#[test]
+fn active_state_box_uses_the_sparse_program_and_resimulates_exactly() {
+    // From (1.5, 0) to (-1.5, 0) in 3.5 s: the free circle dips to x2 = -1.5; the box cuts it
+    // at -1.2, so the screened (condensed) optimum violates the box and the sparse QP runs.
+    let mut p = oscillator(1.0, [1.5, 0.0], [-1.5, 0.0], 3.0, 0.1);
+    let free = solve_qp(&p, 35, Terminal::Exact, QpOptions::default()).unwrap();
+    p.state_box = BoxBounds::new(Vector2::new(-2.0, -1.2), Vector2::new(2.0, 2.0));
+    let exact = p.propagator_with(IntegratorKind::Exact).unwrap();
+    for terminal in [Terminal::Exact, Terminal::Ball { tol: 0.1 }] {
+        let sol = solve_qp(&p, 35, terminal, QpOptions::default()).unwrap();
+        assert_eq!(
+            (sol.formulation, sol.solves),
+            (Formulation::Sparse, 2),
+            "{terminal:?}"
+        );
+        assert_feasible(&p, &sol);
+        let lowest = sol
+            .states
+            .iter()
+            .map(|x| x[1])
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (lowest + 1.2).abs() < 1e-7,
+            "the box is active: min x2 = {lowest}"
+        );
+        let roll = exact.rollout(&p.x0, &sol.controls).unwrap();
+        for (k, (x, _)) in roll.iter().enumerate() {
+            assert!((x - sol.states[k]).amax() < 1e-9, "k = {k}");
+        }
+        assert!((roll[35].1 - sol.cost.unwrap()).abs() < 1e-12);
+        if terminal == Terminal::Exact {
+            assert!(sol.cost.unwrap() > free.cost.unwrap());
+        }
+    }
+    // Without the box the condensed program alone is the QP.
+    let sol = solve_qp(&p, 35, Terminal::Exact, QpOptions { state_box: false }).unwrap();
+    assert_eq!((sol.formulation, sol.solves), (Formulation::Condensed, 1));
+    assert!((sol.cost.unwrap() - free.cost.unwrap()).abs() < 1e-9);
 }
 
 #[test]
@@ -229,6 +273,7 @@ fn out_of_reach_is_infeasible_for_both_references() {
     q.state_box = BoxBounds::new(Vector2::new(-2.0, -2.0), Vector2::new(2.0, 0.8));
     let boxed = solve_qp(&q, 18, Terminal::Exact, QpOptions::default()).unwrap();
     assert_eq!(boxed.status, Status::Infeasible);
+    assert_eq!((boxed.formulation, boxed.solves), (Formulation::Sparse, 2));
     let free = solve_qp(&q, 18, Terminal::Exact, QpOptions { state_box: false }).unwrap();
     assert_eq!(free.status, Status::Solved);
     // One step cannot hit a point of the plane exactly, but can reach a ball.
