@@ -11,6 +11,24 @@
 //!
 //! Every result carries a [`Status`]; an infeasible problem is a status, never an error.
 //! [`ReferenceError`] is for bad input only. Results are serde-serialisable.
+//!
+//! ```no_run
+//! # use std::path::Path;
+//! use reference::{QpCache, QpOptions, Terminal};
+//! let def = ocp::load_problem(Path::new("problems/oscillator.toml")).unwrap();
+//! let ocp::AnyProblem::Oscillator(p) = &def.problem;
+//! let ball = Terminal::goal_ball(p.goal_tol);
+//! // Pontryagin over the paper's 18 steps, with u(t), x(t) sampled densely.
+//! let pmp = reference::solve_pmp(p, 18.0 * p.dt, ball).unwrap();
+//! // The QP at N = 18 (box on u and on every x_k), and the best N <= max_iter.
+//! let qp = reference::solve_qp(p, 18, ball, QpOptions::default()).unwrap();
+//! let best = reference::best_horizon(p, p.max_iter(), ball, QpOptions::default()).unwrap();
+//! println!("{:?} {:?} {:?} at N = {:?}", pmp.cost, qp.cost, best.cost, best.best_steps);
+//! // J*_QP(N) at each trial's own N, each N solved once.
+//! let mut cache = QpCache::new(p, ball, QpOptions::default());
+//! let j18 = cache.get(18).unwrap().cost;
+//! # let _ = j18;
+//! ```
 
 pub mod costate_control;
 pub mod error;
