@@ -12,7 +12,10 @@ use crate::paths;
 /// it to `time` to see the control series (the phase plane's static scene stays visible, the
 /// tree and best path are only on `iteration`).
 pub fn comparison_blueprint() -> Blueprint {
-    let phase = Spatial2DView::new("Phase plane").with_origin(paths::PHASE);
+    // Origin `/` so the y-up transform logged at `phase` (see `scene::log_phase_frame`) applies.
+    let phase = Spatial2DView::new("Phase plane")
+        .with_origin("/")
+        .with_contents([format!("+ /{}/**", paths::PHASE)]);
     let controls = TimeSeriesView::new("Controls u(t)").with_origin(paths::CONTROL);
     let gap = TimeSeriesView::new("Gap to reference").with_origin(paths::GAP);
     let cost = TimeSeriesView::new("Best cost").with_origin(paths::COST);

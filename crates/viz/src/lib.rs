@@ -10,7 +10,7 @@
 //!   [`paths::TIME`].
 //! * [`TreeRecorder`] is a `planners::Observer` that logs a planning run as it happens
 //!   (tree growth, best paths, cost and gap); [`problem::scene_of`] projects a problem's
-//!   box, goal and start.
+//!   box, goal and start; [`references`] logs Pontryagin and QP solutions.
 //! * [`blueprint::comparison_blueprint`] lays out the viewer.
 //!
 //! Entity layout: `phase/{state_box,goal,start}` (static), `phase/tree/<planner>/<batch>`
@@ -25,6 +25,7 @@ pub mod observer;
 pub mod paths;
 pub mod problem;
 mod recording;
+pub mod references;
 pub mod scene;
 pub mod series;
 mod sink;

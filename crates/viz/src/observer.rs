@@ -26,8 +26,10 @@ use crate::paths;
 use crate::series::{self, Interpolation, zoh_samples};
 use crate::tree::{self, Edge};
 
-/// At most about this many edge batches per planner with the default batching.
-pub const DEFAULT_MAX_BATCHES: usize = 250;
+/// At most about this many edge batches per planner with the default batching (plus one
+/// per improvement). Each batch is an entity and costs about 3 KB of file (chunk and footer
+/// manifest) besides its edges: 100 gives a smooth animation for a file of a few hundred KB.
+pub const DEFAULT_MAX_BATCHES: usize = 100;
 
 /// Which two state coordinates span the phase plane.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

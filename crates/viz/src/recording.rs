@@ -76,6 +76,7 @@ impl ComparisonRecording {
         // Wall-clock `log_time` would add a third timeline that means nothing here.
         recording.stream.set_log_time_enabled(false);
         blueprint.send(&recording.stream, BlueprintActivation::default())?;
+        crate::scene::log_phase_frame(&recording.stream)?;
         Ok(recording)
     }
 

@@ -2,7 +2,7 @@
 //! and a Markdown summary. Static data is visible on every timeline.
 
 use rerun::components::MediaType;
-use rerun::{Boxes2D, LineStrips2D, Points2D, RecordingStream, TextDocument};
+use rerun::{Boxes2D, LineStrips2D, Points2D, RecordingStream, TextDocument, Transform3D};
 
 use crate::error::VizError;
 use crate::geometry::{Point, all_to_f32, circle, invalid, to_f32};
@@ -31,6 +31,12 @@ pub fn log_scene(rec: &RecordingStream, scene: &Scene) -> Result<(), VizError> {
     log_state_box(rec, scene.box_min, scene.box_max)?;
     log_goal(rec, scene.goal, scene.goal_radius)?;
     log_start(rec, scene.start)
+}
+
+/// `phase`: a static y-flip, so the phase plane is drawn y-up (Rerun's 2-D views are y-down
+/// like images and ignore view coordinates). The logged data keeps its true coordinates.
+pub fn log_phase_frame(rec: &RecordingStream) -> Result<(), VizError> {
+    Ok(rec.log_static(paths::PHASE, &Transform3D::from_scale([1.0, -1.0, 1.0]))?)
 }
 
 /// `phase/state_box`: the rectangle `[min, max]`, static.

@@ -1,5 +1,7 @@
 //! Colours and line widths, so a solver looks the same in every view.
 
+use std::sync::{Mutex, PoisonError};
+
 use rerun::{Color, Radius, Rgba32};
 
 /// A qualitative palette (Tableau 10) that stays readable on the viewer's dark background.
@@ -16,13 +18,24 @@ const PALETTE: [[u8; 3]; 10] = [
     [186, 176, 172],
 ];
 
-/// The colour of a planner or solver: a stable function of its name (FNV-1a into the palette),
-/// so the tree, best path, control, cost and gap of one planner share a colour across runs.
+/// Names in order of first use; a name's colour is the palette entry at its position.
+static ASSIGNED: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+/// The colour of a planner or solver, the same in its tree, best path, control, cost and gap.
+///
+/// Palette entries are handed out in order of first use within the process, so up to ten
+/// names get distinct colours, and a program that logs its solvers in a fixed order gets the
+/// same colours every run.
 pub fn color_for(name: &str) -> Color {
-    let hash = name.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    });
-    let [r, g, b] = PALETTE[(hash % PALETTE.len() as u64) as usize];
+    let mut assigned = ASSIGNED.lock().unwrap_or_else(PoisonError::into_inner);
+    let index = match assigned.iter().position(|n| n == name) {
+        Some(i) => i,
+        None => {
+            assigned.push(name.to_owned());
+            assigned.len() - 1
+        }
+    };
+    let [r, g, b] = PALETTE[index % PALETTE.len()];
     Color::from_rgb(r, g, b)
 }
 
@@ -56,3 +69,21 @@ pub const OUTLINE: Color = Color(Rgba32::from_rgb(200, 200, 200));
 pub const GOAL: Color = Color(Rgba32::from_rgb(80, 220, 120));
 /// Colour of the start point.
 pub const START: Color = Color(Rgba32::from_rgb(255, 255, 255));
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distinct_names_get_distinct_colours_and_a_name_keeps_its_colour() {
+        let names = ["style-a", "style-b", "style-c", "style-d"];
+        let first: Vec<Color> = names.iter().map(|n| color_for(n)).collect();
+        for (i, a) in first.iter().enumerate() {
+            for b in &first[i + 1..] {
+                assert_ne!(a, b);
+            }
+        }
+        let again: Vec<Color> = names.iter().map(|n| color_for(n)).collect();
+        assert_eq!(first, again);
+    }
+}

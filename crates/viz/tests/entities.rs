@@ -59,6 +59,7 @@ fn sample_recording(name: &str) -> common::Rrd {
 fn entity_paths_and_timelines() {
     let rrd = sample_recording("entities");
     let expected = [
+        "/phase",
         "/phase/state_box",
         "/phase/goal",
         "/phase/start",

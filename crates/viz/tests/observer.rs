@@ -23,8 +23,13 @@ fn config(problem: &Problem<2, 1, Oscillator>) -> PlannerConfig {
     PlannerConfig::paper(problem.max_iter())
 }
 
-/// The first seed whose run improves its path at least twice.
+/// The first seed whose run improves its path at least twice (searched once per binary).
 fn seed_with_improvements(problem: &Problem<2, 1, Oscillator>) -> u64 {
+    static SEED: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
+    *SEED.get_or_init(|| find_seed(problem))
+}
+
+fn find_seed(problem: &Problem<2, 1, Oscillator>) -> u64 {
     (0..100)
         .find(|&seed| {
             let mut count = ImprovementCount(0);
@@ -71,9 +76,14 @@ struct Run {
     summary: viz::RecorderSummary,
 }
 
-fn record(name: &str, iterations_per_batch: Option<usize>) -> Run {
+/// Records the run of the seed found by [`seed_with_improvements`], with `max_iter`
+/// iterations (default: the problem's budget) and the recorder's batching (default: its own).
+fn record(name: &str, iterations_per_batch: Option<usize>, max_iter: Option<usize>) -> Run {
     let problem = oscillator();
-    let config = config(&problem);
+    let mut config = config(&problem);
+    if let Some(m) = max_iter {
+        config.max_iter = m;
+    }
     let seed = seed_with_improvements(&problem);
     let dir = scratch_dir(name);
     let target = dir.join("osc.rrd");
@@ -104,7 +114,7 @@ fn sorted(mut edges: Vec<Vec<[f32; 2]>>) -> Vec<Vec<[f32; 2]>> {
 
 #[test]
 fn last_iteration_shows_every_edge_of_the_tree() {
-    let run = record("observer-all", None);
+    let run = record("observer-all", None, None);
     let nodes = run.result.tree.len();
     assert!(nodes > 50, "a real tree ({nodes} nodes)");
     assert_eq!(run.summary.edges, nodes - 1);
@@ -146,8 +156,10 @@ fn last_iteration_shows_every_edge_of_the_tree() {
 
 #[test]
 fn tree_at_each_flush_is_the_tree_at_that_iteration() {
-    for k in [1, 7] {
-        let run = record(&format!("observer-k{k}"), Some(k));
+    // k = 1 (one batch per iteration) on a shorter run: each batch is an entity, and
+    // writing and decoding ~1000 of them takes seconds in a debug build.
+    for (k, max_iter) in [(1, Some(300)), (7, None)] {
+        let run = record(&format!("observer-k{k}"), Some(k), max_iter);
         let stamps: std::collections::BTreeSet<i64> = run
             .rrd
             .rows
@@ -156,7 +168,11 @@ fn tree_at_each_flush_is_the_tree_at_that_iteration() {
             .map(|r| r.times[paths::ITERATION])
             .collect();
         assert!(stamps.len() > 10);
-        for t in stamps {
+        // Every stamp up to ~150 of them (debug-mode decoding is slow), always the last.
+        let stride = stamps.len().div_ceil(150);
+        let last = stamps.last().copied();
+        let checked = stamps.iter().copied().step_by(stride).chain(last);
+        for t in checked {
             let added = run
                 .events
                 .node_iterations
@@ -183,7 +199,7 @@ fn tree_at_each_flush_is_the_tree_at_that_iteration() {
 
 #[test]
 fn best_path_cost_gap_and_controls_follow_the_improvements() {
-    let run = record("observer-best", None);
+    let run = record("observer-best", None, None);
     let best = run.result.best.as_ref().expect("solved");
     assert_eq!(run.summary.improvements, run.events.improvements.len());
 

@@ -132,10 +132,25 @@ impl Rrd {
     /// The viewer's latest-at: for `prefix` and each entity under it, its static row, else its
     /// latest row on `timeline` at or before `t` that has line strips; the strips visible.
     pub fn strips_at(&self, prefix: &str, timeline: &str, t: i64) -> Vec<Vec<[f32; 2]>> {
+        self.latest_at(prefix, timeline, t)
+            .into_iter()
+            .flat_map(|r| r.strips.clone())
+            .collect()
+    }
+
+    /// The number of strips [`Self::strips_at`] would return, without copying them.
+    pub fn strip_count_at(&self, prefix: &str, timeline: &str, t: i64) -> usize {
+        self.latest_at(prefix, timeline, t)
+            .into_iter()
+            .map(|r| r.strips.len())
+            .sum()
+    }
+
+    fn latest_at(&self, prefix: &str, timeline: &str, t: i64) -> Vec<&Row> {
         let mut latest: BTreeMap<&str, (i64, &Row)> = BTreeMap::new();
+        let below = format!("{prefix}/");
         for row in self.rows.iter().filter(|r| {
-            (r.entity == prefix || r.entity.starts_with(&format!("{prefix}/")))
-                && !r.strips.is_empty()
+            (r.entity == prefix || r.entity.starts_with(&below)) && !r.strips.is_empty()
         }) {
             let time = if row.is_static {
                 i64::MIN
@@ -150,10 +165,7 @@ impl Rrd {
                 *e = (time, row);
             }
         }
-        latest
-            .values()
-            .flat_map(|(_, r)| r.strips.clone())
-            .collect()
+        latest.into_values().map(|(_, r)| r).collect()
     }
 }
 
