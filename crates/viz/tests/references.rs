@@ -1,0 +1,56 @@
+//! The reference adapters log the solvers' own trajectories and controls.
+
+mod common;
+
+use std::path::Path;
+
+use common::{read, scratch_dir};
+use ocp::AnyProblem;
+use reference::{Terminal, solve_pmp, solve_qp};
+use viz::{Axes, ComparisonRecording, paths, references};
+
+#[test]
+fn qp_and_pontryagin_solutions_become_trajectories_and_controls() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator.toml");
+    let AnyProblem::Oscillator(problem) = ocp::load_problem(&file).expect("problem").problem;
+    let ball = Terminal::goal_ball(problem.goal_tol);
+    let n = 18;
+    let qp = solve_qp(&problem, n, ball, Default::default()).expect("qp");
+    let pmp = solve_pmp(&problem, n as f64 * problem.dt, ball).expect("pmp");
+    assert!(
+        qp.cost.is_some() && pmp.cost.is_some(),
+        "both solve the paper's case"
+    );
+
+    let dir = scratch_dir("references");
+    let target = dir.join("osc.rrd");
+    let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
+    assert!(references::log_qp(rec.stream(), "qp", &qp, Axes::default()).expect("log qp"));
+    assert!(references::log_pmp(rec.stream(), "pontryagin", &pmp, Axes::default()).expect("pmp"));
+    rec.finish().expect("finish");
+    let rrd = read(&target);
+
+    let strip = |e: &str| rrd.rows_of(e).next().expect(e).strips[0].clone();
+    let qp_strip = strip("/phase/reference/qp");
+    assert_eq!(qp_strip.len(), n + 1, "x_0 .. x_N");
+    let last = qp.states[n];
+    assert_eq!(qp_strip[n], [last[0] as f32, last[1] as f32]);
+    assert_eq!(
+        strip("/phase/reference/pontryagin").len(),
+        pmp.samples.len()
+    );
+
+    let controls = |e: &str| -> Vec<(i64, f64)> {
+        rrd.rows_of(e)
+            .filter(|r| !r.is_static)
+            .map(|r| (r.times[paths::TIME], r.scalars[0]))
+            .collect()
+    };
+    let qp_u = controls("/control/qp");
+    assert_eq!(qp_u.len(), n + 1, "N steps plus the held last value");
+    assert_eq!(qp_u[3].1, qp.controls[3][0]);
+    let pmp_u = controls("/control/pontryagin");
+    assert_eq!(pmp_u.len(), pmp.samples.len());
+    let horizon_ns = (pmp.horizon * 1e9).round() as i64;
+    assert_eq!(pmp_u.last().map(|s| s.0), Some(horizon_ns));
+}
