@@ -13,10 +13,14 @@
 //!   box, goal and start; [`references`] logs Pontryagin and QP solutions.
 //! * [`blueprint::comparison_blueprint`] lays out the viewer.
 //!
-//! Entity layout: `phase/{state_box,goal,start}` (static), `phase/tree/<planner>/<batch>`
+//! Entity layout: `phase` (a static y-flip so the plane is drawn y-up),
+//! `phase/{state_box,goal,start}` (static), `phase/tree/<planner>/<batch>`
 //! and `phase/best/<planner>` (on `iteration`), `phase/reference/<solver>` (static),
-//! `control/<solver>` (on `time`), `cost/<planner>` and `gap/<planner>` (on `iteration`),
-//! `summary` (static Markdown).
+//! `control/<solver>` (on `time`), `cost/<planner>` and `gap/<planner>` (on `iteration`;
+//! the recorder's gap is the ratio J / J*), `summary` (static Markdown).
+//!
+//! A time-series view plots against the viewer's active timeline: the layout opens on
+//! `iteration` (tree, best path, cost, gap); the controls appear when `time` is selected.
 
 pub mod blueprint;
 pub mod error;
