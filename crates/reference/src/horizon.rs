@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use nalgebra::{SMatrix, SVector};
 use ocp::{Problem, System};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::ReferenceError;
 use crate::min_energy::min_energy;
@@ -130,7 +130,7 @@ fn unconstrained_feasible<const NX: usize, const NU: usize, S: System<NX, NU>>(
 }
 
 /// One QP solved during the search.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct HorizonCheck {
     /// Number of steps N.
     pub n_steps: usize,
@@ -143,7 +143,7 @@ pub struct HorizonCheck {
 }
 
 /// The best horizon and its QP solution.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BestHorizon<const NX: usize, const NU: usize> {
     /// Solved if some N in 1..=n_max is feasible; Infeasible if none is (proven by L or by QP
     /// certificates); NotConverged / NumericalError if no horizon was solved and some QP failed.

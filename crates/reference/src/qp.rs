@@ -49,7 +49,7 @@ impl Default for QpOptions {
 pub const QP_TOLERANCE: f64 = 1e-9;
 
 /// The QP reference's result.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct QpSolution<const NX: usize, const NU: usize> {
     /// Outcome.
     pub status: Status,
@@ -75,10 +75,10 @@ pub struct QpSolution<const NX: usize, const NU: usize> {
     pub states: Vec<SVector<f64, NX>>,
     /// max_k max_i |u_k,i| (0 unless solved).
     pub max_abs_control: f64,
-    /// ||x_N - x_goal|| (NaN unless solved).
-    pub terminal_error: f64,
-    /// max_k ||x_{k+1} - A_d x_k - B_d u_k||_∞ (NaN unless solved).
-    pub dynamics_residual: f64,
+    /// ||x_N - x_goal||, when solved.
+    pub terminal_error: Option<f64>,
+    /// max_k ||x_{k+1} - A_d x_k - B_d u_k||_∞, when solved.
+    pub dynamics_residual: Option<f64>,
     /// Clarabel's solve time (setup and iterations, summed over the solves), seconds.
     pub solve_time: f64,
     /// Wall time including the assembly of the matrices, seconds.
@@ -176,8 +176,8 @@ impl<const NX: usize, const NU: usize> QpSolution<NX, NU> {
             controls: Vec::new(),
             states: Vec::new(),
             max_abs_control: 0.0,
-            terminal_error: f64::NAN,
-            dynamics_residual: f64::NAN,
+            terminal_error: None,
+            dynamics_residual: None,
             solve_time: run.solve_time,
             wall_time: 0.0,
             iterations: run.iterations,
@@ -194,10 +194,12 @@ impl<const NX: usize, const NU: usize> QpSolution<NX, NU> {
                     .sum(),
             );
             out.max_abs_control = controls.iter().map(|u| u.amax()).fold(0.0, f64::max);
-            out.terminal_error = (states[n] - problem.goal).norm();
-            out.dynamics_residual = (0..n)
-                .map(|k| (states[k + 1] - ad * states[k] - bd * controls[k]).amax())
-                .fold(0.0, f64::max);
+            out.terminal_error = Some((states[n] - problem.goal).norm());
+            out.dynamics_residual = Some(
+                (0..n)
+                    .map(|k| (states[k + 1] - ad * states[k] - bd * controls[k]).amax())
+                    .fold(0.0, f64::max),
+            );
             out.controls = controls;
             out.states = states;
         }

@@ -41,7 +41,8 @@ fn assert_feasible<const NX: usize, const NU: usize, S: System<NX, NU>>(
         Terminal::Exact => assert!(miss < 1e-8, "terminal miss {miss}"),
         Terminal::Ball { tol } => assert!(miss <= tol + 1e-8, "terminal miss {miss} > {tol}"),
     }
-    assert!((miss - sol.terminal_error).abs() < 1e-15);
+    assert!((miss - sol.terminal_error.unwrap()).abs() < 1e-15);
+    assert!(sol.dynamics_residual.unwrap() < 1e-9);
 }
 
 #[test]
@@ -304,10 +305,30 @@ fn results_serialise_to_json() {
     assert_eq!(v["terminal"]["kind"], "ball");
     assert_eq!(v["states"][0], serde_json::json!([0.0, 0.0]));
     assert_eq!(v["controls"].as_array().unwrap().len(), 18);
+    let back: reference::QpSolution<2, 1> = serde_json::from_value(v).unwrap();
+    // (serde_json's default float parsing may differ from the written value in the last bit.)
+    assert_eq!(
+        (back.status, back.n_steps, back.formulation),
+        (sol.status, sol.n_steps, sol.formulation)
+    );
+    assert!((back.cost.unwrap() - sol.cost.unwrap()).abs() < 1e-15);
+    // An infeasible result round-trips too (no NaN in the JSON).
+    let none = solve_qp(&p, 3, Terminal::Exact, QpOptions::default()).unwrap();
+    assert_eq!(none.status, Status::Infeasible);
+    let text = serde_json::to_string(&none).unwrap();
+    let back: reference::QpSolution<2, 1> = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.status, Status::Infeasible);
+    let best =
+        reference::best_horizon(&p, 30, Terminal::goal_ball(0.1), QpOptions::default()).unwrap();
+    let back: reference::BestHorizon<2, 1> =
+        serde_json::from_str(&serde_json::to_string(&best).unwrap()).unwrap();
+    assert_eq!(back.best_steps, best.best_steps);
     let pmp = solve_pmp(&p, 1.8, Terminal::Exact).unwrap();
     let v: serde_json::Value = serde_json::to_value(&pmp).unwrap();
     assert_eq!(v["method"], "closed_form");
     assert!(v["samples"][0]["x"].is_array());
+    let back: reference::PmpSolution = serde_json::from_value(v).unwrap();
+    assert_eq!(back.cost, pmp.cost);
 }
 
 /// Two double integrators (x, y, vx, vy), u = (ax, ay): the generic core with NX = 4, NU = 2.
