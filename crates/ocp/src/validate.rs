@@ -160,7 +160,7 @@ fn validate_integrator<const NX: usize, const NU: usize, S: System<NX, NU>>(
     match *kind {
         IntegratorKind::Dopri5 { rtol, atol } => {
             for (key, v) in [("integrator.rtol", rtol), ("integrator.atol", atol)] {
-                if !(ctx.finite(key, v)? > 0.0) {
+                if ctx.finite(key, v)? <= 0.0 {
                     return Err(ctx.err(key, format!("must be > 0 (got {v})")));
                 }
             }
@@ -250,15 +250,13 @@ fn validate_experiments(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> 
                 }
             }
         }
-        if let Some(paper) = &exp.paper {
-            if let Some(r) = paper.success_rate {
-                if !(0.0..=1.0).contains(&r) {
-                    return Err(ctx.err(
-                        format!("experiments.{name}.paper.success_rate"),
-                        format!("must be in [0, 1] (got {r})"),
-                    ));
-                }
-            }
+        if let Some(r) = exp.paper.as_ref().and_then(|p| p.success_rate)
+            && !(0.0..=1.0).contains(&r)
+        {
+            return Err(ctx.err(
+                format!("experiments.{name}.paper.success_rate"),
+                format!("must be in [0, 1] (got {r})"),
+            ));
         }
     }
     Ok(())
@@ -294,10 +292,10 @@ fn validate_checks(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
                 ctx.finite(&key(k), v)?;
             }
         }
-        if let (Some(lo), Some(hi)) = (check.min, check.max) {
-            if lo > hi {
-                return Err(ctx.err(key("min"), format!("{lo} is above max = {hi}")));
-            }
+        if let (Some(lo), Some(hi)) = (check.min, check.max)
+            && lo > hi
+        {
+            return Err(ctx.err(key("min"), format!("{lo} is above max = {hi}")));
         }
     }
     Ok(())
