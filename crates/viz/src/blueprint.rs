@@ -7,22 +7,29 @@ use rerun::blueprint::{
 
 use crate::paths;
 
-/// Phase plane (`phase/**`, wide) | controls (`control/**`) | gap (`gap/**`) over tabs of best
-/// cost (`cost/**`) and the summary. The time panel opens on the `iteration` timeline; switch
-/// it to `time` to see the control series (the phase plane's static scene stays visible, the
+/// Phase plane (`phase/**`, wide) | controls: the static u(t) plot (`controls_plane/**`)
+/// over the series (`control/**`) | gap (`gap/**`) over tabs of best cost (`cost/**`) and the
+/// summary. The time panel opens on the `iteration` timeline, which a time-series view
+/// cannot be pinned away from: the `control/**` series show once it is switched to `time`,
+/// the static plot on every timeline (the phase plane's static scene stays visible too, the
 /// tree and best path are only on `iteration`).
 pub fn comparison_blueprint() -> Blueprint {
-    // Origin `/` so the y-up transform logged at `phase` (see `scene::log_phase_frame`) applies.
+    // Origin `/` so the transforms logged at `phase` (see `scene::log_phase_frame`) and at
+    // `controls_plane` (see `control_plane`) apply.
     let phase = Spatial2DView::new("Phase plane")
         .with_origin("/")
         .with_contents([format!("+ /{}/**", paths::PHASE)]);
+    let controls_plane = Spatial2DView::new("Controls u(t) (static)")
+        .with_origin("/")
+        .with_contents([format!("+ /{}/**", paths::CONTROLS_PLANE)]);
     let controls = TimeSeriesView::new("Controls u(t)").with_origin(paths::CONTROL);
+    let middle = Vertical::new([controls_plane.into(), controls.into()]);
     let gap = TimeSeriesView::new("Gap to reference").with_origin(paths::GAP);
     let cost = TimeSeriesView::new("Best cost").with_origin(paths::COST);
     let summary = TextDocumentView::new("Summary").with_origin(paths::SUMMARY);
     let right = Vertical::new([gap.into(), Tabs::new([cost.into(), summary.into()]).into()]);
     Blueprint::new(
-        Horizontal::new([phase.into(), controls.into(), right.into()])
+        Horizontal::new([phase.into(), middle.into(), right.into()])
             .with_column_shares([2.0, 1.0, 1.0]),
     )
     .with_time_panel(TimePanel::new().with_timeline(paths::ITERATION))

@@ -54,6 +54,14 @@ pub enum VizError {
     /// Component data could not be serialised to Arrow.
     #[error("rerun serialisation: {0}")]
     Serialization(#[from] rerun::SerializationError),
+    /// An `.rrd` file could not be opened or decoded (see `readback`).
+    #[error("cannot read {path}: {message}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
     /// Input data that cannot be drawn (mismatched lengths, bad indices, non-finite values).
     #[error("invalid input for {entity}: {message}")]
     InvalidInput {

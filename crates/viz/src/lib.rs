@@ -12,22 +12,29 @@
 //!   (tree growth, best paths, cost and gap); [`problem::scene_of`] projects a problem's
 //!   box, goal and start; [`references`] logs Pontryagin and QP solutions.
 //! * [`blueprint::comparison_blueprint`] lays out the viewer.
+//! * [`readback`] (feature `readback`) decodes a written `.rrd` for tests.
 //!
 //! Entity layout: `phase` (a static y-flip so the plane is drawn y-up),
 //! `phase/{state_box,goal,start}` (static), `phase/tree/<planner>/<batch>`
 //! and `phase/best/<planner>` (on `iteration`), `phase/reference/<solver>` (static),
-//! `control/<solver>` (on `time`), `cost/<planner>` and `gap/<planner>` (on `iteration`;
-//! the recorder's gap is the ratio J / J*), `summary` (static Markdown).
+//! `control/<solver>` (on `time`), `controls_plane/<solver>` (the same u(t) as a static
+//! strip; `controls_plane` holds its y-flip, t-stretch and axes), `cost/<planner>` and
+//! `gap/<planner>` (on `iteration`; the recorder's gap is the ratio J / J*), `summary`
+//! (static Markdown).
 //!
 //! A time-series view plots against the viewer's active timeline: the layout opens on
-//! `iteration` (tree, best path, cost, gap); the controls appear when `time` is selected.
+//! `iteration` (tree, best path, cost, gap, and the static controls plot); the `control/`
+//! series appear when `time` is selected.
 
 pub mod blueprint;
+pub mod control_plane;
 pub mod error;
 pub mod geometry;
 pub mod observer;
 pub mod paths;
 pub mod problem;
+#[cfg(feature = "readback")]
+pub mod readback;
 mod recording;
 pub mod references;
 pub mod scene;

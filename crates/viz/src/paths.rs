@@ -20,6 +20,8 @@ pub const GOAL: &str = "phase/goal";
 pub const START: &str = "phase/start";
 /// Root of all control series.
 pub const CONTROL: &str = "control";
+/// Root of the static 2-D plots of u(t) (see [`crate::control_plane`]).
+pub const CONTROLS_PLANE: &str = "controls_plane";
 /// Root of all best-cost series.
 pub const COST: &str = "cost";
 /// Root of all gap series.
@@ -65,6 +67,16 @@ pub fn control_component(solver: &str, k: usize) -> EntityPath {
     control(solver).join(&EntityPath::new(vec![EntityPathPart::new(format!("u{k}"))]))
 }
 
+/// `controls_plane/<solver>`: u(t) of a solver as a static line strip, t horizontal.
+pub fn controls_plane(solver: &str) -> EntityPath {
+    join(&[CONTROLS_PLANE], solver)
+}
+
+/// `controls_plane/<solver>/u<k>`: component k of a multi-input control, as a line strip.
+pub fn controls_plane_component(solver: &str, k: usize) -> EntityPath {
+    controls_plane(solver).join(&EntityPath::new(vec![EntityPathPart::new(format!("u{k}"))]))
+}
+
 /// `cost/<planner>`: best cost over iterations.
 pub fn cost(planner: &str) -> EntityPath {
     join(&[COST], planner)
@@ -87,6 +99,10 @@ mod tests {
             "/phase/tree/paper/00003"
         );
         assert_eq!(control("qp").to_string(), "/control/qp");
+        assert_eq!(
+            controls_plane_component("qp", 1).to_string(),
+            "/controls_plane/qp/u1"
+        );
         // A slash in a name stays inside one part instead of adding a level.
         assert_eq!(best("a/b").len(), 3);
     }

@@ -113,6 +113,7 @@ impl ComparisonRecording {
 
 impl Drop for ComparisonRecording {
     fn drop(&mut self) {
+        crate::control_plane::forget(&self.stream);
         if !self.finished {
             self.encoder.abandon();
             // Nothing to report from a destructor; a leftover would only be a hidden temp file.

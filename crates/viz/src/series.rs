@@ -1,5 +1,8 @@
 //! Scalar series: controls u(t) on the `time` timeline, best cost and gap on `iteration`.
 //!
+//! A control series is also drawn as a static strip under `controls_plane/` (see
+//! [`crate::control_plane`]), so u(t) is visible while the viewer is on `iteration`.
+//!
 //! Whole series go in one chunk each (`send_columns`); single points (as a planner improves)
 //! go through [`log_cost`] / [`log_gap`]. Each series entity also gets a static
 //! `SeriesLines` style (legend name, colour, interpolation).
@@ -11,7 +14,7 @@ use rerun::{EntityPath, RecordingStream, Scalars, SeriesLines};
 use crate::error::VizError;
 use crate::geometry::invalid;
 use crate::timeline::{at_iteration, saturating_i64, send_at};
-use crate::{paths, style};
+use crate::{control_plane, paths, style};
 
 /// How the viewer joins consecutive samples of a series.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,24 +48,20 @@ pub fn zoh_samples(dt: f64, controls: &[f64]) -> Vec<(f64, f64)> {
     samples
 }
 
-/// `control/<solver>`: u(t) of a solver, one sample per `(t seconds, u)`, on `time`.
+/// `control/<solver>`: u(t) of a solver, one sample per `(t seconds, u)`, on `time`; and
+/// the same samples as the static strip `controls_plane/<solver>`.
 pub fn log_control_series(
     rec: &RecordingStream,
     solver: &str,
     samples: &[(f64, f64)],
     interpolation: Interpolation,
 ) -> Result<(), VizError> {
-    log_time_series(
-        rec,
-        paths::control(solver),
-        solver,
-        solver,
-        samples,
-        interpolation,
-    )
+    let entities = [paths::control(solver), paths::controls_plane(solver)];
+    log_time_series(rec, entities, solver, solver, samples, interpolation)
 }
 
-/// `control/<solver>/u<k>`: component `k` of a multi-input control, on `time`.
+/// `control/<solver>/u<k>`: component `k` of a multi-input control, on `time`; and the
+/// static strip `controls_plane/<solver>/u<k>`.
 pub fn log_control_component_series(
     rec: &RecordingStream,
     solver: &str,
@@ -71,8 +70,11 @@ pub fn log_control_component_series(
     interpolation: Interpolation,
 ) -> Result<(), VizError> {
     let label = format!("{solver} u{k}");
-    let entity = paths::control_component(solver, k);
-    log_time_series(rec, entity, &label, solver, samples, interpolation)
+    let entities = [
+        paths::control_component(solver, k),
+        paths::controls_plane_component(solver, k),
+    ];
+    log_time_series(rec, entities, &label, solver, samples, interpolation)
 }
 
 /// `cost/<planner>`: best cost against iteration, as a step series.
@@ -148,9 +150,10 @@ fn check_finite(
     }
 }
 
+/// The series `entity` on `time`, and the static strip `plane` of the same samples.
 fn log_time_series(
     rec: &RecordingStream,
-    entity: EntityPath,
+    [entity, plane]: [EntityPath; 2],
     label: &str,
     color_key: &str,
     samples: &[(f64, f64)],
@@ -160,7 +163,8 @@ fn log_time_series(
     log_style(rec, entity.clone(), label, color_key, interpolation)?;
     let times = TimeColumn::new_duration_secs(paths::TIME, samples.iter().map(|(t, _)| *t));
     let values = Scalars::new(samples.iter().map(|(_, u)| *u)).columns_of_unit_batches()?;
-    Ok(rec.send_columns(entity, [times], values)?)
+    rec.send_columns(entity, [times], values)?;
+    control_plane::log_strip(rec, plane, label, color_key, samples, interpolation)
 }
 
 fn log_iteration_series(

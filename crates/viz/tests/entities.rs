@@ -2,13 +2,14 @@
 
 mod common;
 
-use common::{read, scratch_dir};
+use common::{Rrd, read, scratch_dir};
+use viz::control_plane::{ASPECT, strip_of};
 use viz::series::{self, Interpolation, zoh_samples};
 use viz::{ComparisonRecording, Scene, VizError, paths, scene, tree};
 
 const NS: f64 = 1e9;
 
-fn sample_recording(name: &str) -> common::Rrd {
+fn sample_recording(name: &str) -> Rrd {
     let dir = scratch_dir(name);
     let target = dir.join("osc.rrd");
     let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
@@ -71,6 +72,10 @@ fn entity_paths_and_timelines() {
         "/control/paper",
         "/control/qp",
         "/control/pontryagin",
+        "/controls_plane",
+        "/controls_plane/paper",
+        "/controls_plane/qp",
+        "/controls_plane/pontryagin",
         "/cost/paper",
         "/gap/paper",
         "/summary",
@@ -97,6 +102,9 @@ fn entity_paths_and_timelines() {
         "/phase/goal",
         "/phase/start",
         "/phase/reference/qp",
+        "/controls_plane",
+        "/controls_plane/paper",
+        "/controls_plane/pontryagin",
         "/summary",
     ] {
         assert!(rrd.rows_of(e).all(|r| r.is_static), "{e} must be static");
@@ -189,17 +197,74 @@ fn tree_batches_accumulate_and_best_path_is_the_latest() {
 }
 
 #[test]
-fn one_control_series_per_solver() {
+fn one_control_series_and_one_static_strip_per_solver() {
     let rrd = sample_recording("controls");
-    let controls: Vec<String> = rrd
-        .entities()
-        .into_iter()
-        .filter(|e| e.starts_with("/control/"))
-        .collect();
+    let solvers = ["paper", "pontryagin", "qp"];
+    for root in [paths::CONTROL, paths::CONTROLS_PLANE] {
+        let found: Vec<String> = rrd
+            .entities_under(&format!("/{root}"))
+            .into_iter()
+            .collect();
+        let expected: Vec<String> = solvers.iter().map(|s| format!("/{root}/{s}")).collect();
+        assert_eq!(found, expected);
+    }
+    for solver in solvers {
+        let strips: Vec<_> = rrd
+            .rows_of(&format!("/controls_plane/{solver}"))
+            .filter(|r| !r.strips.is_empty())
+            .collect();
+        assert_eq!(strips.len(), 1, "{solver}: one row");
+        assert_eq!(strips[0].strips.len(), 1, "{solver}: one strip");
+        assert_eq!(strips[0].strip_labels, vec![solver.to_owned()]);
+    }
+}
+
+#[test]
+fn static_controls_plot_is_u_of_t_and_visible_on_iteration() {
+    let rrd = sample_recording("controls-plane");
+    // The staircase of the ZOH samples, in true coordinates (t seconds, u).
+    let paper = rrd
+        .strips_at("/controls_plane/paper", paths::ITERATION, 0)
+        .concat();
+    let samples = zoh_samples(0.1, &[1.0, -3.0]);
+    assert_eq!(paper, strip_of(&samples, Interpolation::StepAfter));
     assert_eq!(
-        controls,
-        ["/control/paper", "/control/pontryagin", "/control/qp"]
+        paper,
+        vec![[0.0, 1.0], [0.1, 1.0], [0.1, -3.0], [0.2, -3.0]]
     );
+    // Pontryagin's samples joined by straight segments.
+    let pmp = rrd
+        .strips_at("/controls_plane/pontryagin", paths::ITERATION, 0)
+        .concat();
+    assert_eq!(pmp.len(), 21);
+    assert_eq!(pmp[20], [0.2, (20.0f64).sin() as f32]);
+    // Static: the same on `iteration` at any time and on `time`.
+    assert_eq!(
+        rrd.strip_count_at("/controls_plane", paths::ITERATION, 1000),
+        rrd.strip_count_at("/controls_plane", paths::TIME, 0)
+    );
+
+    // The frame: y flipped, t stretched so the median horizon (0.2 s for all three series)
+    // is ASPECT times the u range [-3, 1].
+    let frame = rrd
+        .last_static("/controls_plane", |r| r.scale.is_some())
+        .expect("transform");
+    let [sx, sy, sz] = frame.scale.expect("scale");
+    assert_eq!((sy, sz), (-1.0, 1.0));
+    let expected = ASPECT * 4.0 / 0.2;
+    assert!(
+        (f64::from(sx) - expected).abs() < 1e-3,
+        "{sx} vs {expected}"
+    );
+    // The axes: u = 0 over the horizon, t = 0 over the u range.
+    let axes = rrd
+        .last_static("/controls_plane", |r| !r.strips.is_empty())
+        .expect("axes");
+    assert_eq!(
+        axes.strips,
+        vec![vec![[0.0, 0.0], [0.2, 0.0]], vec![[0.0, -3.0], [0.0, 1.0]]]
+    );
+    assert_eq!(axes.strip_labels, ["t 0 .. 0.2 s", "u -3 .. 1"]);
 }
 
 #[test]

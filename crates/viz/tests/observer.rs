@@ -5,10 +5,12 @@ mod common;
 
 use std::path::Path;
 
-use common::{read, scratch_dir};
+use common::{Rrd, read, scratch_dir};
 use ocp::{AnyProblem, Problem, systems::Oscillator};
 use planners::{NoObserver, Observer, PlanResult, PlannerConfig, PlannerEvent};
+use viz::control_plane::strip_of;
 use viz::observer::DEFAULT_MAX_BATCHES;
+use viz::series::{Interpolation, zoh_samples};
 use viz::{Axes, ComparisonRecording, VizError, paths};
 
 fn oscillator() -> Problem<2, 1, Oscillator> {
@@ -70,7 +72,7 @@ impl Observer<2, 1> for EventLog {
 }
 
 struct Run {
-    rrd: common::Rrd,
+    rrd: Rrd,
     result: PlanResult<2, 1>,
     events: EventLog,
     summary: viz::RecorderSummary,
@@ -255,6 +257,14 @@ fn best_path_cost_gap_and_controls_follow_the_improvements() {
         let control = best.controls[k.min(best.steps - 1)][0];
         assert_eq!(*v, control, "sample {k}");
     }
+    // And the same controls as the static staircase, shown on `iteration` at any time.
+    let u: Vec<f64> = best.controls.iter().map(|c| c[0]).collect();
+    let staircase = strip_of(&zoh_samples(0.1, &u), Interpolation::StepAfter);
+    assert_eq!(
+        run.rrd
+            .strips_at("/controls_plane/paper", paths::ITERATION, 0),
+        vec![staircase]
+    );
 }
 
 #[test]

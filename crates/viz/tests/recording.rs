@@ -117,12 +117,13 @@ fn blueprint_is_stored_and_activated() {
     let rrd = read(&target);
     assert_eq!(rrd.blueprints, 1);
     assert!(rrd.blueprint_activated);
-    // Views of the layout: phase plane, controls, gap, cost, summary; plus containers.
+    // Views of the layout: phase plane, static controls plot, control series, gap, cost,
+    // summary; plus containers.
     let views = rrd
         .blueprint_entities
         .iter()
         .filter(|e| e.starts_with("/view/") && e.matches('/').count() == 2)
         .count();
-    assert_eq!(views, 5, "{:?}", rrd.blueprint_entities);
+    assert_eq!(views, 6, "{:?}", rrd.blueprint_entities);
     assert!(rrd.blueprint_entities.contains("/viewport"));
 }

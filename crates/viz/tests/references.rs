@@ -7,6 +7,8 @@ use std::path::Path;
 use common::{read, scratch_dir};
 use ocp::AnyProblem;
 use reference::{Terminal, solve_pmp, solve_qp};
+use viz::control_plane::strip_of;
+use viz::series::{Interpolation, zoh_samples};
 use viz::{Axes, ComparisonRecording, paths, references};
 
 #[test]
@@ -53,4 +55,19 @@ fn qp_and_pontryagin_solutions_become_trajectories_and_controls() {
     assert_eq!(pmp_u.len(), pmp.samples.len());
     let horizon_ns = (pmp.horizon * 1e9).round() as i64;
     assert_eq!(pmp_u.last().map(|s| s.0), Some(horizon_ns));
+
+    // The static u(t) strips: Pontryagin's samples as they are, the QP's as a staircase.
+    let plane = |e: &str| rrd.strips_at(e, paths::ITERATION, 0).concat();
+    let pmp_strip = plane("/controls_plane/pontryagin");
+    assert_eq!(pmp_strip.len(), pmp.samples.len());
+    let s = &pmp.samples[pmp.samples.len() / 2];
+    assert_eq!(pmp_strip[pmp.samples.len() / 2], [s.t as f32, s.u as f32]);
+    let u: Vec<f64> = qp.controls.iter().map(|c| c[0]).collect();
+    assert_eq!(
+        plane("/controls_plane/qp"),
+        strip_of(&zoh_samples(qp.dt, &u), Interpolation::StepAfter)
+    );
+    // Every QP step is drawn: one point per step start, a riser wherever u changes.
+    let risers = u.windows(2).filter(|w| w[0] != w[1]).count();
+    assert_eq!(plane("/controls_plane/qp").len(), n + 1 + risers);
 }

@@ -1,0 +1,219 @@
+//! `controls_plane/<solver>`: u(t) of every solver as a static line strip in a 2-D view,
+//! t horizontal and u vertical, visible on every timeline.
+//!
+//! A time-series view plots against the viewer's active timeline, and the Rust blueprint API
+//! of Rerun 0.36 cannot pin a view to one: on `iteration`, where the layout opens, the
+//! `control/<solver>` series on `time` are not drawn. These strips are drawn whatever the
+//! timeline. [`crate::series::log_control_series`] writes both.
+//!
+//! The strips keep their true coordinates (t in seconds, u). A 2-D view draws one unit the
+//! same length on both axes, so a horizon of a few dt against u in [-3, 3] would be a thin
+//! vertical sliver: the static transform at `controls_plane` flips y (2-D views are y-down)
+//! and stretches t so the typical horizon is [`ASPECT`] times as wide as the u range is tall.
+//! The typical horizon is the median horizon of the recording's series, so one long outlier
+//! (a best-horizon reference) does not squeeze the others. `controls_plane` itself carries
+//! the axes: u = 0 over the typical horizon and t = 0 over the u range, labelled with their
+//! extents. Transform and axes are re-logged (static: the last write wins) with every series,
+//! from the extents of all series logged to that recording so far.
+
+use std::collections::BTreeMap;
+use std::sync::{Mutex, PoisonError};
+
+use rerun::{EntityPath, LineStrips2D, RecordingStream, StoreId, Transform3D};
+
+use crate::error::VizError;
+use crate::series::Interpolation;
+use crate::{paths, style};
+
+/// Width of the typical horizon over the height of the u range, on screen.
+pub const ASPECT: f64 = 1.5;
+
+/// The extents of the control series of one recording.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlaneExtents {
+    /// Horizon (last t - first t) of each series.
+    horizons: Vec<f64>,
+    t_min: f64,
+    u_min: f64,
+    u_max: f64,
+}
+
+impl PlaneExtents {
+    /// Adds a series of `(t, u)` samples (finite; an empty series changes nothing).
+    pub fn add(&mut self, samples: &[(f64, f64)]) {
+        let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
+            return;
+        };
+        if self.horizons.is_empty() {
+            self.t_min = first.0;
+        }
+        self.t_min = self.t_min.min(first.0);
+        self.horizons.push(last.0 - first.0);
+        for &(_, u) in samples {
+            self.u_min = self.u_min.min(u);
+            self.u_max = self.u_max.max(u);
+        }
+    }
+
+    /// The median horizon (the lower one of an even count), 0 without series.
+    pub fn typical_horizon(&self) -> f64 {
+        let mut h = self.horizons.clone();
+        h.sort_by(f64::total_cmp);
+        h.get(h.len().saturating_sub(1) / 2).copied().unwrap_or(0.0)
+    }
+
+    /// The u range drawn: the controls' range widened to include 0, never empty.
+    pub fn u_range(&self) -> (f64, f64) {
+        let (lo, hi) = (self.u_min.min(0.0), self.u_max.max(0.0));
+        if hi - lo > 1e-12 {
+            (lo, hi)
+        } else {
+            (lo, lo + 1.0)
+        }
+    }
+
+    /// Screen units per second of t, so the typical horizon is [`ASPECT`] times the u range.
+    pub fn time_scale(&self) -> f64 {
+        let (lo, hi) = self.u_range();
+        let horizon = self.typical_horizon();
+        if horizon > 0.0 {
+            ASPECT * (hi - lo) / horizon
+        } else {
+            1.0
+        }
+    }
+}
+
+/// Extents of each live recording, by store id (see [`forget`]).
+static EXTENTS: Mutex<BTreeMap<StoreId, PlaneExtents>> = Mutex::new(BTreeMap::new());
+
+/// The vertices drawn for `samples`: the samples themselves ([`Interpolation::Linear`]), or a
+/// staircase holding each value until the next sample's time ([`Interpolation::StepAfter`]).
+pub fn strip_of(samples: &[(f64, f64)], interpolation: Interpolation) -> Vec<[f32; 2]> {
+    let mut strip = Vec::with_capacity(2 * samples.len());
+    let mut previous: Option<f64> = None;
+    for &(t, u) in samples {
+        if let (Interpolation::StepAfter, Some(held)) = (interpolation, previous)
+            && held != u
+        {
+            strip.push([t as f32, held as f32]);
+        }
+        strip.push([t as f32, u as f32]);
+        previous = Some(u);
+    }
+    strip
+}
+
+/// Logs `samples` (finite, checked by the caller) as the static strip `entity`, then the
+/// recording's updated transform and axes at `controls_plane`.
+pub(crate) fn log_strip(
+    rec: &RecordingStream,
+    entity: EntityPath,
+    label: &str,
+    color_key: &str,
+    samples: &[(f64, f64)],
+    interpolation: Interpolation,
+) -> Result<(), VizError> {
+    if samples.is_empty() {
+        return Ok(());
+    }
+    let lines = LineStrips2D::new([strip_of(samples, interpolation)])
+        .with_colors([style::color_for(color_key)])
+        .with_radii([style::path_radius()])
+        .with_labels([label]);
+    rec.log_static(entity, &lines)?;
+    let Some(id) = rec.store_info().map(|info| info.store_id) else {
+        return Ok(()); // A disabled stream: nothing is written anyway.
+    };
+    let extents = {
+        let mut all = EXTENTS.lock().unwrap_or_else(PoisonError::into_inner);
+        let extents = all.entry(id).or_default();
+        extents.add(samples);
+        extents.clone()
+    };
+    log_frame(rec, &extents)
+}
+
+/// The y-flip and t-stretch, and the two axes, for `extents`.
+fn log_frame(rec: &RecordingStream, extents: &PlaneExtents) -> Result<(), VizError> {
+    let scale = [extents.time_scale() as f32, -1.0, 1.0];
+    rec.log_static(paths::CONTROLS_PLANE, &Transform3D::from_scale(scale))?;
+    let (lo, hi) = extents.u_range();
+    let t0 = extents.t_min;
+    let t1 = t0 + extents.typical_horizon();
+    let axes = LineStrips2D::new([
+        [[t0 as f32, 0.0], [t1 as f32, 0.0]],
+        [[t0 as f32, lo as f32], [t0 as f32, hi as f32]],
+    ])
+    .with_colors([style::OUTLINE])
+    .with_radii([style::tree_radius()])
+    .with_labels([
+        format!("t {} .. {} s", short(t0), short(t1)),
+        format!("u {} .. {}", short(lo), short(hi)),
+    ]);
+    Ok(rec.log_static(paths::CONTROLS_PLANE, &axes)?)
+}
+
+/// Forgets the extents of `rec`'s recording (call when it is finished).
+pub(crate) fn forget(rec: &RecordingStream) {
+    if let Some(info) = rec.store_info() {
+        EXTENTS
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .remove(&info.store_id);
+    }
+}
+
+/// `x` with at most 3 decimals and no trailing zeros.
+fn short(x: f64) -> String {
+    let s = format!("{x:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn staircase_holds_each_value_until_the_next_sample() {
+        let s = [(0.0, 1.0), (0.5, -2.0), (1.0, -2.0), (1.5, 3.0)];
+        assert_eq!(
+            strip_of(&s, Interpolation::StepAfter),
+            vec![
+                [0.0, 1.0],
+                [0.5, 1.0],
+                [0.5, -2.0],
+                [1.0, -2.0],
+                [1.5, -2.0],
+                [1.5, 3.0]
+            ]
+        );
+        assert_eq!(strip_of(&s, Interpolation::Linear).len(), 4);
+    }
+
+    #[test]
+    fn scale_follows_the_median_horizon_not_an_outlier() {
+        let mut e = PlaneExtents::default();
+        for horizon in [1.4, 1.4, 100.0] {
+            e.add(&[(0.0, -3.0), (horizon, 3.0)]);
+        }
+        assert_eq!(e.typical_horizon(), 1.4);
+        assert_eq!(e.u_range(), (-3.0, 3.0));
+        assert!((e.time_scale() * 1.4 - ASPECT * 6.0).abs() < 1e-12);
+        // Controls all zero: a unit range, so the scale stays finite.
+        let mut zero = PlaneExtents::default();
+        zero.add(&[(0.0, 0.0), (2.0, 0.0)]);
+        assert_eq!(zero.u_range(), (0.0, 1.0));
+        assert_eq!(zero.time_scale(), 0.75);
+        assert_eq!(PlaneExtents::default().time_scale(), 1.0);
+    }
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short(1.4000000000000001), "1.4");
+        assert_eq!(short(-3.0), "-3");
+        assert_eq!(short(-0.0001), "0");
+        assert_eq!(short(0.0262), "0.026");
+    }
+}

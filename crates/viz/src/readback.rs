@@ -1,0 +1,262 @@
+//! Reading an `.rrd` back, row by row, with the viewer's latest-at rule, so tests can check
+//! what a person would see (feature `readback`).
+//!
+//! Decodes the whole file into memory: meant for the recordings of tests and reports (a few
+//! MB), not for long captures.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fs::File;
+use std::io::BufReader;
+use std::path::Path;
+
+use re_log_encoding::DecoderApp;
+use rerun::components::{LineStrip2D, Position2D, Scalar, Scale3D, Text};
+use rerun::log::{Chunk, LogMsg};
+use rerun::{LineStrips2D, Points2D, Scalars, StoreKind, TextDocument, Transform3D};
+
+use crate::error::VizError;
+
+/// One logged row of the recording store, with the components this crate logs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Entity path, e.g. `/phase/best/paper`.
+    pub entity: String,
+    /// Whether the row is static (visible on every timeline).
+    pub is_static: bool,
+    /// Timeline name -> raw time (sequence number, or nanoseconds for `time`).
+    pub times: BTreeMap<String, i64>,
+    /// Line strips (`LineStrips2D`).
+    pub strips: Vec<Vec<[f32; 2]>>,
+    /// Line-strip labels.
+    pub strip_labels: Vec<String>,
+    /// Points (`Points2D`).
+    pub points: Vec<[f32; 2]>,
+    /// Point labels.
+    pub point_labels: Vec<String>,
+    /// Scalars (`Scalars`).
+    pub scalars: Vec<f64>,
+    /// Scale of a `Transform3D`.
+    pub scale: Option<[f32; 3]>,
+    /// Text of a `TextDocument`.
+    pub text: Option<String>,
+}
+
+/// Everything in a file.
+#[derive(Debug, Default)]
+pub struct Rrd {
+    /// Rows of the recording store (not the blueprint), in file order.
+    pub rows: Vec<Row>,
+    /// Entity paths written to the blueprint store.
+    pub blueprint_entities: BTreeSet<String>,
+    /// Distinct recording stores announced.
+    pub recordings: usize,
+    /// Distinct blueprint stores announced.
+    pub blueprints: usize,
+    /// Whether a blueprint was marked for activation.
+    pub blueprint_activated: bool,
+    /// RRD footers (manifests) found: a complete file ends with one per store.
+    pub footer_manifests: usize,
+}
+
+/// Decodes the `.rrd` file at `path`.
+pub fn read(path: &Path) -> Result<Rrd, VizError> {
+    let error = |message: String| VizError::Read {
+        path: path.to_owned(),
+        message,
+    };
+    let file = File::open(path).map_err(|e| error(e.to_string()))?;
+    let mut rrd = Rrd::default();
+    let mut store_ids = BTreeSet::new();
+    let mut messages = DecoderApp::decode_lazy(BufReader::new(file));
+    for msg in messages.by_ref() {
+        match msg.map_err(|e| error(e.to_string()))? {
+            LogMsg::SetStoreInfo(info) => {
+                let id = info.info.store_id;
+                let is_blueprint = id.kind() == StoreKind::Blueprint;
+                if store_ids.insert(id) {
+                    if is_blueprint {
+                        rrd.blueprints += 1;
+                    } else {
+                        rrd.recordings += 1;
+                    }
+                }
+            }
+            LogMsg::BlueprintActivationCommand(cmd) => rrd.blueprint_activated |= cmd.make_active,
+            LogMsg::ArrowMsg(store, arrow) => {
+                let chunk = Chunk::from_arrow_msg(&arrow)?;
+                if store.kind() == StoreKind::Blueprint {
+                    rrd.blueprint_entities
+                        .insert(chunk.entity_path().to_string());
+                } else {
+                    rrd.rows.extend(rows_of(&chunk));
+                }
+            }
+        }
+    }
+    rrd.footer_manifests = messages
+        .rrd_manifests()
+        .map_err(|e| error(format!("footer: {e}")))?
+        .len();
+    Ok(rrd)
+}
+
+/// Row `i` of a [`column`] (empty if the component is absent).
+fn nth<T: Clone>(column: &[Vec<T>], i: usize) -> Vec<T> {
+    column.get(i).cloned().unwrap_or_default()
+}
+
+/// Per-row values of component `C` of `chunk` (empty rows where it is absent).
+fn column<C: rerun::Component, T>(
+    chunk: &Chunk,
+    descriptor: rerun::ComponentDescriptor,
+    f: impl Fn(&C) -> T,
+) -> Vec<Vec<T>> {
+    chunk
+        .iter_component::<C>(descriptor.component)
+        .map(|row| row.iter().map(&f).collect())
+        .collect()
+}
+
+fn rows_of(chunk: &Chunk) -> Vec<Row> {
+    let strips = column(
+        chunk,
+        LineStrips2D::descriptor_strips(),
+        |s: &LineStrip2D| s.0.iter().map(|v| v.0).collect::<Vec<_>>(),
+    );
+    let strip_labels = column(chunk, LineStrips2D::descriptor_labels(), |t: &Text| {
+        t.as_str().to_owned()
+    });
+    let points = column(chunk, Points2D::descriptor_positions(), |p: &Position2D| {
+        p.0.0
+    });
+    let point_labels = column(chunk, Points2D::descriptor_labels(), |t: &Text| {
+        t.as_str().to_owned()
+    });
+    let scalars = column(chunk, Scalars::descriptor_scalars(), |s: &Scalar| s.0.0);
+    let scales = column(chunk, Transform3D::descriptor_scale(), |s: &Scale3D| s.0.0);
+    let texts = column(chunk, TextDocument::descriptor_text(), |t: &Text| {
+        t.as_str().to_owned()
+    });
+    let times: Vec<(String, &[i64])> = chunk
+        .timelines()
+        .iter()
+        .map(|(name, col)| (name.to_string(), col.times_raw()))
+        .collect();
+    (0..chunk.num_rows())
+        .map(|i| Row {
+            entity: chunk.entity_path().to_string(),
+            is_static: chunk.is_static(),
+            times: times
+                .iter()
+                .filter_map(|(name, t)| Some((name.clone(), *t.get(i)?)))
+                .collect(),
+            strips: nth(&strips, i),
+            strip_labels: nth(&strip_labels, i),
+            points: nth(&points, i),
+            point_labels: nth(&point_labels, i),
+            scalars: nth(&scalars, i),
+            scale: scales.get(i).and_then(|s| s.first().copied()),
+            text: texts.get(i).and_then(|t| t.first().cloned()),
+        })
+        .collect()
+}
+
+impl Rrd {
+    /// All entity paths of the recording.
+    pub fn entities(&self) -> BTreeSet<String> {
+        self.rows.iter().map(|r| r.entity.clone()).collect()
+    }
+
+    /// Entity paths strictly below `prefix` (e.g. `/control` gives `/control/qp`, ...).
+    pub fn entities_under(&self, prefix: &str) -> BTreeSet<String> {
+        let below = format!("{}/", prefix.trim_end_matches('/'));
+        self.rows
+            .iter()
+            .filter(|r| r.entity.starts_with(&below))
+            .map(|r| r.entity.clone())
+            .collect()
+    }
+
+    /// Rows of `entity`.
+    pub fn rows_of<'a: 'e, 'e>(&'a self, entity: &'e str) -> impl Iterator<Item = &'a Row> + 'e {
+        self.rows.iter().filter(move |r| r.entity == entity)
+    }
+
+    /// The last static row of `entity` with a value `has` (the viewer shows the last write).
+    pub fn last_static(&self, entity: &str, has: impl Fn(&Row) -> bool) -> Option<&Row> {
+        self.rows
+            .iter()
+            .rfind(|r| r.entity == entity && r.is_static && has(r))
+    }
+
+    /// `(time, first scalar)` of the temporal rows of `entity` on `timeline`, sorted by time.
+    pub fn scalar_series(&self, entity: &str, timeline: &str) -> Vec<(i64, f64)> {
+        let mut series: Vec<(i64, f64)> = self
+            .rows_of(entity)
+            .filter_map(|r| Some((*r.times.get(timeline)?, *r.scalars.first()?)))
+            .collect();
+        series.sort_by_key(|(t, _)| *t);
+        series
+    }
+
+    /// Timelines any row of the recording is on.
+    pub fn timelines(&self) -> BTreeSet<String> {
+        self.rows
+            .iter()
+            .flat_map(|r| r.times.keys().cloned())
+            .collect()
+    }
+
+    /// The largest time of any row on `timeline`.
+    pub fn last_time(&self, timeline: &str) -> Option<i64> {
+        self.rows
+            .iter()
+            .filter_map(|r| r.times.get(timeline).copied())
+            .max()
+    }
+
+    /// The viewer's latest-at: for `prefix` and each entity under it, its static row, else its
+    /// latest row on `timeline` at or before `t` that has line strips; the strips visible.
+    pub fn strips_at(&self, prefix: &str, timeline: &str, t: i64) -> Vec<Vec<[f32; 2]>> {
+        self.latest_at(prefix, timeline, t)
+            .into_iter()
+            .flat_map(|r| r.strips.clone())
+            .collect()
+    }
+
+    /// The number of strips [`Self::strips_at`] would return, without copying them.
+    pub fn strip_count_at(&self, prefix: &str, timeline: &str, t: i64) -> usize {
+        self.latest_at(prefix, timeline, t)
+            .into_iter()
+            .map(|r| r.strips.len())
+            .sum()
+    }
+
+    fn latest_at(&self, prefix: &str, timeline: &str, t: i64) -> Vec<&Row> {
+        let mut latest: BTreeMap<&str, (i64, &Row)> = BTreeMap::new();
+        let below = format!("{prefix}/");
+        for row in self.rows.iter().filter(|r| {
+            (r.entity == prefix || r.entity.starts_with(&below)) && !r.strips.is_empty()
+        }) {
+            // Static rows win over temporal ones; among equals, the later write wins.
+            let time = if row.is_static {
+                i64::MIN
+            } else {
+                match row.times.get(timeline) {
+                    Some(&time) if time <= t => time,
+                    _ => continue,
+                }
+            };
+            let entry = latest.entry(row.entity.as_str()).or_insert((time, row));
+            let replace = match (entry.1.is_static, row.is_static) {
+                (true, false) => false,
+                (false, true) => true,
+                _ => time >= entry.0,
+            };
+            if replace {
+                *entry = (time, row);
+            }
+        }
+        latest.into_values().map(|(_, r)| r).collect()
+    }
+}
