@@ -48,6 +48,7 @@ fn paper_1000(c: &mut Criterion) {
         for nearest in [NearestKind::Linear, NearestKind::KdTree] {
             let config = PlannerConfig::paper(problem.max_iter()).with_nearest(nearest);
             let planner = PaperPlanner::new(&problem, &config).expect("valid");
+            report_paper(&format!("{name} + {}", nearest_name(nearest)), &planner, 5);
             let mut seed = 0;
             group.bench_function(BenchmarkId::new(name, nearest_name(nearest)), |b| {
                 b.iter(|| {
@@ -80,24 +81,66 @@ fn growth_planner(
     PaperPlanner::new(&problem, &config).expect("valid")
 }
 
-/// Best-of-`runs` wall time of growing the tree, printed as iterations per second.
-fn report_growth(label: &str, planner: &PaperPlanner<2, 1, Oscillator>, runs: usize) -> usize {
-    let mut best = Duration::MAX;
-    let mut iterations = 0;
+/// Time this thread has spent on a CPU (Linux: /proc/thread-self/schedstat), so figures
+/// taken on a busy machine are not inflated by waiting for a core.
+fn cpu_time() -> Option<Duration> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    Some(Duration::from_nanos(
+        s.split_whitespace().next()?.parse().ok()?,
+    ))
+}
+
+/// Best-of-`runs` wall and on-CPU time of `f`.
+fn best_of(runs: usize, mut f: impl FnMut()) -> (Duration, Option<Duration>) {
+    let (mut wall, mut cpu) = (Duration::MAX, None::<Duration>);
     for _ in 0..runs {
-        let t = Instant::now();
-        let r = planner.plan(GROWTH_SEED, &mut NoObserver);
-        best = best.min(t.elapsed());
-        assert_eq!(r.tree.len(), NODES);
-        iterations = r.iterations;
+        let (t, c) = (Instant::now(), cpu_time());
+        f();
+        wall = wall.min(t.elapsed());
+        if let (Some(c0), Some(c1)) = (c, cpu_time()) {
+            cpu = Some(cpu.map_or(c1 - c0, |b| b.min(c1 - c0)));
+        }
     }
+    (wall, cpu)
+}
+
+fn per_second(n: usize, d: Option<Duration>) -> String {
+    d.map_or("n/a".into(), |d| {
+        format!("{:.3e}", n as f64 / d.as_secs_f64())
+    })
+}
+
+/// Growing the tree, printed as iterations per second (wall and on-CPU).
+fn report_growth(label: &str, planner: &PaperPlanner<2, 1, Oscillator>, runs: usize) -> usize {
+    let r = planner.plan(GROWTH_SEED, &mut NoObserver);
+    assert_eq!(r.tree.len(), NODES);
+    let iterations = r.iterations;
+    let (wall, cpu) = best_of(runs, || {
+        black_box(planner.plan(GROWTH_SEED, &mut NoObserver));
+    });
     println!(
-        "grow to {NODES} nodes, {label}: {iterations} iterations in {:.1} ms (best of {runs}) \
-         = {:.3e} iterations/s",
-        best.as_secs_f64() * 1e3,
-        iterations as f64 / best.as_secs_f64()
+        "grow to {NODES} nodes, {label}: {iterations} iterations, best of {runs}: wall {:.1} ms \
+         = {} it/s; on-CPU {:.1} ms = {} it/s",
+        wall.as_secs_f64() * 1e3,
+        per_second(iterations, Some(wall)),
+        cpu.map_or(f64::NAN, |c| c.as_secs_f64() * 1e3),
+        per_second(iterations, cpu),
     );
     iterations
+}
+
+/// The 1000-iteration plan timed by hand: mean over 64 seeds, best of `runs` rounds.
+fn report_paper(label: &str, planner: &PaperPlanner<2, 1, Oscillator>, runs: usize) {
+    let (wall, cpu) = best_of(runs, || {
+        for seed in 0..64 {
+            black_box(planner.plan(seed, &mut NoObserver));
+        }
+    });
+    println!(
+        "paper 1000 iterations, {label}: wall {:.1} us per plan; on-CPU {:.1} us per plan",
+        wall.as_secs_f64() * 1e6 / 64.0,
+        cpu.map_or(f64::NAN, |c| c.as_secs_f64() * 1e6 / 64.0),
+    );
 }
 
 /// Growing the tree to 10^5 nodes: exact and dopri5 with the k-d tree (criterion), and the
@@ -120,7 +163,7 @@ fn grow_1e5(c: &mut Criterion) {
     report_growth(
         "exact + linear",
         &growth_planner(IntegratorKind::Exact, NearestKind::Linear),
-        2,
+        1,
     );
 }
 

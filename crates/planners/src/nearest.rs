@@ -10,10 +10,20 @@
 //!   parent at an equilibrium, or siblings reached with the same integer control): the stored
 //!   one has the lower index and would win every tie anyway.
 //!
-//! Ties between *distinct* points at bitwise-equal distance from a query are not broken by
-//! index inside kiddo; for queries drawn from a continuous distribution they have probability
-//! of order 2^-50 per query (systems whose reachable states lie on a lattice, e.g. the double
-//! integrator under integer controls, make near-duplicate states and thus such ties likelier).
+//! - points that would crowd one coordinate value in kiddo (which panics on a bucket it
+//!   cannot split) are scanned linearly beside the tree, with the same tie rule.
+//!
+//! The one gap: kiddo does not break ties between *distinct* points at bitwise-equal distance
+//! by index. For points in general position that needs a query within rounding of a
+//! bisector (probability of order 1e-16 per query). It is real only for *near-duplicates*,
+//! states a few ulps apart, which arise when reachable states lie on a lattice: the double
+//! integrator (omega = 0) under mostly integer controls reaches the same state along
+//! different control orders with different rounding. Measured over 10 seeds x 20 000
+//! iterations of that system: trees identical at p = 0.5; they differ in 7 of 10 runs at
+//! p = 0.1 and 10 of 10 at p = 0 (each answer is still a nearest node, one ulp-twin instead
+//! of the other). On such lattices the crowding guard also sends many points to the linear
+//! list, so the k-d tree slows towards a linear scan. The paper's oscillator (omega = 1) has
+//! no such coincidences: its trees are identical (see the determinism tests).
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
