@@ -7,8 +7,8 @@
 //! far, its path becomes the best. The root itself is never tested against the goal, as in
 //! the pseudocode.
 //!
-//! Random numbers per iteration, in order: NX for x_rand, then 1 + NU for the control, from
-//! a `ChaCha8Rng` seeded with the run's seed. The stream does not depend on the nearest
+//! Random numbers per iteration, in order: NX for x_rand, then the control's (see
+//! [`MixedControlSampler`]), from a `ChaCha8Rng` seeded with the run's seed. The stream does not depend on the nearest
 //! index, the integrator or whether the step succeeds.
 
 use nalgebra::SVector;

@@ -28,8 +28,8 @@ pub enum DrawKind {
 /// p is, the more continuous samples there are"). The paper's formula (3) states the opposite
 /// assignment (integer with probability p); we do not follow formula (3).
 ///
-/// Each draw consumes exactly `1 + NU` numbers from the generator: the coin, then one number
-/// per dimension.
+/// Each draw takes the coin first, then one number per dimension (an integer draw may take a
+/// few more: `random_range` rejects to stay exactly uniform).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MixedControlSampler<const NU: usize> {
     bounds: BoxBounds<NU>,
