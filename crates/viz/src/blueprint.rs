@@ -7,23 +7,32 @@ use rerun::blueprint::{
 
 use crate::paths;
 
-/// Phase plane (`phase/**`, wide) | controls: the static u(t) plot (`controls_plane/**`)
-/// over the series (`control/**`) | gap (`gap/**`) over tabs of best cost (`cost/**`) and the
-/// summary. The time panel opens on the `iteration` timeline, which a time-series view
-/// cannot be pinned away from: the `control/**` series show once it is switched to `time`,
-/// the static plot on every timeline (the phase plane's static scene stays visible too, the
-/// tree and best path are only on `iteration`).
+/// [`comparison_blueprint_hiding`] with every static control strip shown.
 pub fn comparison_blueprint() -> Blueprint {
+    comparison_blueprint_hiding(&[])
+}
+
+/// Phase plane (`phase/**`, wide) | tabs of the static u(t) plot (`controls_plane/**`, without
+/// the entity paths of `hidden_controls`) and the u(t) series (`control/**`) | gap (`gap/**`)
+/// over tabs of best cost (`cost/**`) and the summary.
+///
+/// The time panel opens on the `iteration` timeline, which a time-series view cannot be
+/// pinned away from: the `control/**` series show once it is switched to `time`, the static
+/// plot (the first tab) on every timeline. The phase plane's static scene stays visible too;
+/// the tree and best path are only on `iteration`.
+pub fn comparison_blueprint_hiding(hidden_controls: &[String]) -> Blueprint {
     // Origin `/` so the transforms logged at `phase` (see `scene::log_phase_frame`) and at
     // `controls_plane` (see `control_plane`) apply.
     let phase = Spatial2DView::new("Phase plane")
         .with_origin("/")
         .with_contents([format!("+ /{}/**", paths::PHASE)]);
+    let plane_contents = std::iter::once(format!("+ /{}/**", paths::CONTROLS_PLANE))
+        .chain(hidden_controls.iter().map(|e| format!("- {e}")));
     let controls_plane = Spatial2DView::new("Controls u(t) (static)")
         .with_origin("/")
-        .with_contents([format!("+ /{}/**", paths::CONTROLS_PLANE)]);
+        .with_contents(plane_contents);
     let controls = TimeSeriesView::new("Controls u(t)").with_origin(paths::CONTROL);
-    let middle = Vertical::new([controls_plane.into(), controls.into()]);
+    let middle = Tabs::new([controls_plane.into(), controls.into()]);
     let gap = TimeSeriesView::new("Gap to reference").with_origin(paths::GAP);
     let cost = TimeSeriesView::new("Best cost").with_origin(paths::COST);
     let summary = TextDocumentView::new("Summary").with_origin(paths::SUMMARY);

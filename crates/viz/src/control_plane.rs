@@ -10,11 +10,14 @@
 //! same length on both axes, so a horizon of a few dt against u in [-3, 3] would be a thin
 //! vertical sliver: the static transform at `controls_plane` flips y (2-D views are y-down)
 //! and stretches t so the typical horizon is [`ASPECT`] times as wide as the u range is tall.
-//! The typical horizon is the median horizon of the recording's series, so one long outlier
-//! (a best-horizon reference) does not squeeze the others. `controls_plane` itself carries
-//! the axes: u = 0 over the typical horizon and t = 0 over the u range, labelled with their
-//! extents. Transform and axes are re-logged (static: the last write wins) with every series,
-//! from the extents of all series logged to that recording so far.
+//! The typical horizon is the median horizon of the recording's series. A series more than
+//! [`OUTLIER_FACTOR`] times longer (a best-horizon reference of 1000 steps next to paths of
+//! 15) would squeeze all others into a corner of the view: it is still logged, but left out
+//! of the frame and, by [`crate::ComparisonRecording`]'s layout, of the view (it stays in the
+//! `control/` series). `controls_plane` itself carries the axes: u = 0 over the shown series'
+//! times and t = 0 over their u range, labelled with their extents. Transform and axes are
+//! re-logged (static: the last write wins) with every series, from all series logged to that
+//! recording so far.
 
 use std::collections::BTreeMap;
 use std::sync::{Mutex, PoisonError};
@@ -28,43 +31,84 @@ use crate::{paths, style};
 /// Width of the typical horizon over the height of the u range, on screen.
 pub const ASPECT: f64 = 1.5;
 
-/// The extents of the control series of one recording.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct PlaneExtents {
-    /// Horizon (last t - first t) of each series.
-    horizons: Vec<f64>,
-    t_min: f64,
+/// A series whose horizon exceeds this many typical horizons is left out of the view.
+pub const OUTLIER_FACTOR: f64 = 4.0;
+
+/// Time and control range of one series.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SeriesExtent {
+    t_first: f64,
+    t_last: f64,
     u_min: f64,
     u_max: f64,
 }
 
+impl SeriesExtent {
+    fn horizon(&self) -> f64 {
+        self.t_last - self.t_first
+    }
+}
+
+/// The extents of the control series of one recording, by entity path.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlaneExtents {
+    series: BTreeMap<String, SeriesExtent>,
+}
+
 impl PlaneExtents {
-    /// Adds a series of `(t, u)` samples (finite; an empty series changes nothing).
-    pub fn add(&mut self, samples: &[(f64, f64)]) {
+    /// Sets the series of `entity` to `samples` (finite `(t, u)`; empty ones are ignored).
+    pub fn add(&mut self, entity: &str, samples: &[(f64, f64)]) {
         let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
             return;
         };
-        if self.horizons.is_empty() {
-            self.t_min = first.0;
-        }
-        self.t_min = self.t_min.min(first.0);
-        self.horizons.push(last.0 - first.0);
-        for &(_, u) in samples {
-            self.u_min = self.u_min.min(u);
-            self.u_max = self.u_max.max(u);
-        }
+        let (u_min, u_max) = samples
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(_, u)| {
+                (lo.min(u), hi.max(u))
+            });
+        let extent = SeriesExtent {
+            t_first: first.0,
+            t_last: last.0,
+            u_min,
+            u_max,
+        };
+        self.series.insert(entity.to_owned(), extent);
     }
 
     /// The median horizon (the lower one of an even count), 0 without series.
     pub fn typical_horizon(&self) -> f64 {
-        let mut h = self.horizons.clone();
+        let mut h: Vec<f64> = self.series.values().map(SeriesExtent::horizon).collect();
         h.sort_by(f64::total_cmp);
         h.get(h.len().saturating_sub(1) / 2).copied().unwrap_or(0.0)
     }
 
-    /// The u range drawn: the controls' range widened to include 0, never empty.
+    /// Entities whose horizon exceeds [`OUTLIER_FACTOR`] typical horizons.
+    pub fn outliers(&self) -> Vec<String> {
+        let limit = OUTLIER_FACTOR * self.typical_horizon();
+        self.series
+            .iter()
+            .filter(|(_, s)| s.horizon() > limit)
+            .map(|(e, _)| e.clone())
+            .collect()
+    }
+
+    fn shown(&self) -> impl Iterator<Item = &SeriesExtent> {
+        let limit = OUTLIER_FACTOR * self.typical_horizon();
+        self.series.values().filter(move |s| s.horizon() <= limit)
+    }
+
+    /// The t range of the shown series, `(0, 0)` without series.
+    pub fn t_range(&self) -> (f64, f64) {
+        let lo = self.shown().map(|s| s.t_first).reduce(f64::min);
+        let hi = self.shown().map(|s| s.t_last).reduce(f64::max);
+        (lo.unwrap_or(0.0), hi.unwrap_or(0.0))
+    }
+
+    /// The u range of the shown series, widened to include 0, never empty.
     pub fn u_range(&self) -> (f64, f64) {
-        let (lo, hi) = (self.u_min.min(0.0), self.u_max.max(0.0));
+        let (lo, hi) = self.shown().fold((0.0f64, 0.0f64), |(lo, hi), s| {
+            (lo.min(s.u_min), hi.max(s.u_max))
+        });
         if hi - lo > 1e-12 {
             (lo, hi)
         } else {
@@ -121,17 +165,27 @@ pub(crate) fn log_strip(
         .with_colors([style::color_for(color_key)])
         .with_radii([style::path_radius()])
         .with_labels([label]);
-    rec.log_static(entity, &lines)?;
+    rec.log_static(entity.clone(), &lines)?;
     let Some(id) = rec.store_info().map(|info| info.store_id) else {
         return Ok(()); // A disabled stream: nothing is written anyway.
     };
     let extents = {
         let mut all = EXTENTS.lock().unwrap_or_else(PoisonError::into_inner);
         let extents = all.entry(id).or_default();
-        extents.add(samples);
+        extents.add(&entity.to_string(), samples);
         extents.clone()
     };
     log_frame(rec, &extents)
+}
+
+/// The extents of the series logged so far to `rec`'s recording.
+pub fn extents(rec: &RecordingStream) -> PlaneExtents {
+    rec.store_info()
+        .and_then(|info| {
+            let all = EXTENTS.lock().unwrap_or_else(PoisonError::into_inner);
+            all.get(&info.store_id).cloned()
+        })
+        .unwrap_or_default()
 }
 
 /// The y-flip and t-stretch, and the two axes, for `extents`.
@@ -139,8 +193,7 @@ fn log_frame(rec: &RecordingStream, extents: &PlaneExtents) -> Result<(), VizErr
     let scale = [extents.time_scale() as f32, -1.0, 1.0];
     rec.log_static(paths::CONTROLS_PLANE, &Transform3D::from_scale(scale))?;
     let (lo, hi) = extents.u_range();
-    let t0 = extents.t_min;
-    let t1 = t0 + extents.typical_horizon();
+    let (t0, t1) = extents.t_range();
     let axes = LineStrips2D::new([
         [[t0 as f32, 0.0], [t1 as f32, 0.0]],
         [[t0 as f32, lo as f32], [t0 as f32, hi as f32]],
@@ -193,20 +246,28 @@ mod tests {
     }
 
     #[test]
-    fn scale_follows_the_median_horizon_not_an_outlier() {
+    fn scale_follows_the_median_horizon_and_outliers_are_left_out() {
         let mut e = PlaneExtents::default();
-        for horizon in [1.4, 1.4, 100.0] {
-            e.add(&[(0.0, -3.0), (horizon, 3.0)]);
-        }
-        assert_eq!(e.typical_horizon(), 1.4);
+        e.add("a", &[(0.0, -3.0), (1.4, 3.0)]);
+        e.add("b", &[(0.0, 1.0), (1.5, 2.0)]);
+        e.add("long", &[(0.0, -9.0), (100.0, 0.5)]);
+        assert_eq!(e.typical_horizon(), 1.5);
+        assert_eq!(e.outliers(), ["long"]);
+        // The outlier sets neither the t nor the u range.
+        assert_eq!(e.t_range(), (0.0, 1.5));
         assert_eq!(e.u_range(), (-3.0, 3.0));
-        assert!((e.time_scale() * 1.4 - ASPECT * 6.0).abs() < 1e-12);
+        assert!((e.time_scale() * 1.5 - ASPECT * 6.0).abs() < 1e-12);
+        // Logging a series again replaces it.
+        e.add("long", &[(0.0, 0.0), (1.0, 0.0)]);
+        assert!(e.outliers().is_empty());
+        assert_eq!(e.typical_horizon(), 1.4, "median of 1.0, 1.4, 1.5");
         // Controls all zero: a unit range, so the scale stays finite.
         let mut zero = PlaneExtents::default();
-        zero.add(&[(0.0, 0.0), (2.0, 0.0)]);
+        zero.add("z", &[(0.0, 0.0), (2.0, 0.0)]);
         assert_eq!(zero.u_range(), (0.0, 1.0));
         assert_eq!(zero.time_scale(), 0.75);
         assert_eq!(PlaneExtents::default().time_scale(), 1.0);
+        assert_eq!(PlaneExtents::default().t_range(), (0.0, 0.0));
     }
 
     #[test]

@@ -10,7 +10,8 @@ use std::io::BufReader;
 use std::path::Path;
 
 use re_log_encoding::DecoderApp;
-use rerun::components::{LineStrip2D, Position2D, Scalar, Scale3D, Text};
+use rerun::blueprint::components::QueryExpression;
+use rerun::components::{LineStrip2D, Name, Position2D, Scalar, Scale3D, Text};
 use rerun::log::{Chunk, LogMsg};
 use rerun::{LineStrips2D, Points2D, Scalars, StoreKind, TextDocument, Transform3D};
 
@@ -48,6 +49,8 @@ pub struct Rrd {
     pub rows: Vec<Row>,
     /// Entity paths written to the blueprint store.
     pub blueprint_entities: BTreeSet<String>,
+    /// The blueprint's views: display name -> contents (query expressions, e.g. `+ /phase/**`).
+    pub views: BTreeMap<String, Vec<String>>,
     /// Distinct recording stores announced.
     pub recordings: usize,
     /// Distinct blueprint stores announced.
@@ -67,6 +70,8 @@ pub fn read(path: &Path) -> Result<Rrd, VizError> {
     let file = File::open(path).map_err(|e| error(e.to_string()))?;
     let mut rrd = Rrd::default();
     let mut store_ids = BTreeSet::new();
+    let mut view_names: BTreeMap<String, String> = BTreeMap::new();
+    let mut view_contents: BTreeMap<String, Vec<String>> = BTreeMap::new();
     let mut messages = DecoderApp::decode_lazy(BufReader::new(file));
     for msg in messages.by_ref() {
         match msg.map_err(|e| error(e.to_string()))? {
@@ -85,14 +90,33 @@ pub fn read(path: &Path) -> Result<Rrd, VizError> {
             LogMsg::ArrowMsg(store, arrow) => {
                 let chunk = Chunk::from_arrow_msg(&arrow)?;
                 if store.kind() == StoreKind::Blueprint {
-                    rrd.blueprint_entities
-                        .insert(chunk.entity_path().to_string());
+                    let entity = chunk.entity_path().to_string();
+                    let names = column(&chunk, "ViewBlueprint:display_name", |n: &Name| {
+                        n.0.as_str().to_owned()
+                    });
+                    if let Some(name) = names.into_iter().flatten().last() {
+                        view_names.insert(entity.clone(), name);
+                    }
+                    let queries = column(&chunk, "ViewContents:query", |q: &QueryExpression| {
+                        q.0.as_str().to_owned()
+                    });
+                    if let Some(row) = queries.into_iter().rfind(|q| !q.is_empty()) {
+                        view_contents.insert(entity.clone(), row);
+                    }
+                    rrd.blueprint_entities.insert(entity);
                 } else {
                     rrd.rows.extend(rows_of(&chunk));
                 }
             }
         }
     }
+    rrd.views = view_names
+        .into_iter()
+        .map(|(entity, name)| {
+            let contents = view_contents.remove(&format!("{entity}/ViewContents"));
+            (name, contents.unwrap_or_default())
+        })
+        .collect();
     rrd.footer_manifests = messages
         .rrd_manifests()
         .map_err(|e| error(format!("footer: {e}")))?
@@ -108,11 +132,11 @@ fn nth<T: Clone>(column: &[Vec<T>], i: usize) -> Vec<T> {
 /// Per-row values of component `C` of `chunk` (empty rows where it is absent).
 fn column<C: rerun::Component, T>(
     chunk: &Chunk,
-    descriptor: rerun::ComponentDescriptor,
+    component: impl Into<rerun::ComponentIdentifier>,
     f: impl Fn(&C) -> T,
 ) -> Vec<Vec<T>> {
     chunk
-        .iter_component::<C>(descriptor.component)
+        .iter_component::<C>(component.into())
         .map(|row| row.iter().map(&f).collect())
         .collect()
 }
@@ -120,23 +144,39 @@ fn column<C: rerun::Component, T>(
 fn rows_of(chunk: &Chunk) -> Vec<Row> {
     let strips = column(
         chunk,
-        LineStrips2D::descriptor_strips(),
+        LineStrips2D::descriptor_strips().component,
         |s: &LineStrip2D| s.0.iter().map(|v| v.0).collect::<Vec<_>>(),
     );
-    let strip_labels = column(chunk, LineStrips2D::descriptor_labels(), |t: &Text| {
-        t.as_str().to_owned()
-    });
-    let points = column(chunk, Points2D::descriptor_positions(), |p: &Position2D| {
-        p.0.0
-    });
-    let point_labels = column(chunk, Points2D::descriptor_labels(), |t: &Text| {
-        t.as_str().to_owned()
-    });
-    let scalars = column(chunk, Scalars::descriptor_scalars(), |s: &Scalar| s.0.0);
-    let scales = column(chunk, Transform3D::descriptor_scale(), |s: &Scale3D| s.0.0);
-    let texts = column(chunk, TextDocument::descriptor_text(), |t: &Text| {
-        t.as_str().to_owned()
-    });
+    let strip_labels = column(
+        chunk,
+        LineStrips2D::descriptor_labels().component,
+        |t: &Text| t.as_str().to_owned(),
+    );
+    let points = column(
+        chunk,
+        Points2D::descriptor_positions().component,
+        |p: &Position2D| p.0.0,
+    );
+    let point_labels = column(
+        chunk,
+        Points2D::descriptor_labels().component,
+        |t: &Text| t.as_str().to_owned(),
+    );
+    let scalars = column(
+        chunk,
+        Scalars::descriptor_scalars().component,
+        |s: &Scalar| s.0.0,
+    );
+    let scales = column(
+        chunk,
+        Transform3D::descriptor_scale().component,
+        |s: &Scale3D| s.0.0,
+    );
+    let texts = column(
+        chunk,
+        TextDocument::descriptor_text().component,
+        |t: &Text| t.as_str().to_owned(),
+    );
     let times: Vec<(String, &[i64])> = chunk
         .timelines()
         .iter()

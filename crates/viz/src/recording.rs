@@ -12,6 +12,9 @@ use crate::sink::SharedEncoder;
 /// A recording being written to `<dir>/.<name>.<pid>.<n>.tmp` and moved onto its target
 /// path by [`ComparisonRecording::finish`].
 ///
+/// The layout of [`Self::create`] is sent by `finish`, when the controls logged are known
+/// (see [`crate::blueprint::comparison_blueprint_hiding`] and [`crate::control_plane`]).
+///
 /// Dropping it without `finish` (an error, a panic) deletes the temporary file, so the target
 /// is either the previous file or a complete new one, never a partial one.
 pub struct ComparisonRecording {
@@ -19,6 +22,8 @@ pub struct ComparisonRecording {
     encoder: SharedEncoder,
     temp: PathBuf,
     target: PathBuf,
+    /// Send the comparison layout at `finish` (no caller-made blueprint was sent).
+    comparison_layout: bool,
     finished: bool,
 }
 
@@ -28,18 +33,27 @@ impl ComparisonRecording {
     /// Creates `path`'s directory if needed. The viewer groups recordings by `app_id` (not
     /// empty; characters other than letters, digits, `-` and `_` are normalised by Rerun).
     pub fn create(app_id: &str, path: impl AsRef<Path>) -> Result<Self, VizError> {
-        Self::create_with_blueprint(app_id, path, crate::blueprint::comparison_blueprint())
+        let mut recording = Self::start(app_id, path.as_ref())?;
+        recording.comparison_layout = true;
+        Ok(recording)
     }
 
-    /// Like [`Self::create`] with a caller-made blueprint (made active and default).
+    /// Like [`Self::create`] with a caller-made blueprint (made active and default, sent now).
     pub fn create_with_blueprint(
         app_id: &str,
         path: impl AsRef<Path>,
         blueprint: Blueprint,
     ) -> Result<Self, VizError> {
+        let recording = Self::start(app_id, path.as_ref())?;
+        blueprint.send(&recording.stream, BlueprintActivation::default())?;
+        Ok(recording)
+    }
+
+    /// The stream, its sink and the phase frame; no blueprint yet.
+    fn start(app_id: &str, path: &Path) -> Result<Self, VizError> {
         let app_id = rerun::ApplicationId::try_new(app_id)
             .map_err(|_| VizError::InvalidAppId(app_id.to_owned()))?;
-        let target = path.as_ref().to_owned();
+        let target = path.to_owned();
         let temp = temp_path_for(&target)?;
         if let Some(dir) = temp.parent() {
             std::fs::create_dir_all(dir).map_err(|source| VizError::CreateDir {
@@ -53,6 +67,7 @@ impl ComparisonRecording {
             encoder,
             temp,
             target,
+            comparison_layout: false,
             finished: false,
         };
         // From here on, an early return drops `recording`, which removes the temp file.
@@ -75,7 +90,6 @@ impl ComparisonRecording {
         )?;
         // Wall-clock `log_time` would add a third timeline that means nothing here.
         recording.stream.set_log_time_enabled(false);
-        blueprint.send(&recording.stream, BlueprintActivation::default())?;
         crate::scene::log_phase_frame(&recording.stream)?;
         Ok(recording)
     }
@@ -90,9 +104,15 @@ impl ComparisonRecording {
         &self.target
     }
 
-    /// Flushes everything logged, writes the footer, syncs, and renames the temporary file onto
-    /// the target. On error nothing is left at the temporary path and the target is untouched.
+    /// Sends the layout (of [`Self::create`]), flushes everything logged, writes the footer,
+    /// syncs, and renames the temporary file onto the target. On error nothing is left at the
+    /// temporary path and the target is untouched.
     pub fn finish(mut self) -> Result<PathBuf, VizError> {
+        if self.comparison_layout {
+            let hidden = crate::control_plane::extents(&self.stream).outliers();
+            crate::blueprint::comparison_blueprint_hiding(&hidden)
+                .send(&self.stream, BlueprintActivation::default())?;
+        }
         self.stream
             .flush_blocking()
             .map_err(|err| VizError::Write {

@@ -4,6 +4,8 @@
 mod common;
 
 use common::{listing, read, scratch_dir};
+use viz::control_plane::ASPECT;
+use viz::series::{self, Interpolation, zoh_samples};
 use viz::{ComparisonRecording, VizError, scene};
 
 fn log_something(rec: &ComparisonRecording) {
@@ -126,4 +128,76 @@ fn blueprint_is_stored_and_activated() {
         .count();
     assert_eq!(views, 6, "{:?}", rrd.blueprint_entities);
     assert!(rrd.blueprint_entities.contains("/viewport"));
+    let names: Vec<&str> = rrd.views.keys().map(String::as_str).collect();
+    assert_eq!(
+        names,
+        [
+            "Best cost",
+            "Controls u(t)",
+            "Controls u(t) (static)",
+            "Gap to reference",
+            "Phase plane",
+            "Summary"
+        ]
+    );
+    assert_eq!(rrd.views["Phase plane"], ["+ /phase/**"]);
+    assert_eq!(
+        rrd.views["Controls u(t) (static)"],
+        ["+ /controls_plane/**"]
+    );
+}
+
+#[test]
+fn a_control_far_longer_than_the_others_is_left_out_of_the_static_plot() {
+    let dir = scratch_dir("blueprint-outlier");
+    let target = dir.join("osc.rrd");
+    let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
+    let s = rec.stream();
+    let steps = |n: usize, u: f64| zoh_samples(0.1, &vec![u; n]);
+    for (solver, samples) in [
+        ("paper", steps(15, 2.0)),
+        ("qp", steps(15, -1.0)),
+        ("pontryagin", steps(15, 0.5)),
+        ("qp_best_horizon", steps(1000, -50.0)),
+    ] {
+        series::log_control_series(s, solver, &samples, Interpolation::StepAfter).expect("log");
+    }
+    rec.finish().expect("finish");
+    let rrd = read(&target);
+    // Still logged, in both forms, but not in the static view.
+    assert!(rrd.entities().contains("/controls_plane/qp_best_horizon"));
+    assert!(rrd.entities().contains("/control/qp_best_horizon"));
+    assert_eq!(
+        rrd.views["Controls u(t) (static)"],
+        ["+ /controls_plane/**", "- /controls_plane/qp_best_horizon"]
+    );
+    // The frame is made for the other three: 1.5 s against u in [-1, 2].
+    let axes = rrd
+        .last_static("/controls_plane", |r| !r.strips.is_empty())
+        .expect("axes");
+    assert_eq!(axes.strip_labels, ["t 0 .. 1.5 s", "u -1 .. 2"]);
+    let scale = rrd
+        .last_static("/controls_plane", |r| r.scale.is_some())
+        .and_then(|r| r.scale)
+        .expect("scale");
+    assert!(
+        (f64::from(scale[0]) - ASPECT * 3.0 / 1.5).abs() < 1e-5,
+        "{scale:?}"
+    );
+}
+
+#[test]
+fn a_caller_made_blueprint_is_sent_as_is() {
+    let dir = scratch_dir("blueprint-custom");
+    let target = dir.join("osc.rrd");
+    let layout = viz::rerun::blueprint::Blueprint::new(viz::rerun::blueprint::Spatial2DView::new(
+        "only the phase",
+    ));
+    let rec =
+        ComparisonRecording::create_with_blueprint("rrt-control", &target, layout).expect("create");
+    log_something(&rec);
+    rec.finish().expect("finish");
+    let rrd = read(&target);
+    assert_eq!(rrd.blueprints, 1);
+    assert_eq!(rrd.views.keys().collect::<Vec<_>>(), ["only the phase"]);
 }
