@@ -19,7 +19,12 @@ fn run_on(text: &str) -> (Option<i32>, String, PathBuf, tempfile::TempDir) {
     let file = dir.path().join("bad_problem.toml");
     std::fs::write(&file, text).expect("write");
     let out = bin().arg("run").arg(&file).output().expect("runs");
-    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned(), file, dir)
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        file,
+        dir,
+    )
 }
 
 /// `edit` must make the file invalid with an error that names `key` and says `reason`.
@@ -33,8 +38,14 @@ fn rejects(from: &str, to: &str, key: &str, reason: &str) {
         stderr.contains(&file.display().to_string()),
         "`{to}`: the error must name the file: {stderr}"
     );
-    assert!(stderr.contains(key), "`{to}`: the error must name `{key}`: {stderr}");
-    assert!(stderr.contains(reason), "`{to}`: the error must say `{reason}`: {stderr}");
+    assert!(
+        stderr.contains(key),
+        "`{to}`: the error must name `{key}`: {stderr}"
+    );
+    assert!(
+        stderr.contains(reason),
+        "`{to}`: the error must say `{reason}`: {stderr}"
+    );
 }
 
 #[test]
@@ -44,7 +55,12 @@ fn unknown_key() {
 
 #[test]
 fn unknown_key_in_a_planner() {
-    rejects("prob_contr = 0.5", "prob_contr = 0.5\nprob = 0.1", "prob", "unknown field");
+    rejects(
+        "prob_contr = 0.5",
+        "prob_contr = 0.5\nprob = 0.1",
+        "prob",
+        "unknown field",
+    );
 }
 
 #[test]
@@ -54,22 +70,42 @@ fn wrong_type() {
 
 #[test]
 fn state_min_not_below_max() {
-    rejects("state_min = [-2.0, -2.0]", "state_min = [-2.0, 2.0]", "problem.state_min[1]", "must be below");
+    rejects(
+        "state_min = [-2.0, -2.0]",
+        "state_min = [-2.0, 2.0]",
+        "problem.state_min[1]",
+        "must be below",
+    );
 }
 
 #[test]
 fn control_min_not_below_max() {
-    rejects("u_min = [-3.0]", "u_min = [3.0]", "problem.u_min[0]", "must be below");
+    rejects(
+        "u_min = [-3.0]",
+        "u_min = [3.0]",
+        "problem.u_min[0]",
+        "must be below",
+    );
 }
 
 #[test]
 fn start_outside_the_box() {
-    rejects("x0 = [0.0, 0.0]", "x0 = [0.0, 2.5]", "problem.x0", "outside the state box");
+    rejects(
+        "x0 = [0.0, 0.0]",
+        "x0 = [0.0, 2.5]",
+        "problem.x0",
+        "outside the state box",
+    );
 }
 
 #[test]
 fn goal_outside_the_box() {
-    rejects("goal = [1.0, 1.0]", "goal = [-3.0, 1.0]", "problem.goal", "outside the state box");
+    rejects(
+        "goal = [1.0, 1.0]",
+        "goal = [-3.0, 1.0]",
+        "problem.goal",
+        "outside the state box",
+    );
 }
 
 #[test]
@@ -80,24 +116,49 @@ fn non_positive_dt() {
 
 #[test]
 fn horizon_below_dt() {
-    rejects("t_max = 100.0", "t_max = 0.05", "problem.t_max", "at least problem.dt");
+    rejects(
+        "t_max = 100.0",
+        "t_max = 0.05",
+        "problem.t_max",
+        "at least problem.dt",
+    );
 }
 
 #[test]
 fn non_positive_goal_tol() {
-    rejects("goal_tol = 0.1", "goal_tol = 0.0", "problem.goal_tol", "must be > 0");
+    rejects(
+        "goal_tol = 0.1",
+        "goal_tol = 0.0",
+        "problem.goal_tol",
+        "must be > 0",
+    );
 }
 
 #[test]
 fn probability_outside_unit_interval() {
-    rejects("prob_contr = 0.5", "prob_contr = 1.5", "planners.paper.prob_contr", "[0, 1]");
-    rejects("p_start = 0.1", "p_start = -0.1", "planners.paper-c2f.schedule.p_start", "[0, 1]");
+    rejects(
+        "prob_contr = 0.5",
+        "prob_contr = 1.5",
+        "planners.paper.prob_contr",
+        "[0, 1]",
+    );
+    rejects(
+        "p_start = 0.1",
+        "p_start = -0.1",
+        "planners.paper-c2f.schedule.p_start",
+        "[0, 1]",
+    );
 }
 
 #[test]
 fn non_finite_numbers() {
     rejects("dt = 0.1", "dt = nan", "problem.dt", "finite");
-    rejects("x0 = [0.0, 0.0]", "x0 = [inf, 0.0]", "problem.x0[0]", "finite");
+    rejects(
+        "x0 = [0.0, 0.0]",
+        "x0 = [inf, 0.0]",
+        "problem.x0[0]",
+        "finite",
+    );
     rejects("omega = 1.0", "omega = -inf", "system.omega", "finite");
 }
 
@@ -114,18 +175,30 @@ fn no_integer_control_while_p_below_one() {
 
 #[test]
 fn wrong_dimension() {
-    rejects("x0 = [0.0, 0.0]", "x0 = [0.0, 0.0, 0.0]", "problem.x0", "expected 2 value(s)");
+    rejects(
+        "x0 = [0.0, 0.0]",
+        "x0 = [0.0, 0.0, 0.0]",
+        "problem.x0",
+        "expected 2 value(s)",
+    );
 }
 
 #[test]
 fn unknown_system() {
-    rejects("kind = \"oscillator\"", "kind = \"rocket\"", "system", "unknown variant `rocket`");
+    rejects(
+        "kind = \"oscillator\"",
+        "kind = \"rocket\"",
+        "system",
+        "unknown variant `rocket`",
+    );
 }
 
 #[test]
-fn exact_integrator_is_accepted_for_the_linear_oscillator() {
+fn a_valid_edit_is_accepted() {
     // A valid edit must not be rejected: the checks above are not blanket failures.
-    let text = oscillator_text().replacen("kind = \"dopri5\"\nrtol = 1e-8\natol = 1e-10", "kind = \"exact\"", 1);
+    let from = "kind = \"exact\"";
+    assert!(oscillator_text().contains(from), "fixture lacks `{from}`");
+    let text = oscillator_text().replacen(from, "kind = \"dopri5\"\nrtol = 1e-9", 1);
     let (code, stderr, _, _dir) = run_on(&text);
     assert_eq!(code, Some(0), "{stderr}");
 }
@@ -138,7 +211,10 @@ fn missing_file_and_unknown_name() {
     let out = bin().args(["run", "no_such_problem"]).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("no problem `no_such_problem`") && err.contains("oscillator"), "{err}");
+    assert!(
+        err.contains("no problem `no_such_problem`") && err.contains("oscillator"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -148,10 +224,16 @@ fn malformed_toml() {
 
 #[test]
 fn unknown_planner_and_experiment() {
-    let out = bin().args(["run", "oscillator", "--planner", "nope"]).output().unwrap();
+    let out = bin()
+        .args(["run", "oscillator", "--planner", "nope"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no planner `nope`"));
-    let out = bin().args(["experiment", "oscillator", "nope"]).output().unwrap();
+    let out = bin()
+        .args(["experiment", "oscillator", "nope"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no experiment `nope`"));
 }

@@ -22,7 +22,13 @@ struct OwnQp {
 struct Best {
     steps: Option<usize>,
     cost: Option<f64>,
+    status: reference::Status,
 }
+
+/// The per-trial best-horizon search: the closed form where the bounds are inactive at the
+/// unconstrained optimum (exact, no QP needed), else at most this many QPs; a start whose
+/// minimum is not proven within the budget is reported as unresolved, not guessed.
+pub const BEST_HORIZON_QPS: usize = 0;
 
 fn start_key(start: &[f64]) -> Vec<u64> {
     start.iter().map(|v| v.to_bits()).collect()
@@ -71,12 +77,17 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
         .par_iter()
         .map(|(key, i)| {
             let p = problem.with_start(start_of(&records[*i]));
-            let b = reference::best_horizon(&p, n_max, terminal, options)?;
+            let search = reference::HorizonSearch {
+                max_qps: Some(BEST_HORIZON_QPS),
+                confirm_inactive: false,
+            };
+            let b = reference::best_horizon_with(&p, n_max, terminal, options, search)?;
             Ok((
                 key.clone(),
                 Best {
-                    steps: b.best_steps,
+                    steps: b.best_steps.filter(|_| b.status.is_solved()),
                     cost: b.cost.filter(|_| b.status.is_solved()),
+                    status: b.status,
                 },
             ))
         })
@@ -98,6 +109,7 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 qp_own,
                 qp_own_status: own_qp.map(|q| q.status.clone()),
                 ratio_own: ratio(qp_own),
+                best_horizon_status: best.map(|b| b.status.name().to_string()),
                 best_horizon_steps: best.and_then(|b| b.steps),
                 qp_best,
                 ratio_best: ratio(qp_best),

@@ -308,6 +308,10 @@ fn planner_result(exp: &str, planner: &str, rows: &[TrialRow]) -> PlannerResult 
                 .iter()
                 .filter(|r| r.record.success && r.qp_own.is_none())
                 .count(),
+            best_unresolved: mine
+                .iter()
+                .filter(|r| r.record.success && r.qp_best.is_none())
+                .count(),
         },
     }
 }

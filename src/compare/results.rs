@@ -16,6 +16,8 @@ pub struct TrialRow {
     pub qp_own_status: Option<String>,
     /// J_tree / J*_QP(N own).
     pub ratio_own: Option<f64>,
+    /// Status of the best-horizon search (`not_converged`: not proven within its budget).
+    pub best_horizon_status: Option<String>,
     /// The best horizon N* <= max_iter from the same start.
     pub best_horizon_steps: Option<usize>,
     /// J*_QP(N*).
@@ -34,6 +36,8 @@ pub struct GapSummary {
     /// Successful trials whose own-horizon QP was not solved (should be 0: the tree path is
     /// itself feasible for it).
     pub qp_own_unsolved: usize,
+    /// Successful trials whose best horizon was not resolved within the search budget.
+    pub best_unresolved: usize,
 }
 
 /// One planner in one experiment.

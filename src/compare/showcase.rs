@@ -73,7 +73,11 @@ pub fn references<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
     let t = n as f64 * problem.dt;
     let pmp_ball = S::pontryagin(&p, t, ball).transpose()?;
     let pmp_exact = S::pontryagin(&p, t, Terminal::Exact).transpose()?;
-    let best = reference::best_horizon(&p, problem.max_iter(), ball, options)?;
+    let search = reference::HorizonSearch {
+        max_qps: Some(50),
+        confirm_inactive: true,
+    };
+    let best = reference::best_horizon_with(&p, problem.max_iter(), ball, options, search)?;
     let mut values = vec![qp_value(&qp_exact, "exact"), qp_value(&qp_ball, "ball")];
     if let Some(pe) = &pmp_exact {
         values.push(pmp_value(pe, n, "exact"));

@@ -156,8 +156,10 @@ pub struct BestHorizon<const NX: usize, const NU: usize> {
     pub state_box: bool,
     /// The minimising N.
     pub best_steps: Option<usize>,
-    /// min_N J*_QP(N).
+    /// min_N J*_QP(N) (with [`Status::NotConverged`]: the best found, an upper bound).
     pub cost: Option<f64>,
+    /// When the QP budget ran out: the smallest L(N) not excluded, a lower bound on the min.
+    pub lower_bound: Option<f64>,
     /// The QP solution at the best N.
     pub solution: Option<QpSolution<NX, NU>>,
     /// L(N) for N = 1..=n_max (index N - 1), `None` where out of reach without bounds.
@@ -171,12 +173,46 @@ pub struct BestHorizon<const NX: usize, const NU: usize> {
     pub wall_time: f64,
 }
 
+/// How much work [`best_horizon_with`] may do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct HorizonSearch {
+    /// At most this many QPs; when the budget runs out before the minimum is proven, the
+    /// status is [`Status::NotConverged`] and `cost` is the best J*_QP found (an upper bound
+    /// on the minimum), `lower_bound` the smallest L(N) not yet excluded.
+    pub max_qps: Option<usize>,
+    /// Solve the QP at a horizon whose unconstrained optimum respects every bound (it then
+    /// equals L(N) exactly, so the QP only confirms it and returns the trajectory). Off:
+    /// such a horizon is accepted from the closed form, with no `solution`.
+    pub confirm_inactive: bool,
+}
+
+impl Default for HorizonSearch {
+    /// Unlimited, every winner solved by the QP.
+    fn default() -> Self {
+        Self {
+            max_qps: None,
+            confirm_inactive: true,
+        }
+    }
+}
+
 /// min over N = 1..=n_max of J*_QP(N) (see the module documentation for the method).
 pub fn best_horizon<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     n_max: usize,
     terminal: Terminal,
     options: QpOptions,
+) -> Result<BestHorizon<NX, NU>, ReferenceError> {
+    best_horizon_with(problem, n_max, terminal, options, HorizonSearch::default())
+}
+
+/// [`best_horizon`] with a work budget (see [`HorizonSearch`]).
+pub fn best_horizon_with<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n_max: usize,
+    terminal: Terminal,
+    options: QpOptions,
+    search: HorizonSearch,
 ) -> Result<BestHorizon<NX, NU>, ReferenceError> {
     let started = Instant::now();
     let data = QpData::new(problem, n_max, terminal)?;
@@ -188,9 +224,12 @@ pub fn best_horizon<const NX: usize, const NU: usize, S: System<NX, NU>>(
     order.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
 
     let mut best: Option<QpSolution<NX, NU>> = None;
+    // A winner accepted from the closed form (bounds inactive, not confirmed by a QP).
+    let mut closed_form_best: Option<(usize, f64)> = None;
     let mut bounds_inactive = false;
     let mut checks = Vec::new();
     let mut failures = None;
+    let mut exhausted_at = None;
     for &(n, lower) in &order {
         let best_cost = best.as_ref().and_then(|s| s.cost).unwrap_or(f64::INFINITY);
         if lower >= best_cost * (1.0 - QP_SLACK) {
@@ -199,6 +238,15 @@ pub fn best_horizon<const NX: usize, const NU: usize, S: System<NX, NU>>(
         let inactive = steps[n - 1]
             .optimum
             .is_some_and(|m| unconstrained_feasible(problem, &data, n, &m.lambda, options));
+        if inactive && !search.confirm_inactive {
+            closed_form_best = Some((n, lower));
+            bounds_inactive = true;
+            break;
+        }
+        if search.max_qps.is_some_and(|m| checks.len() >= m) {
+            exhausted_at = Some(lower);
+            break;
+        }
         let qp = solve_qp(problem, n, terminal, options)?;
         checks.push(HorizonCheck {
             n_steps: n,
@@ -218,19 +266,33 @@ pub fn best_horizon<const NX: usize, const NU: usize, S: System<NX, NU>>(
             break;
         }
     }
-    let status = match (&best, failures) {
-        (Some(_), _) => Status::Solved,
-        (None, Some(f)) => f,
-        (None, None) => Status::Infeasible,
+    let status = match (&best, closed_form_best, failures, exhausted_at) {
+        (_, Some(_), ..) => Status::Solved,
+        (_, None, _, Some(_)) => Status::NotConverged,
+        (Some(_), ..) => Status::Solved,
+        (None, None, Some(f), None) => f,
+        (None, None, None, None) => Status::Infeasible,
+    };
+    let (best_steps, cost) = match closed_form_best {
+        Some((n, l)) => (Some(n), Some(l)),
+        None => (
+            best.as_ref().map(|s| s.n_steps),
+            best.as_ref().and_then(|s| s.cost),
+        ),
     };
     Ok(BestHorizon {
         status,
         n_max,
         terminal,
         state_box: options.state_box,
-        best_steps: best.as_ref().map(|s| s.n_steps),
-        cost: best.as_ref().and_then(|s| s.cost),
-        solution: best,
+        best_steps,
+        cost,
+        lower_bound: exhausted_at,
+        solution: if closed_form_best.is_some() {
+            None
+        } else {
+            best
+        },
         lower_bounds: steps.iter().map(|s| s.optimum.map(|m| m.cost)).collect(),
         bounds_inactive,
         checks,

@@ -42,7 +42,10 @@ pub mod status;
 pub mod terminal;
 
 pub use error::ReferenceError;
-pub use horizon::{BestHorizon, HorizonCheck, QpCache, best_horizon, unconstrained_costs};
+pub use horizon::{
+    BestHorizon, HorizonCheck, HorizonSearch, QpCache, best_horizon, best_horizon_with,
+    unconstrained_costs,
+};
 pub use pontryagin::{PmpMethod, PmpOptions, PmpSample, PmpSolution, solve_pmp, solve_pmp_with};
 pub use qp::{Formulation, QpOptions, QpSolution, solve_qp};
 pub use status::Status;

@@ -114,3 +114,47 @@ fn cache_solves_each_horizon_once() {
     let direct = solve_qp(&p, 18, terminal, QpOptions::default()).unwrap();
     assert_eq!(direct.cost.unwrap(), a);
 }
+
+#[test]
+fn budgeted_search_brackets_the_minimum_and_skips_confirming_qps() {
+    use reference::{HorizonSearch, best_horizon_with};
+    // Active bounds (as above): a budget of 1 QP cannot prove the minimum; what it reports
+    // must bracket the true minimum: lower_bound <= min <= cost.
+    let mut p = oscillator(1.0, [1.5, 0.0], [-1.5, 0.0], 0.4, 0.1);
+    p.state_box = BoxBounds::new(Vector2::new(-2.0, -1.2), Vector2::new(2.0, 2.0));
+    let ball = Terminal::Ball { tol: 0.1 };
+    let full = best_horizon(&p, 60, ball, QpOptions::default()).unwrap();
+    let min = full.cost.unwrap();
+    let budget = HorizonSearch {
+        max_qps: Some(1),
+        confirm_inactive: false,
+    };
+    let cut = best_horizon_with(&p, 60, ball, QpOptions::default(), budget).unwrap();
+    assert_eq!(cut.status, Status::NotConverged);
+    assert_eq!(cut.checks.len(), 1);
+    let lower = cut
+        .lower_bound
+        .expect("a lower bound when the budget runs out");
+    assert!(lower <= min * (1.0 + 1e-9), "{lower} > {min}");
+    if let Some(upper) = cut.cost {
+        assert!(upper >= min * (1.0 - 1e-9), "{upper} < {min}");
+    }
+    // Inactive bounds (the paper's case): the closed form is accepted without a QP and
+    // equals the QP-confirmed minimum.
+    let paper = paper_problem();
+    let confirmed =
+        best_horizon(&paper, 1000, Terminal::goal_ball(0.1), QpOptions::default()).unwrap();
+    let fast = best_horizon_with(
+        &paper,
+        1000,
+        Terminal::goal_ball(0.1),
+        QpOptions::default(),
+        budget,
+    )
+    .unwrap();
+    assert_eq!(fast.status, Status::Solved);
+    assert!(fast.checks.is_empty() && fast.solution.is_none());
+    assert_eq!(fast.best_steps, confirmed.best_steps);
+    let (a, b) = (fast.cost.unwrap(), confirmed.cost.unwrap());
+    assert!((a - b).abs() <= 1e-7 * b, "{a} vs {b}");
+}
