@@ -127,7 +127,11 @@ pub fn controls_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
         });
     }
     let plot = ControlsPlot {
-        title: format!("controls u(t) (first of {NU})"),
+        title: if NU == 1 {
+            "controls u(t)".to_string()
+        } else {
+            format!("controls u(t): the first of {NU} inputs")
+        },
         series,
         bounds: Some([problem.control_box.min[0], problem.control_box.max[0]]),
         ..ControlsPlot::default()

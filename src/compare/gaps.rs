@@ -10,6 +10,10 @@ use reference::{QpOptions, Terminal};
 use super::results::TrialRow;
 use crate::experiment::TrialRecord;
 
+/// A QP optimum at or below this is zero to solver precision (the free motion reaches the
+/// goal ball): a ratio against it says nothing, so none is formed and the trial is counted.
+pub const ZERO_OPTIMUM: f64 = 1e-9;
+
 /// QP figures of one (start, N).
 #[derive(Debug, Clone)]
 struct OwnQp {
@@ -100,7 +104,7 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
             let own_qp = record.best_steps.and_then(|n| own.get(&(key.clone(), n)));
             let best = record.best_steps.and(best.get(&key)).copied();
             let ratio = |j: Option<f64>| match (record.best_cost, j) {
-                (Some(c), Some(j)) if j > 0.0 => Some(c / j),
+                (Some(c), Some(j)) if j > ZERO_OPTIMUM => Some(c / j),
                 _ => None,
             };
             let qp_own = own_qp.and_then(|q| q.cost);

@@ -38,6 +38,9 @@ pub struct GapSummary {
     pub qp_own_unsolved: usize,
     /// Successful trials whose best horizon was not resolved within the search budget.
     pub best_unresolved: usize,
+    /// Successful trials whose own-horizon optimum is zero to solver precision (the free
+    /// motion reaches the goal ball in N steps), so no ratio is formed.
+    pub zero_optimum: usize,
 }
 
 /// One planner in one experiment.
