@@ -127,8 +127,8 @@ fn horizon_below_dt() {
 #[test]
 fn non_positive_goal_tol() {
     rejects(
-        "goal_tol = 0.1",
-        "goal_tol = 0.0",
+        "\ngoal_tol = 0.1",
+        "\ngoal_tol = 0.0",
         "problem.goal_tol",
         "must be > 0",
     );
