@@ -30,6 +30,8 @@ enum Command {
     Run(cmd::run::RunArgs),
     /// Run a named experiment of the problem file (many seeded trials) and summarise it.
     Experiment(cmd::experiment::ExperimentArgs),
+    /// The optimal references at a horizon: Pontryagin and the QP, side by side.
+    Reference(cmd::reference::ReferenceArgs),
     /// The comparison: every experiment and planner against the references, with gaps,
     /// checks, report files and a Rerun recording under reports/<problem>/.
     Compare(compare::CompareArgs),
@@ -53,6 +55,7 @@ fn main() -> ExitCode {
     let outcome = match &cli.command {
         Command::Run(args) => cmd::run::run(args),
         Command::Experiment(args) => cmd::experiment::run(args),
+        Command::Reference(args) => cmd::reference::run(args),
         Command::Compare(args) => compare::run(args),
     };
     match outcome {

@@ -1,6 +1,7 @@
 //! The subcommands.
 
 pub mod experiment;
+pub mod reference;
 pub mod run;
 
 use anyhow::Result;

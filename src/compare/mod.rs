@@ -20,7 +20,7 @@ use clap::Args;
 use ocp::spec::StartsSpec;
 use ocp::{Problem, ProblemDefinition, with_problem};
 
-use self::pmp::PontryaginReference;
+pub use self::pmp::PontryaginReference;
 use self::report::{CompareSummary, Versions};
 use self::results::{ExperimentResult, GapSummary, PlannerResult, StageTime, TrialRow};
 use crate::experiment::{

@@ -1,0 +1,185 @@
+//! `rrt-control reference`: the optimal references of a problem at a horizon, side by side.
+
+use std::process::ExitCode;
+
+use anyhow::{Result, bail};
+use clap::{Args, ValueEnum};
+use ocp::{Problem, ProblemDefinition, with_problem};
+use reference::{QpOptions, Terminal};
+use serde::Serialize;
+
+use super::opt;
+use crate::compare::PontryaginReference;
+
+/// Which terminal condition.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TerminalArg {
+    /// x(T) = x_goal.
+    Exact,
+    /// ||x(T) - x_goal|| <= goal_tol, the planner's goal test.
+    Ball,
+}
+
+/// Which solvers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SolverArg {
+    /// Pontryagin (closed form, or costate shooting when the bound is active).
+    Pmp,
+    /// The Clarabel QP on the exact zero-order-hold discretisation.
+    Qp,
+    /// Both.
+    All,
+}
+
+/// Arguments of `reference`.
+#[derive(Debug, Args)]
+pub struct ReferenceArgs {
+    /// Problem file, or a name in problems/ (e.g. `oscillator`).
+    pub problem: String,
+    /// Horizon T in seconds (the QP uses N = round(T / dt) steps).
+    #[arg(long, required_unless_present = "best_horizon")]
+    pub horizon: Option<f64>,
+    /// Terminal condition.
+    #[arg(long, value_enum, default_value_t = TerminalArg::Exact)]
+    pub terminal: TerminalArg,
+    /// Solvers to run.
+    #[arg(long, value_enum, default_value_t = SolverArg::All)]
+    pub solver: SolverArg,
+    /// Also find the best horizon N <= max_iter (minimum of J*_QP over N).
+    #[arg(long)]
+    pub best_horizon: bool,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct Row {
+    solver: String,
+    status: String,
+    steps: Option<usize>,
+    horizon: f64,
+    cost: Option<f64>,
+    max_abs_control: Option<f64>,
+    solve_seconds: f64,
+}
+
+/// Run `reference`.
+pub fn run(args: &ReferenceArgs) -> Result<ExitCode> {
+    let def = super::load(&args.problem)?;
+    with_problem!(&def.problem, p => run_typed(&def, p, args))
+}
+
+fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
+    def: &ProblemDefinition,
+    problem: &Problem<NX, NU, S>,
+    args: &ReferenceArgs,
+) -> Result<ExitCode> {
+    let terminal = match args.terminal {
+        TerminalArg::Exact => Terminal::Exact,
+        TerminalArg::Ball => Terminal::goal_ball(problem.goal_tol),
+    };
+    let mut rows = Vec::new();
+    if let Some(t) = args.horizon {
+        if !(t.is_finite() && t > 0.0) {
+            bail!("--horizon must be a positive number of seconds (got {t})");
+        }
+        let n = (t / problem.dt).round() as usize;
+        if n == 0 {
+            bail!(
+                "--horizon {t} is shorter than half a step (dt = {})",
+                problem.dt
+            );
+        }
+        if matches!(args.solver, SolverArg::Pmp | SolverArg::All) {
+            match S::pontryagin(problem, t, terminal) {
+                Some(sol) => {
+                    let sol = sol?;
+                    rows.push(Row {
+                        solver: format!("pmp ({:?})", sol.method).to_lowercase(),
+                        status: sol.status.name().into(),
+                        steps: None,
+                        horizon: t,
+                        cost: sol.cost,
+                        max_abs_control: sol.max_abs_control,
+                        solve_seconds: sol.solve_time,
+                    });
+                }
+                None if args.solver == SolverArg::Pmp => {
+                    bail!(
+                        "{}: system `{}` has no Pontryagin reference",
+                        def.file.display(),
+                        def.name
+                    )
+                }
+                None => {}
+            }
+        }
+        if matches!(args.solver, SolverArg::Qp | SolverArg::All) {
+            let q = reference::solve_qp(problem, n, terminal, QpOptions { state_box: true })?;
+            rows.push(Row {
+                solver: "qp".into(),
+                status: q.status.name().into(),
+                steps: Some(n),
+                horizon: n as f64 * problem.dt,
+                cost: q.cost,
+                max_abs_control: q.status.is_solved().then_some(q.max_abs_control),
+                solve_seconds: q.solve_time,
+            });
+        }
+    }
+    if args.best_horizon {
+        let b = reference::best_horizon(
+            problem,
+            problem.max_iter(),
+            terminal,
+            QpOptions { state_box: true },
+        )?;
+        rows.push(Row {
+            solver: "qp best horizon".into(),
+            status: b.status.name().into(),
+            steps: b.best_steps,
+            horizon: b.best_steps.map_or(f64::NAN, |n| n as f64 * problem.dt),
+            cost: b.cost,
+            max_abs_control: b.solution.as_ref().map(|s| s.max_abs_control),
+            solve_seconds: b.wall_time,
+        });
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "references for `{}`, terminal {:?}, dt = {}",
+        def.name, args.terminal, problem.dt
+    );
+    println!(
+        "{:<22} {:>13} {:>6} {:>8} {:>12} {:>8} {:>11}",
+        "solver", "status", "N", "T [s]", "J*", "max|u|", "solve time"
+    );
+    for r in &rows {
+        println!(
+            "{:<22} {:>13} {:>6} {:>8.3} {:>12} {:>8} {:>8.3} ms",
+            r.solver,
+            r.status,
+            r.steps.map_or("-".into(), |n| n.to_string()),
+            r.horizon,
+            opt(r.cost, 8),
+            opt(r.max_abs_control, 3),
+            1e3 * r.solve_seconds
+        );
+    }
+    let costs: Vec<(&str, f64)> = rows
+        .iter()
+        .filter(|r| !r.solver.contains("best"))
+        .filter_map(|r| r.cost.map(|c| (r.solver.as_str(), c)))
+        .collect();
+    if let [(a, ja), (b, jb)] = costs[..] {
+        println!(
+            "difference {a} - {b}: {:.3e} ({:.3e} relative; the QP is piecewise constant over dt)",
+            ja - jb,
+            (ja - jb) / jb
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
