@@ -44,7 +44,7 @@ impl Progress {
             None if !self.quiet => {
                 // Plain lines at every quarter.
                 let step = self.total.div_ceil(4).max(1);
-                if done % step == 0 || done == self.total {
+                if done.is_multiple_of(step) || done == self.total {
                     eprintln!("{}: {done}/{}", self.label, self.total);
                 }
             }

@@ -96,13 +96,15 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
                     "first solution after {} iterations: {} steps, J = {:.4}",
                     first.iteration, first.steps, first.cost
                 );
-                if let Some(best) = &result.best {
-                    if best.iteration != first.iteration {
-                        println!(
-                            "best solution (iteration {}): {} steps, J = {:.4}",
-                            best.iteration, best.steps, best.cost
-                        );
-                    }
+                if let Some(best) = result
+                    .best
+                    .as_ref()
+                    .filter(|b| b.iteration != first.iteration)
+                {
+                    println!(
+                        "best solution (iteration {}): {} steps, J = {:.4}",
+                        best.iteration, best.steps, best.cost
+                    );
                 }
             }
             None => println!("success: no"),

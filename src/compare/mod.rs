@@ -325,11 +325,12 @@ fn showcase_markdown(def: &ProblemDefinition, s: &results::ShowcaseRun) -> Strin
         "# {}\n\nShowcase: experiment `{}`, trial {}, seed {}.\n\n| planner | steps | J |\n|---|---:|---:|\n",
         def.name, s.experiment, s.trial, s.seed
     );
-    for (name, steps, cost, _) in &s.paths {
+    for p in &s.paths {
         md.push_str(&format!(
-            "| {name} | {} | {} |\n",
-            steps.map_or("-".into(), |v| v.to_string()),
-            crate::cmd::opt(*cost, 4)
+            "| {} | {} | {} |\n",
+            p.planner,
+            p.steps.map_or("-".into(), |v| v.to_string()),
+            crate::cmd::opt(p.cost, 4)
         ));
     }
     md.push_str("\n| reference | terminal | N | J* |\n|---|---|---:|---:|\n");

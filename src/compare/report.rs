@@ -251,13 +251,14 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
         );
         let _ = writeln!(md, "| planner | first solution at iteration | steps | J |");
         let _ = writeln!(md, "|---|---:|---:|---:|");
-        for (name, steps, cost, first) in &show.paths {
+        for p in &show.paths {
             let _ = writeln!(
                 md,
-                "| {name} | {} | {} | {} |",
-                cell(*first),
-                cell(*steps),
-                opt(*cost, 4)
+                "| {} | {} | {} | {} |",
+                p.planner,
+                cell(p.first_iteration),
+                cell(p.steps),
+                opt(p.cost, 4)
             );
         }
         let _ = writeln!(

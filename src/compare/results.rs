@@ -92,6 +92,21 @@ pub struct ReferenceValue {
     pub solve_seconds: f64,
 }
 
+/// One planner's path in the showcase.
+#[derive(Debug, Clone, Serialize)]
+pub struct ShowcasePath {
+    /// Planner name.
+    pub planner: String,
+    /// Steps of its best path.
+    pub steps: Option<usize>,
+    /// Cost of its best path.
+    pub cost: Option<f64>,
+    /// 1-based iteration of its first solution.
+    pub first_iteration: Option<usize>,
+    /// Nodes in its final tree.
+    pub tree_nodes: usize,
+}
+
 /// The run shown in the figures and the recording.
 #[derive(Debug, Clone, Serialize)]
 pub struct ShowcaseRun {
@@ -103,8 +118,8 @@ pub struct ShowcaseRun {
     pub seed: u64,
     /// Start state.
     pub start: Vec<f64>,
-    /// (planner, steps, cost, first-solution iteration) of each planner's path.
-    pub paths: Vec<(String, Option<usize>, Option<f64>, Option<usize>)>,
+    /// Each planner's path.
+    pub paths: Vec<ShowcasePath>,
     /// References at the first planner's horizon, and the best horizon.
     pub references: Vec<ReferenceValue>,
 }

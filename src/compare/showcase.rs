@@ -7,7 +7,7 @@ use planners::{Observer, PlanResult, PlannerConfig};
 use reference::{PmpSolution, QpOptions, QpSolution, Terminal};
 
 use super::pmp::PontryaginReference;
-use super::results::{ReferenceValue, ShowcaseRun};
+use super::results::{ReferenceValue, ShowcasePath, ShowcaseRun};
 use crate::experiment::{TrialSetup, run_trial_observed};
 
 /// One planner's showcase run.
@@ -138,13 +138,12 @@ pub fn describe<const NX: usize, const NU: usize>(
         start: setup.start.iter().copied().collect(),
         paths: runs
             .iter()
-            .map(|r| {
-                (
-                    r.name.clone(),
-                    r.result.best.as_ref().map(|b| b.steps),
-                    r.result.best.as_ref().map(|b| b.cost),
-                    r.result.first.as_ref().map(|f| f.iteration),
-                )
+            .map(|r| ShowcasePath {
+                planner: r.name.clone(),
+                steps: r.result.best.as_ref().map(|b| b.steps),
+                cost: r.result.best.as_ref().map(|b| b.cost),
+                first_iteration: r.result.first.as_ref().map(|f| f.iteration),
+                tree_nodes: r.result.tree.len(),
             })
             .collect(),
         references: refs.values.clone(),
