@@ -106,7 +106,7 @@ mod tests {
         assert!((p.lower - 0.6270).abs() < 5e-4, "{}", p.lower);
         assert!((p.upper - 0.9049).abs() < 5e-4, "{}", p.upper);
         let all = Proportion::wilson(10, 10);
-        assert_eq!(all.upper, 1.0);
+        assert!((all.upper - 1.0).abs() < 1e-12, "{}", all.upper);
         // 10 of 10: lower end (n / (n + z^2)) = 0.7225.
         assert!((all.lower - 0.7225).abs() < 5e-4, "{}", all.lower);
     }
