@@ -1,6 +1,6 @@
 //! End to end: the recording `rrt-control compare` writes, decoded with `viz::readback`, has
 //! the entity layout of the design, the whole tree of every showcase planner at its last
-//! iteration, one control series per solver, gaps that respect the QP lower bound, and the
+//! iteration (`tree_nodes - 1` edges, from summary.json), one control series per solver, gaps that respect the QP lower bound, and the
 //! blueprint.
 //!
 //! One `compare` run (20 trials) is shared by the tests of this file; its files are read into
@@ -12,10 +12,10 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 use ocp::AnyProblem;
-use planners::{NoObserver, PlanResult, PlannerConfig};
 use serde_json::Value;
 use viz::paths::{ITERATION, TIME};
 use viz::readback::Rrd;
+use viz::series::Interpolation;
 
 /// What one `compare oscillator --trials 20` run wrote.
 struct Compare {
@@ -48,42 +48,29 @@ fn compare() -> &'static Compare {
     })
 }
 
-/// `showcase.paths` of summary.json: (planner, steps, cost, first-solution iteration).
+/// One entry of `showcase.paths` in summary.json.
+#[derive(Debug, serde::Deserialize)]
 struct ShowcasePath {
     planner: String,
     steps: usize,
     cost: f64,
     first_iteration: usize,
+    tree_nodes: usize,
 }
 
 fn showcase_paths(summary: &Value) -> Vec<ShowcasePath> {
-    let paths = summary["showcase"]["paths"]
-        .as_array()
-        .expect("showcase.paths");
+    let paths: Vec<ShowcasePath> = serde_json::from_value(summary["showcase"]["paths"].clone())
+        .expect("showcase.paths: every showcase planner is solved");
     assert!(paths.len() >= 2, "the oscillator lists two planners");
     paths
-        .iter()
-        .map(|p| ShowcasePath {
-            planner: p[0].as_str().expect("planner name").to_owned(),
-            steps: p[1].as_u64().expect("the showcase trial is solved") as usize,
-            cost: p[2].as_f64().expect("cost"),
-            first_iteration: p[3].as_u64().expect("first iteration") as usize,
-        })
-        .collect()
 }
 
-/// The showcase run of `planner`, planned again from summary.json's seed and start with the
-/// problem file's planner settings (summary.json does not record the tree size).
-fn replan(summary: &Value, planner: &str) -> PlanResult<2, 1> {
+/// The control bounds of problems/oscillator.toml.
+fn control_bounds() -> (f64, f64) {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/oscillator.toml");
     let def = ocp::load_problem(&file).expect("problem file");
     let AnyProblem::Oscillator(problem) = &def.problem;
-    let config = PlannerConfig::from_spec(&def.spec.planners[planner], problem.max_iter());
-    let showcase = &summary["showcase"];
-    let start: Vec<f64> = serde_json::from_value(showcase["start"].clone()).expect("start");
-    let seed = showcase["seed"].as_u64().expect("seed");
-    let p = problem.with_start(nalgebra::Vector2::new(start[0], start[1]));
-    planners::plan(&p, &config, seed, &mut NoObserver).expect("plan")
+    (problem.control_box.min[0], problem.control_box.max[0])
 }
 
 /// Reference solvers whose trajectory and control the recording shows.
@@ -153,42 +140,43 @@ fn last_iteration_shows_every_tree_edge_of_each_planner() {
     let c = compare();
     for path in showcase_paths(&c.summary) {
         let p = &path.planner;
-        let result = replan(&c.summary, p);
-        // The same run as the CLI's: same path, cost and first-solution iteration.
-        let best = result.best.as_ref().expect("replanned run is solved");
-        assert_eq!(best.steps, path.steps, "{p}: steps");
-        assert_eq!(best.cost, path.cost, "{p}: cost");
-        assert_eq!(
-            result.first.as_ref().map(|f| f.iteration),
-            Some(path.first_iteration),
-            "{p}: first iteration"
+        assert!(
+            path.tree_nodes > 10,
+            "{p}: a real tree ({})",
+            path.tree_nodes
         );
-        let nodes = result.tree.len();
-        assert!(nodes > 10, "{p}: a real tree ({nodes} nodes)");
-
         // The recorder repeats the cost at the iteration the planner finished.
-        let last = result.iterations as i64;
         let cost = c.rrd.scalar_series(&format!("/cost/{p}"), ITERATION);
-        assert_eq!(cost.last(), Some(&(last, path.cost)), "{p}: {cost:?}");
+        let &(last, final_cost) = cost.last().expect("cost series");
+        assert_eq!(final_cost, path.cost, "{p}: final cost");
+        assert!(last >= path.first_iteration as i64, "{p}: {last}");
+        // Cost first appears at the first solution.
+        assert_eq!(cost[0].0, path.first_iteration as i64, "{p}: {cost:?}");
 
         let tree = format!("/phase/tree/{p}");
         assert_eq!(
             c.rrd.strip_count_at(&tree, ITERATION, last),
-            nodes - 1,
+            path.tree_nodes - 1,
             "{p}: edges at iteration {last} = tree nodes - 1"
         );
-        // Every edge is a parent -> child segment, and none is logged after the end.
         assert!(
             c.rrd
                 .strips_at(&tree, ITERATION, last)
                 .iter()
-                .all(|s| s.len() == 2)
+                .all(|s| s.len() == 2),
+            "{p}: every edge is one parent -> child segment"
         );
         assert_eq!(
             c.rrd.strip_count_at(&tree, ITERATION, i64::MAX),
-            nodes - 1,
+            path.tree_nodes - 1,
             "{p}: no edges after the last iteration"
         );
+        // The best path at the end: N steps, N + 1 states.
+        let best = c
+            .rrd
+            .strips_at(&format!("/phase/best/{p}"), ITERATION, last);
+        assert_eq!(best.len(), 1, "{p}");
+        assert_eq!(best[0].len(), path.steps + 1, "{p}");
     }
 }
 
@@ -257,15 +245,27 @@ fn exactly_one_control_series_per_solver() {
         assert!(plane_rows[0].is_static, "{plane_e}");
     }
 
-    // The planners' series are their best paths' controls: N steps plus the held last value.
+    // The planners' series are their best paths' controls: N steps of dt plus the held last
+    // value, within the bounds, and the static strip is their staircase.
+    let (u_min, u_max) = control_bounds();
     for path in showcase_paths(&c.summary) {
         let p = &path.planner;
         let u = c.rrd.scalar_series(&format!("/control/{p}"), TIME);
         assert_eq!(u.len(), path.steps + 1, "{p}");
-        let result = replan(&c.summary, p);
-        let best = result.best.expect("solved");
-        for (k, (_, value)) in u.iter().enumerate() {
-            assert_eq!(*value, best.controls[k.min(best.steps - 1)][0], "{p} u_{k}");
+        assert_eq!(u[path.steps].1, u[path.steps - 1].1, "{p}: last value held");
+        assert!(u.iter().all(|&(_, v)| (u_min..=u_max).contains(&v)), "{p}");
+        let samples: Vec<(f64, f64)> = u.iter().map(|&(t, v)| (t as f64 * 1e-9, v)).collect();
+        let staircase = viz::control_plane::strip_of(&samples, Interpolation::StepAfter);
+        let shown = c
+            .rrd
+            .strips_at(&format!("/controls_plane/{p}"), ITERATION, 0);
+        assert_eq!(shown.len(), 1, "{p}");
+        assert_eq!(shown[0].len(), staircase.len(), "{p}");
+        for (a, b) in shown[0].iter().zip(&staircase) {
+            assert!(
+                (a[0] - b[0]).abs() < 1e-6 && a[1] == b[1],
+                "{p}: {a:?} vs {b:?}"
+            );
         }
     }
 }

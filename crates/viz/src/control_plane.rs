@@ -15,21 +15,22 @@
 //! 15) would squeeze all others into a corner of the view: it is still logged, but left out
 //! of the frame and, by [`crate::ComparisonRecording`]'s layout, of the view (it stays in the
 //! `control/` series). `controls_plane` itself carries the axes: u = 0 over the shown series'
-//! times and t = 0 over their u range, labelled with their extents. Transform and axes are
+//! times and t = 0 over their u range, labelled with their extents; each strip's name labels
+//! one of its points, at staggered times so labels do not pile up. Transform and axes are
 //! re-logged (static: the last write wins) with every series, from all series logged to that
 //! recording so far.
 
 use std::collections::BTreeMap;
 use std::sync::{Mutex, PoisonError};
 
-use rerun::{EntityPath, LineStrips2D, RecordingStream, StoreId, Transform3D};
+use rerun::{EntityPath, LineStrips2D, Points2D, RecordingStream, StoreId, Transform3D};
 
 use crate::error::VizError;
 use crate::series::Interpolation;
 use crate::{paths, style};
 
 /// Width of the typical horizon over the height of the u range, on screen.
-pub const ASPECT: f64 = 1.5;
+pub const ASPECT: f64 = 1.0;
 
 /// A series whose horizon exceeds this many typical horizons is left out of the view.
 pub const OUTLIER_FACTOR: f64 = 4.0;
@@ -37,6 +38,8 @@ pub const OUTLIER_FACTOR: f64 = 4.0;
 /// Time and control range of one series.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct SeriesExtent {
+    /// How many other series were logged before this one (places its label).
+    order: usize,
     t_first: f64,
     t_last: f64,
     u_min: f64,
@@ -56,10 +59,15 @@ pub struct PlaneExtents {
 }
 
 impl PlaneExtents {
-    /// Sets the series of `entity` to `samples` (finite `(t, u)`; empty ones are ignored).
-    pub fn add(&mut self, entity: &str, samples: &[(f64, f64)]) {
+    /// Sets the series of `entity` to `samples` (finite `(t, u)`; empty ones are ignored);
+    /// returns the number of series logged before `entity` was first.
+    pub fn add(&mut self, entity: &str, samples: &[(f64, f64)]) -> usize {
+        let order = self
+            .series
+            .get(entity)
+            .map_or(self.series.len(), |s| s.order);
         let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
-            return;
+            return order;
         };
         let (u_min, u_max) = samples
             .iter()
@@ -67,12 +75,14 @@ impl PlaneExtents {
                 (lo.min(u), hi.max(u))
             });
         let extent = SeriesExtent {
+            order,
             t_first: first.0,
             t_last: last.0,
             u_min,
             u_max,
         };
         self.series.insert(entity.to_owned(), extent);
+        order
     }
 
     /// The median horizon (the lower one of an even count), 0 without series.
@@ -148,8 +158,16 @@ pub fn strip_of(samples: &[(f64, f64)], interpolation: Interpolation) -> Vec<[f3
     strip
 }
 
-/// Logs `samples` (finite, checked by the caller) as the static strip `entity`, then the
-/// recording's updated transform and axes at `controls_plane`.
+/// The sample that carries the label of the `order`-th series of `len` samples: at 1/5, 2/5,
+/// 3/5 or 4/5 of the series in turn, so the labels of series of one horizon do not overlap.
+pub fn label_index(order: usize, len: usize) -> usize {
+    let fraction = (order % 4 + 1) as f64 / 5.0;
+    (fraction * len.saturating_sub(1) as f64).round() as usize
+}
+
+/// Logs `samples` (finite, checked by the caller) as the static strip `entity` with its
+/// label on a point of the strip (see [`label_index`]), then the recording's updated
+/// transform and axes at `controls_plane`.
 pub(crate) fn log_strip(
     rec: &RecordingStream,
     entity: EntityPath,
@@ -161,21 +179,29 @@ pub(crate) fn log_strip(
     if samples.is_empty() {
         return Ok(());
     }
-    let lines = LineStrips2D::new([strip_of(samples, interpolation)])
-        .with_colors([style::color_for(color_key)])
-        .with_radii([style::path_radius()])
-        .with_labels([label]);
-    rec.log_static(entity.clone(), &lines)?;
-    let Some(id) = rec.store_info().map(|info| info.store_id) else {
-        return Ok(()); // A disabled stream: nothing is written anyway.
-    };
-    let extents = {
+    // A disabled stream (no store) writes nothing: no extents to keep.
+    let extents = rec.store_info().map(|info| {
         let mut all = EXTENTS.lock().unwrap_or_else(PoisonError::into_inner);
-        let extents = all.entry(id).or_default();
-        extents.add(&entity.to_string(), samples);
-        extents.clone()
-    };
-    log_frame(rec, &extents)
+        let extents = all.entry(info.store_id).or_default();
+        let order = extents.add(&entity.to_string(), samples);
+        (order, extents.clone())
+    });
+    let color = style::color_for(color_key);
+    let lines = LineStrips2D::new([strip_of(samples, interpolation)])
+        .with_colors([color])
+        .with_radii([style::path_radius()]);
+    rec.log_static(entity.clone(), &lines)?;
+    let order = extents.as_ref().map_or(0, |(order, _)| *order);
+    let (t, u) = samples[label_index(order, samples.len()).min(samples.len() - 1)];
+    let tag = Points2D::new([[t as f32, u as f32]])
+        .with_colors([color])
+        .with_radii([style::start_radius()])
+        .with_labels([label]);
+    rec.log_static(entity, &tag)?;
+    match extents {
+        Some((_, extents)) => log_frame(rec, &extents),
+        None => Ok(()),
+    }
 }
 
 /// The extents of the series logged so far to `rec`'s recording.
@@ -257,6 +283,12 @@ mod tests {
         assert_eq!(e.t_range(), (0.0, 1.5));
         assert_eq!(e.u_range(), (-3.0, 3.0));
         assert!((e.time_scale() * 1.5 - ASPECT * 6.0).abs() < 1e-12);
+        assert_eq!(
+            e.add("a", &[(0.0, -3.0), (1.4, 3.0)]),
+            0,
+            "a keeps its place"
+        );
+        assert_eq!(e.add("c", &[]), 3);
         // Logging a series again replaces it.
         e.add("long", &[(0.0, 0.0), (1.0, 0.0)]);
         assert!(e.outliers().is_empty());
@@ -265,9 +297,17 @@ mod tests {
         let mut zero = PlaneExtents::default();
         zero.add("z", &[(0.0, 0.0), (2.0, 0.0)]);
         assert_eq!(zero.u_range(), (0.0, 1.0));
-        assert_eq!(zero.time_scale(), 0.75);
+        assert_eq!(zero.time_scale(), ASPECT / 2.0);
         assert_eq!(PlaneExtents::default().time_scale(), 1.0);
         assert_eq!(PlaneExtents::default().t_range(), (0.0, 0.0));
+    }
+
+    #[test]
+    fn labels_of_successive_series_sit_at_different_times() {
+        let at: Vec<usize> = (0..5).map(|k| label_index(k, 16)).collect();
+        assert_eq!(at, [3, 6, 9, 12, 3]);
+        assert_eq!(label_index(2, 1), 0);
+        assert_eq!(label_index(0, 0), 0);
     }
 
     #[test]

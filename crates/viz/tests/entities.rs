@@ -215,8 +215,26 @@ fn one_control_series_and_one_static_strip_per_solver() {
             .collect();
         assert_eq!(strips.len(), 1, "{solver}: one row");
         assert_eq!(strips[0].strips.len(), 1, "{solver}: one strip");
-        assert_eq!(strips[0].strip_labels, vec![solver.to_owned()]);
+        // Its name labels one point of the strip.
+        let tags: Vec<_> = rrd
+            .rows_of(&format!("/controls_plane/{solver}"))
+            .filter(|r| !r.points.is_empty())
+            .collect();
+        assert_eq!(tags.len(), 1, "{solver}: one label");
+        assert_eq!(tags[0].point_labels, vec![solver.to_owned()]);
+        assert!(strips[0].strips[0].contains(&tags[0].points[0]), "{solver}");
     }
+    // Logged in turn, the three labels sit at different times.
+    let label_times: std::collections::BTreeSet<u32> = solvers
+        .iter()
+        .map(|s| {
+            let row = rrd
+                .last_static(&format!("/controls_plane/{s}"), |r| !r.points.is_empty())
+                .expect("label");
+            (row.points[0][0] * 1000.0).round() as u32
+        })
+        .collect();
+    assert_eq!(label_times.len(), 3, "{label_times:?}");
 }
 
 #[test]
