@@ -32,6 +32,9 @@ use crate::{paths, style};
 /// Width of the typical horizon over the height of the u range, on screen.
 pub const ASPECT: f64 = 1.0;
 
+/// How far the axes extend beyond the data, as a fraction of its range.
+pub const AXIS_MARGIN: f64 = 0.05;
+
 /// A series whose horizon exceeds this many typical horizons is left out of the view.
 pub const OUTLIER_FACTOR: f64 = 4.0;
 
@@ -220,9 +223,13 @@ fn log_frame(rec: &RecordingStream, extents: &PlaneExtents) -> Result<(), VizErr
     rec.log_static(paths::CONTROLS_PLANE, &Transform3D::from_scale(scale))?;
     let (lo, hi) = extents.u_range();
     let (t0, t1) = extents.t_range();
+    // The axes overshoot the data by AXIS_MARGIN on each side: the viewer fits the view to
+    // the bounding box exactly, which would cut the outermost lines in half.
+    let dt = AXIS_MARGIN * (t1 - t0);
+    let du = AXIS_MARGIN * (hi - lo);
     let axes = LineStrips2D::new([
-        [[t0 as f32, 0.0], [t1 as f32, 0.0]],
-        [[t0 as f32, lo as f32], [t0 as f32, hi as f32]],
+        [[(t0 - dt) as f32, 0.0], [(t1 + dt) as f32, 0.0]],
+        [[t0 as f32, (lo - du) as f32], [t0 as f32, (hi + du) as f32]],
     ])
     .with_colors([style::OUTLINE])
     .with_radii([style::tree_radius()])

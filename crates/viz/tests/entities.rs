@@ -3,7 +3,7 @@
 mod common;
 
 use common::{Rrd, read, scratch_dir};
-use viz::control_plane::{ASPECT, strip_of};
+use viz::control_plane::{ASPECT, AXIS_MARGIN, strip_of};
 use viz::series::{self, Interpolation, zoh_samples};
 use viz::{ComparisonRecording, Scene, VizError, paths, scene, tree};
 
@@ -278,9 +278,14 @@ fn static_controls_plot_is_u_of_t_and_visible_on_iteration() {
     let axes = rrd
         .last_static("/controls_plane", |r| !r.strips.is_empty())
         .expect("axes");
+    let (m_t, m_u) = (AXIS_MARGIN * 0.2, AXIS_MARGIN * 4.0);
+    let f = |x: f64| x as f32;
     assert_eq!(
         axes.strips,
-        vec![vec![[0.0, 0.0], [0.2, 0.0]], vec![[0.0, -3.0], [0.0, 1.0]]]
+        vec![
+            vec![[f(-m_t), 0.0], [f(0.2 + m_t), 0.0]],
+            vec![[0.0, f(-3.0 - m_u)], [0.0, f(1.0 + m_u)]]
+        ]
     );
     assert_eq!(axes.strip_labels, ["t 0 .. 0.2 s", "u -3 .. 1"]);
 }

@@ -3,7 +3,7 @@
 
 #![allow(dead_code)] // Each test binary uses a different part.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 pub use viz::readback::Rrd;
 
@@ -12,12 +12,24 @@ pub fn read(path: &Path) -> Rrd {
     viz::readback::read(path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// A fresh, empty directory for one test.
-pub fn scratch_dir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("viz-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
+/// A fresh, empty directory for one test, removed when dropped.
+pub struct ScratchDir(tempfile::TempDir);
+
+impl std::ops::Deref for ScratchDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+/// A new [`ScratchDir`] `viz-<name>-<random>` under the target's tmp directory: unique, so
+/// concurrent runs of the same tests (other checkouts sharing the target dir) cannot collide.
+pub fn scratch_dir(name: &str) -> ScratchDir {
+    let dir = tempfile::Builder::new()
+        .prefix(&format!("viz-{name}-"))
+        .tempdir_in(env!("CARGO_TARGET_TMPDIR"))
+        .expect("scratch dir");
+    ScratchDir(dir)
 }
 
 /// Names of the files in `dir`, sorted.
