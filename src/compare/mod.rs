@@ -316,6 +316,10 @@ fn planner_result(exp: &str, planner: &str, rows: &[TrialRow]) -> PlannerResult 
                 .iter()
                 .filter(|r| r.qp_own.is_some_and(|j| j <= gaps::ZERO_OPTIMUM))
                 .count(),
+            best_zero_optimum: mine
+                .iter()
+                .filter(|r| r.record.success && r.qp_best.is_some_and(|j| j <= gaps::ZERO_OPTIMUM))
+                .count(),
         },
     }
 }

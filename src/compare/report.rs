@@ -226,6 +226,45 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
             }
         }
     }
+    for e in &s.experiments {
+        for p in &e.planners {
+            let g = &p.gaps;
+            if g.zero_optimum > 0 {
+                let _ = writeln!(
+                    md,
+                    "\n{} / {}: for {} successful trials the own-horizon optimum is 0 to solver \
+                     precision (<= {:e}: the free motion reaches the goal ball in N steps); no \
+                     ratio is formed for them.",
+                    e.name,
+                    p.summary.planner,
+                    g.zero_optimum,
+                    super::gaps::ZERO_OPTIMUM
+                );
+            }
+            if g.best_unresolved > 0 {
+                let _ = writeln!(
+                    md,
+                    "\n{} / {}: the best horizon of {} successful trials is not resolved: the \
+                     state box is active at the unconstrained optimum, and the per-trial search \
+                     solves at most {} QPs beyond the closed form. They are left out of the \
+                     best-horizon row, not guessed.",
+                    e.name,
+                    p.summary.planner,
+                    g.best_unresolved,
+                    super::gaps::BEST_HORIZON_QPS
+                );
+            }
+            if g.best_zero_optimum > 0 {
+                let _ = writeln!(
+                    md,
+                    "\n{} / {}: from the starts of {} successful trials the free motion passes \
+                     through the goal ball within max_iter steps (best-horizon optimum 0); no \
+                     best-horizon ratio is formed for them.",
+                    e.name, p.summary.planner, g.best_zero_optimum
+                );
+            }
+        }
+    }
     if s.experiments
         .iter()
         .flat_map(|e| &e.planners)

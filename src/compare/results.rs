@@ -41,6 +41,8 @@ pub struct GapSummary {
     /// Successful trials whose own-horizon optimum is zero to solver precision (the free
     /// motion reaches the goal ball in N steps), so no ratio is formed.
     pub zero_optimum: usize,
+    /// Successful trials whose best-horizon optimum is zero to solver precision.
+    pub best_zero_optimum: usize,
 }
 
 /// One planner in one experiment.
