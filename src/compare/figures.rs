@@ -165,7 +165,7 @@ pub fn ratios_svg(
             "J_tree / J*_QP(N) at each path's own N steps".into()
         },
         groups,
-        log_x: best,
+        log_x: true,
         ..RatioPlot::default()
     };
     Ok(plots::ratio_distribution(&plot)?)
