@@ -8,7 +8,6 @@ use ocp::{Problem, System};
 use planners::{Observer, PlannerEvent};
 use reference::{QpOptions, Terminal};
 use viz::rerun::RecordingStream;
-use viz::series::{Interpolation, zoh_samples};
 use viz::{Axes, TreeRecorder};
 
 use super::showcase::ShowcaseReferences;
@@ -53,25 +52,16 @@ pub fn log_static<const NX: usize, const NU: usize, S: System<NX, NU>>(
     refs: &ShowcaseReferences<NX, NU>,
     summary_markdown: &str,
 ) -> anyhow::Result<()> {
-    viz::scene::log_scene(rec, &viz::problem::scene_of(problem, Axes { x: 0, y: 1 }))?;
-    if let Some(p) = refs.pmp_ball.as_ref().filter(|p| p.status.is_solved()) {
-        let pts: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.x[0], s.x[1]]).collect();
-        viz::scene::log_reference_trajectory(rec, "pontryagin", &pts)?;
-        let u: Vec<(f64, f64)> = p.samples.iter().map(|s| (s.t, s.u)).collect();
-        viz::series::log_control_series(rec, "pontryagin", &u, Interpolation::Linear)?;
+    let axes = Axes { x: 0, y: 1 };
+    viz::scene::log_scene(rec, &viz::problem::scene_of(problem, axes))?;
+    if let Some(p) = &refs.pmp_ball {
+        viz::references::log_pmp(rec, "pontryagin", p, axes)?;
     }
-    for (name, q) in [("qp", &refs.qp_ball), ("qp_best_horizon", &refs.qp_best)] {
-        if let Some(q) = q.as_ref().filter(|q| q.status.is_solved()) {
-            let pts: Vec<[f64; 2]> = q.states.iter().map(|x| [x[0], x[1]]).collect();
-            viz::scene::log_reference_trajectory(rec, name, &pts)?;
-            let u: Vec<f64> = q.controls.iter().map(|u| u[0]).collect();
-            viz::series::log_control_series(
-                rec,
-                name,
-                &zoh_samples(problem.dt, &u),
-                Interpolation::StepAfter,
-            )?;
-        }
+    if let Some(q) = &refs.qp_ball {
+        viz::references::log_qp(rec, "qp", q, axes)?;
+    }
+    if let Some(q) = &refs.qp_best {
+        viz::references::log_qp(rec, "qp_best_horizon", q, axes)?;
     }
     viz::scene::log_summary(rec, summary_markdown)?;
     Ok(())
