@@ -139,21 +139,8 @@ fn summary_agrees_with_trials_and_terminal_and_is_reproducible() {
 
     // A second run with the same seeds writes the same numbers (times aside), with one thread.
     let b = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_rrt-control"))
-        .args([
-            "--threads",
-            "1",
-            "compare",
-            "oscillator",
-            "--quiet",
-            "--no-rrd",
-            "--trials",
-            "30",
-            "--out",
-        ])
-        .arg(b.path())
-        .output()
-        .unwrap();
+    // `--threads` is a global option, so it may follow the subcommand.
+    let out = compare(b.path(), &["--threads", "1"]);
     assert!(out.status.success());
     let strip = |rows: Vec<BTreeMap<String, String>>| {
         rows.into_iter()
