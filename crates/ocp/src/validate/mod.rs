@@ -13,16 +13,23 @@ use crate::spec::{ProblemFile, ProblemSection, SystemSpec};
 use crate::system::System;
 use crate::systems::Oscillator;
 
-struct Ctx<'a> {
+mod experiments;
+mod planners;
+
+use experiments::{validate_checks, validate_experiments};
+use planners::validate_planners;
+
+/// The file being validated, for error messages.
+pub(crate) struct Ctx<'a> {
     file: &'a Path,
 }
 
 impl Ctx<'_> {
-    fn err(&self, key: impl Into<String>, reason: impl Into<String>) -> SpecError {
+    pub(crate) fn err(&self, key: impl Into<String>, reason: impl Into<String>) -> SpecError {
         SpecError::invalid(self.file, key, reason)
     }
 
-    fn finite(&self, key: &str, v: f64) -> Result<f64, SpecError> {
+    pub(crate) fn finite(&self, key: &str, v: f64) -> Result<f64, SpecError> {
         if v.is_finite() {
             Ok(v)
         } else {
@@ -30,7 +37,11 @@ impl Ctx<'_> {
         }
     }
 
-    fn vector<const N: usize>(&self, key: &str, v: &[f64]) -> Result<SVector<f64, N>, SpecError> {
+    pub(crate) fn vector<const N: usize>(
+        &self,
+        key: &str,
+        v: &[f64],
+    ) -> Result<SVector<f64, N>, SpecError> {
         if v.len() != N {
             return Err(self.err(
                 key,
@@ -180,122 +191,6 @@ fn validate_integrator<const NX: usize, const NU: usize, S: System<NX, NU>>(
                     ),
                 ));
             }
-        }
-    }
-    Ok(())
-}
-
-fn validate_planners(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
-    let p = &spec.problem;
-    for (name, planner) in &spec.planners {
-        let key = |k: &str| format!("planners.{name}.{k}");
-        let mut p_values = vec![(key("prob_contr"), planner.prob_contr)];
-        if let Some(s) = &planner.schedule {
-            p_values.push((key("schedule.p_start"), s.p_start));
-            p_values.push((key("schedule.p_end"), s.p_end));
-            if s.ramp_nodes == Some(0) {
-                return Err(ctx.err(key("schedule.ramp_nodes"), "must be at least 1"));
-            }
-        }
-        for (k, v) in &p_values {
-            let v = ctx.finite(k, *v)?;
-            if !(0.0..=1.0).contains(&v) {
-                return Err(ctx.err(
-                    k.clone(),
-                    format!("must be a probability in [0, 1] (got {v})"),
-                ));
-            }
-        }
-        if planner.max_iter == Some(0) {
-            return Err(ctx.err(key("max_iter"), "must be at least 1"));
-        }
-        // p < 1 means some draws are integers: every control dimension needs one.
-        let (p_key, p_min) = match &planner.schedule {
-            Some(s) if s.p_start <= s.p_end => (key("schedule.p_start"), s.p_start),
-            Some(s) => (key("schedule.p_end"), s.p_end),
-            None => (key("prob_contr"), planner.prob_contr),
-        };
-        if p_min < 1.0 {
-            for (i, (lo, hi)) in p.u_min.iter().zip(&p.u_max).enumerate() {
-                if lo.ceil() > hi.floor() {
-                    return Err(ctx.err(
-                        p_key.clone(),
-                        format!(
-                            "is below 1, so integer controls are drawn, but there is no integer in \
-                             [problem.u_min[{i}], problem.u_max[{i}]] = [{lo}, {hi}]"
-                        ),
-                    ));
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-fn validate_experiments(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
-    for (name, exp) in &spec.experiments {
-        if exp.trials == 0 {
-            return Err(ctx.err(format!("experiments.{name}.trials"), "must be at least 1"));
-        }
-        if let Some(list) = &exp.planners {
-            if list.is_empty() {
-                return Err(ctx.err(format!("experiments.{name}.planners"), "must not be empty"));
-            }
-            for (i, p) in list.iter().enumerate() {
-                if !spec.planners.contains_key(p) {
-                    return Err(ctx.err(
-                        format!("experiments.{name}.planners[{i}]"),
-                        format!("no planner `{p}` in [planners]"),
-                    ));
-                }
-            }
-        }
-        if let Some(r) = exp.paper.as_ref().and_then(|p| p.success_rate)
-            && !(0.0..=1.0).contains(&r)
-        {
-            return Err(ctx.err(
-                format!("experiments.{name}.paper.success_rate"),
-                format!("must be in [0, 1] (got {r})"),
-            ));
-        }
-    }
-    Ok(())
-}
-
-fn validate_checks(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
-    for (i, check) in spec.checks.iter().enumerate() {
-        let key = |k: &str| format!("checks[{i}].{k}");
-        let Some(exp) = spec.experiments.get(&check.experiment) else {
-            return Err(ctx.err(
-                key("experiment"),
-                format!("no experiment `{}` in [experiments]", check.experiment),
-            ));
-        };
-        let runs_planner = match &exp.planners {
-            Some(list) => list.contains(&check.planner),
-            None => spec.planners.contains_key(&check.planner),
-        };
-        if !runs_planner {
-            return Err(ctx.err(
-                key("planner"),
-                format!(
-                    "experiment `{}` does not run a planner `{}`",
-                    check.experiment, check.planner
-                ),
-            ));
-        }
-        if check.min.is_none() && check.max.is_none() {
-            return Err(ctx.err(key("min"), "a check needs `min`, `max` or both"));
-        }
-        for (k, v) in [("min", check.min), ("max", check.max)] {
-            if let Some(v) = v {
-                ctx.finite(&key(k), v)?;
-            }
-        }
-        if let (Some(lo), Some(hi)) = (check.min, check.max)
-            && lo > hi
-        {
-            return Err(ctx.err(key("min"), format!("{lo} is above max = {hi}")));
         }
     }
     Ok(())

@@ -1,0 +1,115 @@
+//! `[experiments.NAME]` tables and `[[checks]]` entries.
+
+use serde::{Deserialize, Serialize};
+
+/// How an experiment picks its start states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StartsSpec {
+    /// Every trial starts at the problem's x0 (the seeds differ).
+    X0,
+    /// Each trial starts at a state drawn uniformly from the state box, outside the goal ball.
+    Uniform,
+}
+
+/// Figures the paper reports for an experiment, printed beside ours.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperFigures {
+    /// Number of runs in the paper.
+    #[serde(default)]
+    pub trials: Option<u32>,
+    /// Success rate (0..1).
+    #[serde(default)]
+    pub success_rate: Option<f64>,
+    /// Iterations to the first solution (mean over successes, or the single run's).
+    #[serde(default)]
+    pub iterations: Option<f64>,
+    /// Steps of the solution path.
+    #[serde(default)]
+    pub steps: Option<f64>,
+    /// Cost J of the solution.
+    #[serde(default)]
+    pub cost: Option<f64>,
+}
+
+/// A named experiment (`[experiments.NAME]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentSpec {
+    /// One line saying what it measures.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Where trials start.
+    pub starts: StartsSpec,
+    /// Default number of trials.
+    pub trials: u32,
+    /// Experiment seed; trial k's seed derives from it and k.
+    #[serde(default)]
+    pub seed: u64,
+    /// Planner configurations to run (default: all in the file).
+    #[serde(default)]
+    pub planners: Option<Vec<String>>,
+    /// The paper's figures for this experiment.
+    #[serde(default)]
+    pub paper: Option<PaperFigures>,
+}
+
+/// A measured quantity of one planner in one experiment that a check bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CheckMetric {
+    /// Fraction of trials that reached the goal.
+    SuccessRate,
+    /// Median of J_tree / J*_QP(N) at each path's own N steps.
+    MedianRatioOwn,
+    /// Smallest such ratio (the lower-bound invariant: must stay >= 1 up to integration error).
+    MinRatioOwn,
+    /// Largest such ratio.
+    MaxRatioOwn,
+    /// Median of J_tree / J*_QP at the best horizon N <= max_iter.
+    MedianRatioBest,
+    /// Median cost of the first solution.
+    MedianFirstCost,
+    /// Median cost of the best solution.
+    MedianBestCost,
+    /// Mean iterations to the first solution.
+    MeanFirstIteration,
+}
+
+impl CheckMetric {
+    /// The name used in problem files and reports.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::SuccessRate => "success_rate",
+            Self::MedianRatioOwn => "median_ratio_own",
+            Self::MinRatioOwn => "min_ratio_own",
+            Self::MaxRatioOwn => "max_ratio_own",
+            Self::MedianRatioBest => "median_ratio_best",
+            Self::MedianFirstCost => "median_first_cost",
+            Self::MedianBestCost => "median_best_cost",
+            Self::MeanFirstIteration => "mean_first_iteration",
+        }
+    }
+}
+
+/// A `[[checks]]` entry: `metric` of `planner` in `experiment` must lie in [min, max].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckSpec {
+    /// Experiment name.
+    pub experiment: String,
+    /// Planner configuration name.
+    pub planner: String,
+    /// What is measured.
+    pub metric: CheckMetric,
+    /// Smallest allowed value.
+    #[serde(default)]
+    pub min: Option<f64>,
+    /// Largest allowed value.
+    #[serde(default)]
+    pub max: Option<f64>,
+    /// Why the bound is what it is.
+    #[serde(default)]
+    pub reason: Option<String>,
+}

@@ -1,0 +1,85 @@
+//! The TOML problem file, as written by users (see `problems/oscillator.toml`).
+//!
+//! Every table denies unknown keys. [`crate::load_problem`] turns a [`ProblemFile`] into a
+//! validated, typed problem.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::integrator::IntegratorKind;
+
+mod experiment;
+mod planner;
+
+pub use experiment::{CheckMetric, CheckSpec, ExperimentSpec, PaperFigures, StartsSpec};
+pub use planner::{NearestKind, PlannerAlgorithm, PlannerSpec, ScheduleSpec};
+
+/// A whole problem file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemFile {
+    /// Short name (defaults to the file stem).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// One-line description.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Assumptions the file makes where its source is silent: key -> why.
+    #[serde(default)]
+    pub assumptions: BTreeMap<String, String>,
+    /// The dynamical system and its parameters.
+    pub system: SystemSpec,
+    /// Start, goal, bounds, time step and horizon.
+    pub problem: ProblemSection,
+    /// The one-step integrator.
+    #[serde(default)]
+    pub integrator: IntegratorKind,
+    /// Planner configurations by name.
+    #[serde(default)]
+    pub planners: BTreeMap<String, PlannerSpec>,
+    /// Experiment configurations by name.
+    #[serde(default)]
+    pub experiments: BTreeMap<String, ExperimentSpec>,
+    /// Gap checks that `compare --check` enforces.
+    #[serde(default)]
+    pub checks: Vec<CheckSpec>,
+}
+
+/// The `[system]` table: `kind` and the system's parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum SystemSpec {
+    /// x'' + omega^2 x = u.
+    Oscillator {
+        /// Angular frequency (>= 0; 0 is the double integrator).
+        omega: f64,
+    },
+}
+
+/// The `[problem]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemSection {
+    /// Start state.
+    pub x0: Vec<f64>,
+    /// Goal state.
+    pub goal: Vec<f64>,
+    /// Radius of the goal ball (Euclidean, on x).
+    pub goal_tol: f64,
+    /// Lower corner of the state box.
+    pub state_min: Vec<f64>,
+    /// Upper corner of the state box.
+    pub state_max: Vec<f64>,
+    /// Lower control bounds.
+    pub u_min: Vec<f64>,
+    /// Upper control bounds.
+    pub u_max: Vec<f64>,
+    /// Integration step (s).
+    pub dt: f64,
+    /// Time budget T_max (s); the paper's planner runs floor(t_max / dt) iterations.
+    pub t_max: f64,
+    /// Weights r of the control-energy cost 1/2 Σ r_i u_i^2 (default all 1).
+    #[serde(default)]
+    pub cost_weights: Option<Vec<f64>>,
+}

@@ -1,0 +1,74 @@
+//! Validation of `[experiments.NAME]` tables and `[[checks]]`.
+
+use super::Ctx;
+use crate::error::SpecError;
+use crate::spec::ProblemFile;
+
+pub(crate) fn validate_experiments(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
+    for (name, exp) in &spec.experiments {
+        if exp.trials == 0 {
+            return Err(ctx.err(format!("experiments.{name}.trials"), "must be at least 1"));
+        }
+        if let Some(list) = &exp.planners {
+            if list.is_empty() {
+                return Err(ctx.err(format!("experiments.{name}.planners"), "must not be empty"));
+            }
+            for (i, p) in list.iter().enumerate() {
+                if !spec.planners.contains_key(p) {
+                    return Err(ctx.err(
+                        format!("experiments.{name}.planners[{i}]"),
+                        format!("no planner `{p}` in [planners]"),
+                    ));
+                }
+            }
+        }
+        if let Some(r) = exp.paper.as_ref().and_then(|p| p.success_rate)
+            && !(0.0..=1.0).contains(&r)
+        {
+            return Err(ctx.err(
+                format!("experiments.{name}.paper.success_rate"),
+                format!("must be in [0, 1] (got {r})"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+pub(crate) fn validate_checks(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
+    for (i, check) in spec.checks.iter().enumerate() {
+        let key = |k: &str| format!("checks[{i}].{k}");
+        let Some(exp) = spec.experiments.get(&check.experiment) else {
+            return Err(ctx.err(
+                key("experiment"),
+                format!("no experiment `{}` in [experiments]", check.experiment),
+            ));
+        };
+        let runs_planner = match &exp.planners {
+            Some(list) => list.contains(&check.planner),
+            None => spec.planners.contains_key(&check.planner),
+        };
+        if !runs_planner {
+            return Err(ctx.err(
+                key("planner"),
+                format!(
+                    "experiment `{}` does not run a planner `{}`",
+                    check.experiment, check.planner
+                ),
+            ));
+        }
+        if check.min.is_none() && check.max.is_none() {
+            return Err(ctx.err(key("min"), "a check needs `min`, `max` or both"));
+        }
+        for (k, v) in [("min", check.min), ("max", check.max)] {
+            if let Some(v) = v {
+                ctx.finite(&key(k), v)?;
+            }
+        }
+        if let (Some(lo), Some(hi)) = (check.min, check.max)
+            && lo > hi
+        {
+            return Err(ctx.err(key("min"), format!("{lo} is above max = {hi}")));
+        }
+    }
+    Ok(())
+}
