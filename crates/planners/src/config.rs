@@ -112,6 +112,7 @@ mod tests {
             nearest: NearestKind::Linear,
             stop_at_first: true,
             max_iter: None,
+            polish: false,
         }
     }
 

@@ -35,7 +35,7 @@ pub use error::PlanError;
 pub use nearest::{KdTreeIndex, LinearScan, NearestIndex};
 pub use observer::{NoObserver, Observer, PlannerEvent};
 pub use paper::PaperPlanner;
-pub use result::{FirstSolution, PlanResult, Solution, StopReason};
+pub use result::{FirstSolution, Improvement, PlanResult, Solution, StopReason};
 pub use sampler::{DrawKind, MixedControlSampler, ProbSchedule};
 pub use seed::trial_seed;
 pub use tree::{Node, Tree};

@@ -21,7 +21,7 @@ use crate::config::PlannerConfig;
 use crate::error::PlanError;
 use crate::nearest::{KdTreeIndex, LinearScan, NearestIndex};
 use crate::observer::{Observer, PlannerEvent};
-use crate::result::{FirstSolution, PlanResult, Solution, StopReason};
+use crate::result::{FirstSolution, Improvement, PlanResult, Solution, StopReason};
 use crate::sampler::MixedControlSampler;
 use crate::tree::Tree;
 
@@ -106,6 +106,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
         let mut best: Option<Solution<NX, NU>> = None;
         let mut best_cost = f64::INFINITY;
         let mut first = None;
+        let mut history = Vec::new();
+        let started = std::time::Instant::now();
         let mut rejected_out_of_bounds = 0;
         let mut rejected_integration = 0;
         let mut iterations = 0;
@@ -144,6 +146,12 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
                         cost: solution.cost,
                         steps: solution.steps,
                     });
+                    history.push(Improvement {
+                        iteration,
+                        seconds: started.elapsed().as_secs_f64(),
+                        cost: solution.cost,
+                        steps: solution.steps,
+                    });
                     observer.observe(&PlannerEvent::SolutionImproved {
                         iteration,
                         solution: &solution,
@@ -168,6 +176,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
             tree,
             best,
             first,
+            history,
             iterations,
             rejected_out_of_bounds,
             rejected_integration,

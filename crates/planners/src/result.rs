@@ -75,6 +75,28 @@ pub struct FirstSolution {
     pub steps: usize,
 }
 
+/// One improvement of the best cost: the anytime curve of a run is the list of these.
+///
+/// Equality ignores `seconds`: two runs with the same seed find the same improvements at the
+/// same iterations, but never at the same wall time.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct Improvement {
+    /// 1-based iteration at which the cheaper path was found.
+    pub iteration: usize,
+    /// Wall time since the start of the run (s).
+    pub seconds: f64,
+    /// The new best cost J.
+    pub cost: f64,
+    /// Steps N of the new best path.
+    pub steps: usize,
+}
+
+impl PartialEq for Improvement {
+    fn eq(&self, other: &Self) -> bool {
+        self.iteration == other.iteration && self.cost == other.cost && self.steps == other.steps
+    }
+}
+
 /// The outcome of one planning run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanResult<const NX: usize, const NU: usize> {
@@ -84,6 +106,8 @@ pub struct PlanResult<const NX: usize, const NU: usize> {
     pub best: Option<Solution<NX, NU>>,
     /// The first path found, if any.
     pub first: Option<FirstSolution>,
+    /// Every improvement of the best cost, in order (costs strictly decrease).
+    pub history: Vec<Improvement>,
     /// Iterations executed.
     pub iterations: usize,
     /// Children discarded because x left the state box.
@@ -98,6 +122,13 @@ impl<const NX: usize, const NU: usize> PlanResult<NX, NU> {
     /// Whether a path to the goal was found.
     pub fn solved(&self) -> bool {
         self.best.is_some()
+    }
+
+    /// The best cost after `iteration` iterations (+inf before the first solution), read
+    /// from [`Self::history`].
+    pub fn best_at(&self, iteration: usize) -> Option<Improvement> {
+        let k = self.history.partition_point(|h| h.iteration <= iteration);
+        k.checked_sub(1).map(|k| self.history[k])
     }
 
     /// Cost of the best path (+inf without one).

@@ -56,6 +56,11 @@ pub struct PlannerSpec {
     /// Iteration budget; default floor(t_max / dt) as in the paper.
     #[serde(default)]
     pub max_iter: Option<u64>,
+    /// After planning, polish the best path: keep its horizon N and solve the local
+    /// optimal-control problem from it (the QP for linear systems, SCP otherwise). The raw
+    /// and the polished cost are both reported.
+    #[serde(default)]
+    pub polish: bool,
 }
 
 fn default_prob_contr() -> f64 {
