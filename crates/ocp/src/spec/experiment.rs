@@ -53,6 +53,35 @@ pub struct ExperimentSpec {
     /// The paper's figures for this experiment.
     #[serde(default)]
     pub paper: Option<PaperFigures>,
+    /// Iteration counts at which the report tabulates each planner's best cost, its N and
+    /// its ratio (the anytime table), e.g. `[1000, 10000, 100000]`. Empty: no table.
+    #[serde(default)]
+    pub checkpoints: Vec<u64>,
+    /// Other tools' figures on the same setting, printed beside ours in the anytime table.
+    #[serde(default)]
+    pub peers: Vec<PeerFigures>,
+}
+
+/// A published or measured figure of another planner (`[[experiments.NAME.peers]]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PeerFigures {
+    /// Who and what, e.g. "OMPL 1.5.2 SST, energy objective".
+    pub planner: String,
+    /// The iteration count the figures are at.
+    pub at_iteration: u64,
+    /// Median J_path / J*_QP(N) at the path's own N.
+    #[serde(default)]
+    pub ratio: Option<f64>,
+    /// Median cost J.
+    #[serde(default)]
+    pub cost: Option<f64>,
+    /// Typical N of the paths.
+    #[serde(default)]
+    pub steps: Option<f64>,
+    /// Where the figure comes from.
+    #[serde(default)]
+    pub source: Option<String>,
 }
 
 /// A measured quantity of one planner in one experiment that a check bounds.
@@ -75,6 +104,10 @@ pub enum CheckMetric {
     MedianBestCost,
     /// Mean iterations to the first solution.
     MeanFirstIteration,
+    /// Largest relative gap |J_polished - J*_QP(N)| / J*_QP(N) of a polished planner.
+    MaxPolishGap,
+    /// Median cost after polishing.
+    MedianPolishedCost,
 }
 
 impl CheckMetric {
@@ -89,7 +122,22 @@ impl CheckMetric {
             Self::MedianFirstCost => "median_first_cost",
             Self::MedianBestCost => "median_best_cost",
             Self::MeanFirstIteration => "mean_first_iteration",
+            Self::MaxPolishGap => "max_polish_gap",
+            Self::MedianPolishedCost => "median_polished_cost",
         }
+    }
+
+    /// Whether the metric can be read at an earlier iteration (`at_iteration`) from each
+    /// trial's anytime history.
+    pub fn has_anytime_value(&self) -> bool {
+        matches!(
+            self,
+            Self::SuccessRate
+                | Self::MedianRatioOwn
+                | Self::MinRatioOwn
+                | Self::MaxRatioOwn
+                | Self::MedianBestCost
+        )
     }
 }
 
@@ -109,6 +157,10 @@ pub struct CheckSpec {
     /// Largest allowed value.
     #[serde(default)]
     pub max: Option<f64>,
+    /// Measure the best solution found by this iteration instead of at the end (for
+    /// success_rate, median/min/max_ratio_own and median_best_cost).
+    #[serde(default)]
+    pub at_iteration: Option<u64>,
     /// Why the bound is what it is.
     #[serde(default)]
     pub reason: Option<String>,

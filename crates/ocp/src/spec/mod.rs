@@ -12,7 +12,9 @@ use crate::integrator::IntegratorKind;
 mod experiment;
 mod planner;
 
-pub use experiment::{CheckMetric, CheckSpec, ExperimentSpec, PaperFigures, StartsSpec};
+pub use experiment::{
+    CheckMetric, CheckSpec, ExperimentSpec, PaperFigures, PeerFigures, StartsSpec,
+};
 pub use planner::{NearestKind, PlannerAlgorithm, PlannerSpec, ScheduleSpec};
 
 /// A whole problem file.

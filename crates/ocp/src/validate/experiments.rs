@@ -22,6 +22,37 @@ pub(crate) fn validate_experiments(ctx: &Ctx, spec: &ProblemFile) -> Result<(), 
                 }
             }
         }
+        for (i, k) in exp.checkpoints.iter().enumerate() {
+            if *k == 0 {
+                return Err(ctx.err(
+                    format!("experiments.{name}.checkpoints[{i}]"),
+                    "must be at least 1",
+                ));
+            }
+            if i > 0 && *k <= exp.checkpoints[i - 1] {
+                return Err(ctx.err(
+                    format!("experiments.{name}.checkpoints[{i}]"),
+                    format!(
+                        "must be above the previous checkpoint {} (list them in increasing order)",
+                        exp.checkpoints[i - 1]
+                    ),
+                ));
+            }
+        }
+        for (i, peer) in exp.peers.iter().enumerate() {
+            let key = |k: &str| format!("experiments.{name}.peers[{i}].{k}");
+            if peer.at_iteration == 0 {
+                return Err(ctx.err(key("at_iteration"), "must be at least 1"));
+            }
+            for (k, v) in [("ratio", peer.ratio), ("cost", peer.cost), ("steps", peer.steps)] {
+                if let Some(v) = v {
+                    let v = ctx.finite(&key(k), v)?;
+                    if v < 0.0 {
+                        return Err(ctx.err(key(k), format!("must be >= 0 (got {v})")));
+                    }
+                }
+            }
+        }
         if let Some(r) = exp.paper.as_ref().and_then(|p| p.success_rate)
             && !(0.0..=1.0).contains(&r)
         {
@@ -53,6 +84,35 @@ pub(crate) fn validate_checks(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecE
                 format!(
                     "experiment `{}` does not run a planner `{}`",
                     check.experiment, check.planner
+                ),
+            ));
+        }
+        if let Some(k) = check.at_iteration {
+            if k == 0 {
+                return Err(ctx.err(key("at_iteration"), "must be at least 1"));
+            }
+            if !check.metric.has_anytime_value() {
+                return Err(ctx.err(
+                    key("at_iteration"),
+                    format!(
+                        "metric `{}` has no value at an earlier iteration (use success_rate, \
+                         median_ratio_own, min_ratio_own, max_ratio_own or median_best_cost)",
+                        check.metric.name()
+                    ),
+                ));
+            }
+        }
+        if matches!(
+            check.metric,
+            crate::spec::CheckMetric::MaxPolishGap | crate::spec::CheckMetric::MedianPolishedCost
+        ) && !spec.planners.get(&check.planner).is_some_and(|p| p.polish)
+        {
+            return Err(ctx.err(
+                key("metric"),
+                format!(
+                    "`{}` needs a polished planner, and planner `{}` does not set polish = true",
+                    check.metric.name(),
+                    check.planner
                 ),
             ));
         }
