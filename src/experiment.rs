@@ -53,6 +53,11 @@ pub struct TrialRecord {
     pub tree_nodes: usize,
     /// Wall time of the plan (s).
     pub seconds: f64,
+    /// Every improvement of the best cost (the anytime curve); not a column of trials.csv.
+    #[serde(skip)]
+    pub history: Vec<planners::Improvement>,
+    /// The best path polished at its own horizon, for planners with `polish = true`.
+    pub polished: Option<crate::polish::Polished>,
 }
 
 /// One trial's start and seeds.
@@ -192,7 +197,32 @@ pub fn record<const NX: usize, const NU: usize>(
         iterations: result.iterations,
         tree_nodes: result.tree.len(),
         seconds,
+        history: result.history.clone(),
+        polished: None,
     }
+}
+
+/// [`record`], with the best path polished (see [`crate::polish`]) when `polish` is set.
+#[allow(clippy::too_many_arguments)]
+pub fn record_polished<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    experiment: &str,
+    planner: &str,
+    polish: bool,
+    setup: &TrialSetup<NX>,
+    result: &PlanResult<NX, NU>,
+    seconds: f64,
+) -> TrialRecord {
+    let mut r = record(experiment, planner, setup, result, seconds);
+    if polish && let Some(best) = &result.best {
+        r.polished = Some(crate::polish::polish(&problem.with_start(setup.start), best));
+    }
+    r
+}
+
+/// Whether the problem file's planner `name` polishes its best path.
+pub fn planner_polishes(def: &ProblemDefinition, name: &str) -> bool {
+    def.spec.planners.get(name).is_some_and(|p| p.polish)
 }
 
 /// Run every trial of one planner in parallel; `post` maps each result to a record (it may

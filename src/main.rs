@@ -5,6 +5,7 @@ mod cmd;
 mod compare;
 mod experiment;
 mod output;
+mod polish;
 mod problem_path;
 mod progress;
 mod stats;

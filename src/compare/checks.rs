@@ -29,21 +29,41 @@ impl CheckOutcome {
         let measured = self
             .measured
             .map_or("not measured".into(), |v| format!("{v:.6}"));
+        let at = c
+            .at_iteration
+            .map_or(String::new(), |k| format!(" at {k} iterations"));
         format!(
-            "{} {}/{}: {} = {} (must be {})",
+            "{} {}/{}: {}{} = {} (must be {})",
             if self.passed { "PASS" } else { "FAIL" },
             c.experiment,
             c.planner,
             c.metric.name(),
+            at,
             measured,
             bound
         )
     }
 }
 
-/// The value of `metric` for one planner's results.
-pub fn measure(metric: CheckMetric, r: &PlannerResult) -> Option<f64> {
+/// The value of `metric` for one planner's results, at the end or at iteration `at`.
+pub fn measure(metric: CheckMetric, r: &PlannerResult, at: Option<u64>) -> Option<f64> {
+    if let Some(k) = at {
+        let c = r.checkpoints.iter().find(|c| c.iteration == k)?;
+        return match metric {
+            CheckMetric::SuccessRate => Some(c.solved as f64 / c.trials.max(1) as f64),
+            CheckMetric::MedianRatioOwn => c.ratio,
+            CheckMetric::MinRatioOwn => c.ratio_min,
+            CheckMetric::MaxRatioOwn => c.ratio_max,
+            CheckMetric::MedianBestCost => c.cost,
+            _ => None,
+        };
+    }
     match metric {
+        CheckMetric::MaxPolishGap => r.polish.as_ref().and_then(|p| p.gap.map(|g| g.max)),
+        CheckMetric::MedianPolishedCost => r
+            .polish
+            .as_ref()
+            .and_then(|p| p.polished_cost.map(|c| c.median)),
         CheckMetric::SuccessRate => Some(r.summary.success.rate),
         CheckMetric::MedianRatioOwn => r.gaps.ratio_own.map(|s| s.median),
         CheckMetric::MinRatioOwn => r.gaps.ratio_own.map(|s| s.min),
@@ -64,7 +84,8 @@ pub fn evaluate<'a>(
         .iter()
         .map(|check| {
             let measured =
-                find(&check.experiment, &check.planner).and_then(|r| measure(check.metric, r));
+                find(&check.experiment, &check.planner)
+                .and_then(|r| measure(check.metric, r, check.at_iteration));
             let passed = measured.is_some_and(|v| {
                 check.min.is_none_or(|lo| v >= lo) && check.max.is_none_or(|hi| v <= hi)
             });

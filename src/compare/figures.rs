@@ -170,3 +170,35 @@ pub fn ratios_svg(
     };
     Ok(plots::ratio_distribution(&plot)?)
 }
+
+/// An anytime figure: one median curve with its 95% band per planner.
+pub fn anytime_svg(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    curves: &[super::anytime::Curve],
+    reference: Option<(String, f64)>,
+    log_y: bool,
+) -> anyhow::Result<String> {
+    let series = curves
+        .iter()
+        .map(|c| plots::AnytimeSeries {
+            name: c.planner.clone(),
+            iterations: c.x.clone(),
+            median: c.median.clone(),
+            lower: c.lower.clone(),
+            upper: c.upper.clone(),
+            color: None,
+        })
+        .collect();
+    Ok(plots::anytime_curves(&plots::AnytimePlot {
+        title: title.to_string(),
+        x_label: x_label.to_string(),
+        y_label: y_label.to_string(),
+        series,
+        reference,
+        log_x: true,
+        log_y,
+        ..Default::default()
+    })?)
+}

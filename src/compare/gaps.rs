@@ -7,7 +7,7 @@ use ocp::{Problem, System};
 use rayon::prelude::*;
 use reference::{QpOptions, Terminal};
 
-use super::results::TrialRow;
+use super::results::{AnytimePoint, TrialRow};
 use crate::experiment::TrialRecord;
 
 /// A QP optimum at or below this is zero to solver precision (the free motion reaches the
@@ -56,8 +56,10 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
     for (i, r) in records.iter().enumerate() {
         let Some(n) = r.best_steps else { continue };
         let key = start_key(&r.start);
-        if seen_own.insert((key.clone(), n), ()).is_none() {
-            own_keys.push((key.clone(), n, i));
+        for n in r.history.iter().map(|h| h.steps).chain([n]) {
+            if seen_own.insert((key.clone(), n), ()).is_none() {
+                own_keys.push((key.clone(), n, i));
+            }
         }
         if seen_start.insert(key.clone(), ()).is_none() {
             starts.push((key, i));
@@ -109,7 +111,28 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
             };
             let qp_own = own_qp.and_then(|q| q.cost);
             let qp_best = best.and_then(|b| b.cost);
+            let anytime = record
+                .history
+                .iter()
+                .map(|h| {
+                    let qp = own.get(&(key.clone(), h.steps)).and_then(|q| q.cost);
+                    AnytimePoint {
+                        iteration: h.iteration,
+                        seconds: h.seconds,
+                        cost: h.cost,
+                        steps: h.steps,
+                        qp_own: qp,
+                        ratio_own: qp.filter(|j| *j > ZERO_OPTIMUM).map(|j| h.cost / j),
+                    }
+                })
+                .collect();
+            let polish_gap = match (&record.polished, qp_own) {
+                (Some(p), Some(j)) if j > ZERO_OPTIMUM => Some((p.cost - j).abs() / j),
+                _ => None,
+            };
             TrialRow {
+                anytime,
+                polish_gap,
                 qp_own,
                 qp_own_status: own_qp.map(|q| q.status.clone()),
                 ratio_own: ratio(qp_own),

@@ -2,6 +2,7 @@
 //! references at each successful trial's own horizon and at the best horizon, the gaps, the
 //! gap checks, and the report files and Rerun recording under `reports/<problem>/`.
 
+mod anytime;
 mod checks;
 mod figures;
 mod gaps;
@@ -24,7 +25,8 @@ pub use self::pmp::PontryaginReference;
 use self::report::{CompareSummary, Versions};
 use self::results::{ExperimentResult, GapSummary, PlannerResult, StageTime, TrialRow};
 use crate::experiment::{
-    PlannerSummary, experiment_planners, planner_config, record, run_planner_trials, trial_setups,
+    PlannerSummary, experiment_planners, planner_config, planner_polishes, record_polished,
+    run_planner_trials, trial_setups,
 };
 use crate::output::write_atomic;
 use crate::progress::Progress;
@@ -94,6 +96,7 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         let mut records = Vec::new();
         for name in experiment_planners(def, exp) {
             let config = planner_config(def, problem, &name)?;
+            let polish = planner_polishes(def, &name);
             let progress = Progress::new(
                 &format!("{exp_name}/{name}"),
                 setups.len() as u64,
@@ -104,7 +107,7 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 &config,
                 &setups,
                 &progress,
-                |s, r, t| record(exp_name, &name, s, r, t),
+                |s, r, t| record_polished(problem, exp_name, &name, polish, s, r, t),
             )?);
             progress.finish();
         }
@@ -118,9 +121,19 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     for (exp_name, exp, trials, _, records) in &rows_by_exp {
         let exp_rows = gaps::with_gaps(problem, records.clone())
             .with_context(|| format!("references for experiment `{exp_name}`"))?;
+        let mut iterations: Vec<u64> = exp.checkpoints.clone();
+        iterations.extend(
+            def.spec
+                .checks
+                .iter()
+                .filter(|c| &c.experiment == exp_name)
+                .filter_map(|c| c.at_iteration),
+        );
+        iterations.sort_unstable();
+        iterations.dedup();
         let planners = experiment_planners(def, exp)
             .iter()
-            .map(|name| planner_result(exp_name, name, &exp_rows))
+            .map(|name| planner_result(exp_name, name, &exp_rows, &iterations))
             .collect();
         experiments.push(ExperimentResult {
             name: exp_name.clone(),
@@ -137,6 +150,32 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         rows.extend(exp_rows);
     }
     stages.lap("references and gaps");
+
+    // 2b. Anytime curves of the experiments that have checkpoints.
+    let anytime_figures: Vec<AnytimeFigures> = experiments
+        .iter()
+        .filter(|e| !def.spec.experiments[&e.name].checkpoints.is_empty())
+        .map(|e| {
+            let planners: Vec<(String, Vec<&TrialRow>)> = e
+                .planners
+                .iter()
+                .map(|p| {
+                    let name = p.summary.planner.clone();
+                    let mine = rows
+                        .iter()
+                        .filter(|r| r.record.experiment == e.name && r.record.planner == name)
+                        .collect();
+                    (name, mine)
+                })
+                .collect();
+            AnytimeFigures {
+                experiment: e.name.clone(),
+                cost: anytime::iteration_curves(&planners, false),
+                ratio: anytime::iteration_curves(&planners, true),
+                cost_time: anytime::time_curves(&planners),
+            }
+        })
+        .collect();
 
     // 3. Checks.
     let checks = checks::evaluate(&def.spec.checks, |e, p| {
@@ -234,6 +273,45 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         "ratios_best.svg".into(),
         figures::ratios_svg(&rows, &groups, true)?,
     ));
+    for f in &anytime_figures {
+        let e = &f.experiment;
+        svgs.push((
+            format!("anytime_{e}.svg"),
+            figures::anytime_svg(
+                &format!("{e}: best cost against iterations (median, 95% band over trials)"),
+                "iterations",
+                "best cost J",
+                &f.cost,
+                None,
+                true,
+            )?,
+        ));
+        svgs.push((
+            format!("anytime_ratio_{e}.svg"),
+            figures::anytime_svg(
+                &format!("{e}: J / J*_QP(N) at the path's own N (median, 95% band)"),
+                "iterations",
+                "ratio to the optimum at the path's N",
+                &f.ratio,
+                Some(("optimum (ratio 1)".into(), 1.0)),
+                true,
+            )?,
+        ));
+        svgs.push((
+            format!("anytime_time_{e}.svg"),
+            figures::anytime_svg(
+                &format!("{e}: best cost against wall time (median, 95% band)"),
+                "wall time (s)",
+                "best cost J",
+                &f.cost_time,
+                None,
+                true,
+            )?,
+        ));
+        if let Some(rec) = &rrd_recording {
+            recording::log_anytime(rec.stream(), f)?;
+        }
+    }
     files.extend(svgs.iter().map(|(n, _)| n.clone()));
     if rrd_recording.is_some() {
         files.push(rrd_name.clone());
@@ -290,7 +368,12 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     Ok(ExitCode::SUCCESS)
 }
 
-fn planner_result(exp: &str, planner: &str, rows: &[TrialRow]) -> PlannerResult {
+fn planner_result(
+    exp: &str,
+    planner: &str,
+    rows: &[TrialRow],
+    checkpoints: &[u64],
+) -> PlannerResult {
     let mine: Vec<&TrialRow> = rows
         .iter()
         .filter(|r| r.record.planner == planner)
@@ -299,7 +382,13 @@ fn planner_result(exp: &str, planner: &str, rows: &[TrialRow]) -> PlannerResult 
     let col = |f: fn(&TrialRow) -> Option<f64>| {
         Summary::of(&mine.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
     };
+    let polish = polish_summary(&mine);
     PlannerResult {
+        checkpoints: checkpoints
+            .iter()
+            .map(|&k| anytime::checkpoint(&mine, k))
+            .collect(),
+        polish,
         summary: PlannerSummary::of(exp, planner, &records),
         gaps: GapSummary {
             ratio_own: col(|r| r.ratio_own),
@@ -322,6 +411,48 @@ fn planner_result(exp: &str, planner: &str, rows: &[TrialRow]) -> PlannerResult 
                 .count(),
         },
     }
+}
+
+/// The anytime curves of one experiment.
+pub struct AnytimeFigures {
+    /// Experiment name.
+    pub experiment: String,
+    /// Best cost against iterations, per planner.
+    pub cost: Vec<anytime::Curve>,
+    /// Ratio J / J*_QP(N) against iterations, per planner.
+    pub ratio: Vec<anytime::Curve>,
+    /// Best cost against wall time, per planner.
+    pub cost_time: Vec<anytime::Curve>,
+}
+
+fn polish_summary(rows: &[&TrialRow]) -> Option<results::PolishSummary> {
+    let polished: Vec<(&TrialRow, &crate::polish::Polished)> = rows
+        .iter()
+        .filter_map(|r| r.record.polished.as_ref().map(|p| (*r, p)))
+        .collect();
+    if polished.is_empty() {
+        return None;
+    }
+    let mut rejections: Vec<(String, usize)> = Vec::new();
+    for (_, p) in &polished {
+        if let Some(why) = &p.rejected_because {
+            // Group by the reason's first words, not its numbers.
+            let key: String = why.split(|c: char| c.is_ascii_digit()).next().unwrap_or(why).trim().to_string();
+            match rejections.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, n)) => *n += 1,
+                None => rejections.push((key, 1)),
+            }
+        }
+    }
+    Some(results::PolishSummary {
+        polished: polished.len(),
+        accepted: polished.iter().filter(|(_, p)| p.accepted).count(),
+        raw_cost: Summary::of(&polished.iter().map(|(_, p)| p.raw_cost).collect::<Vec<_>>()),
+        polished_cost: Summary::of(&polished.iter().map(|(_, p)| p.cost).collect::<Vec<_>>()),
+        gap: Summary::of(&polished.iter().filter_map(|(r, _)| r.polish_gap).collect::<Vec<_>>()),
+        solver: polished.first().map(|(_, p)| p.solver.to_string()),
+        rejections,
+    })
 }
 
 fn showcase_markdown(def: &ProblemDefinition, s: &results::ShowcaseRun) -> String {

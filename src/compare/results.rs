@@ -24,6 +24,27 @@ pub struct TrialRow {
     pub qp_best: Option<f64>,
     /// J_tree / J*_QP(N*).
     pub ratio_best: Option<f64>,
+    /// The anytime curve: every improvement with its own-horizon optimum and ratio.
+    pub anytime: Vec<AnytimePoint>,
+    /// |J_polished - J*_QP(N)| / J*_QP(N), for polished planners.
+    pub polish_gap: Option<f64>,
+}
+
+/// One improvement of a trial's best cost, with its gap.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct AnytimePoint {
+    /// 1-based iteration.
+    pub iteration: usize,
+    /// Wall time since the start of the plan (s).
+    pub seconds: f64,
+    /// The new best cost.
+    pub cost: f64,
+    /// Its steps N.
+    pub steps: usize,
+    /// J*_QP(N) from the same start.
+    pub qp_own: Option<f64>,
+    /// cost / J*_QP(N).
+    pub ratio_own: Option<f64>,
 }
 
 /// Gap statistics of one planner in one experiment.
@@ -45,6 +66,25 @@ pub struct GapSummary {
     pub best_zero_optimum: usize,
 }
 
+/// What polishing did for one planner in one experiment.
+#[derive(Debug, Clone, Serialize)]
+pub struct PolishSummary {
+    /// Successful trials whose path was polished.
+    pub polished: usize,
+    /// Of those, how many polished paths were feasible and cheaper, and replaced the raw one.
+    pub accepted: usize,
+    /// Raw best cost before polishing.
+    pub raw_cost: Option<Summary>,
+    /// Cost after polishing.
+    pub polished_cost: Option<Summary>,
+    /// |J_polished - J*_QP(N)| / J*_QP(N).
+    pub gap: Option<Summary>,
+    /// Solver used (`qp` or `scp`).
+    pub solver: Option<String>,
+    /// Why polishing was rejected, per distinct reason, with counts.
+    pub rejections: Vec<(String, usize)>,
+}
+
 /// One planner in one experiment.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlannerResult {
@@ -52,6 +92,11 @@ pub struct PlannerResult {
     pub summary: PlannerSummary,
     /// Gaps to the QP reference.
     pub gaps: GapSummary,
+    /// Best cost, N and ratio at the experiment's checkpoints (and at any check's
+    /// `at_iteration`).
+    pub checkpoints: Vec<super::anytime::Checkpoint>,
+    /// Raw against polished cost, for planners with `polish = true`.
+    pub polish: Option<PolishSummary>,
 }
 
 /// One experiment.

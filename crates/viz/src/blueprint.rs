@@ -14,7 +14,9 @@ pub fn comparison_blueprint() -> Blueprint {
 
 /// Phase plane (`phase/**`, wide) | tabs of the static u(t) plot (`controls_plane/**`, without
 /// the entity paths of `hidden_controls`) and the u(t) series (`control/**`) | gap (`gap/**`)
-/// over tabs of best cost (`cost/**`) and the summary.
+/// over tabs of best cost (`cost/**`), the anytime curves over trials (`anytime/cost/**`,
+/// `anytime/ratio/**`; the wall-time curves `anytime/cost_time/**` are on `plan_time`) and
+/// the summary.
 ///
 /// The time panel opens on the `iteration` timeline, which a time-series view cannot be
 /// pinned away from: the `control/**` series show once it is switched to `time`, the static
@@ -36,7 +38,20 @@ pub fn comparison_blueprint_hiding(hidden_controls: &[String]) -> Blueprint {
     let gap = TimeSeriesView::new("Gap to reference").with_origin(paths::GAP);
     let cost = TimeSeriesView::new("Best cost").with_origin(paths::COST);
     let summary = TextDocumentView::new("Summary").with_origin(paths::SUMMARY);
-    let right = Vertical::new([gap.into(), Tabs::new([cost.into(), summary.into()]).into()]);
+    let anytime_cost =
+        TimeSeriesView::new("Anytime cost (median, 95% band)").with_origin(format!("{}/cost", paths::ANYTIME));
+    let anytime_ratio =
+        TimeSeriesView::new("Anytime ratio J / J*(N)").with_origin(format!("{}/ratio", paths::ANYTIME));
+    let right = Vertical::new([
+        gap.into(),
+        Tabs::new([
+            cost.into(),
+            anytime_cost.into(),
+            anytime_ratio.into(),
+            summary.into(),
+        ])
+        .into(),
+    ]);
     Blueprint::new(
         Horizontal::new([phase.into(), middle.into(), right.into()])
             .with_column_shares([2.0, 1.0, 1.0]),

@@ -28,11 +28,22 @@ pub const COST: &str = "cost";
 pub const GAP: &str = "gap";
 /// A Markdown summary of the comparison.
 pub const SUMMARY: &str = "summary";
+/// Root of the anytime curves (median and band over trials, per experiment and planner).
+pub const ANYTIME: &str = "anytime";
+/// Timeline of the wall-time anytime curves (seconds since the start of a plan).
+pub const PLAN_TIME: &str = "plan_time";
 
 fn join(prefix: &[&str], name: &str) -> EntityPath {
     let mut parts: Vec<EntityPathPart> = prefix.iter().map(|p| EntityPathPart::new(*p)).collect();
     parts.push(EntityPathPart::new(name));
     EntityPath::new(parts)
+}
+
+/// `anytime/<kind>/<experiment>/<planner>/<stat>`: one line of an anytime curve; `kind` is
+/// `cost`, `ratio` (both on `iteration`) or `cost_time` (on `plan_time`), `stat` is `median`,
+/// `p2.5` or `p97.5`.
+pub fn anytime(kind: &str, experiment: &str, planner: &str, stat: &str) -> EntityPath {
+    join(&[ANYTIME, kind, experiment, planner], stat)
 }
 
 /// `phase/tree/<planner>`: parent of the planner's edge batches.

@@ -95,6 +95,51 @@ pub fn log_gap_series(
     log_iteration_series(rec, paths::gap(planner), planner, samples)
 }
 
+/// One line of an anytime curve (see [`paths::anytime`]) as `(iteration, value)` samples on
+/// `iteration`, or `(seconds, value)` on `plan_time` when `kind` is `cost_time`; non-finite
+/// samples (no median yet) are left out. Styled with the planner's colour; the band's lines
+/// are thin.
+pub fn log_anytime_series(
+    rec: &RecordingStream,
+    kind: &str,
+    experiment: &str,
+    planner: &str,
+    stat: &str,
+    samples: &[(f64, f64)],
+) -> Result<(), VizError> {
+    let entity = paths::anytime(kind, experiment, planner, stat);
+    let kept: Vec<(f64, f64)> = samples
+        .iter()
+        .copied()
+        .filter(|(x, v)| x.is_finite() && v.is_finite())
+        .collect();
+    if kept.is_empty() {
+        return Ok(());
+    }
+    let label = if stat == "median" {
+        planner.to_string()
+    } else {
+        format!("{planner} {stat}")
+    };
+    let width = if stat == "median" { 2.0 } else { 0.5 };
+    let style = SeriesLines::new()
+        .with_names([label])
+        .with_colors([style::color_for(planner)])
+        .with_widths([width])
+        .with_interpolation_mode(Interpolation::StepAfter);
+    rec.log_static(entity.clone(), &style)?;
+    let times = if kind == "cost_time" {
+        TimeColumn::new_duration_secs(paths::PLAN_TIME, kept.iter().map(|(t, _)| *t))
+    } else {
+        TimeColumn::new_sequence(
+            paths::ITERATION,
+            kept.iter().map(|(i, _)| saturating_i64(*i as u64)),
+        )
+    };
+    let values = Scalars::new(kept.iter().map(|(_, v)| *v)).columns_of_unit_batches()?;
+    Ok(rec.send_columns(entity, [times], values)?)
+}
+
 /// One point of `cost/<planner>` at `iteration` (style it once with [`style_iteration_series`]).
 pub fn log_cost(
     rec: &RecordingStream,

@@ -1,0 +1,223 @@
+//! Sections of report.md beyond the paper: the anytime table (with other tools' figures
+//! beside ours), raw against polished cost, and the coarse-to-fine schedule against the
+//! paper's constant p.
+
+use std::fmt::Write as _;
+
+use super::report::CompareSummary;
+use crate::cmd::opt;
+
+/// `## Anytime` — per experiment with checkpoints: ratio / J (N) of each planner at each.
+pub fn anytime(md: &mut String, s: &CompareSummary) {
+    let with: Vec<_> = s
+        .experiments
+        .iter()
+        .filter(|e| {
+            e.planners
+                .first()
+                .is_some_and(|p| !p.checkpoints.is_empty())
+                && !s.spec.experiments[&e.name].checkpoints.is_empty()
+        })
+        .collect();
+    if with.is_empty() {
+        return;
+    }
+    let _ = writeln!(md, "\n## Anytime: best cost, its N and its ratio by iteration count\n");
+    let _ = writeln!(
+        md,
+        "Each cell is *median ratio / median J (median N)* over the experiment's trials of the \
+         best path found by that iteration; ratio = J / J*_QP(N) at the path's own N, from the \
+         same start. A trial without a path by then counts as +inf, so `-` means at most half \
+         the trials had one. `solved` is how many had. A planner that stops at its first \
+         solution keeps that path at later counts. Read ratio and J together: a longer path \
+         has a lower optimum, so its ratio can rise while its cost falls.\n"
+    );
+    for e in with {
+        let spec = &s.spec.experiments[&e.name];
+        let ks = &spec.checkpoints;
+        let _ = writeln!(md, "### `{}` ({} trials per planner)\n", e.name, e.trials);
+        let mut head = "| planner |".to_string();
+        let mut rule = "|---|".to_string();
+        for k in ks {
+            let _ = write!(head, " {k} it.: ratio / J (N) | solved |");
+            rule.push_str("---:|---:|");
+        }
+        let _ = writeln!(md, "{head}\n{rule}");
+        for p in &e.planners {
+            let mut line = format!("| {} |", p.summary.planner);
+            for k in ks {
+                match p.checkpoints.iter().find(|c| c.iteration == *k) {
+                    Some(c) => {
+                        let _ = write!(
+                            line,
+                            " {} / {} ({}) | {}/{} |",
+                            opt(c.ratio, 3),
+                            opt(c.cost, 3),
+                            opt(c.steps, 0),
+                            c.solved,
+                            c.trials
+                        );
+                    }
+                    None => line.push_str(" - | - |"),
+                }
+            }
+            let _ = writeln!(md, "{line}");
+        }
+        for peer in &spec.peers {
+            let mut line = format!("| *{}* |", peer.planner);
+            for k in ks {
+                if *k == peer.at_iteration {
+                    let _ = write!(
+                        line,
+                        " {} / {} ({}) | |",
+                        opt(peer.ratio, 2),
+                        opt(peer.cost, 3),
+                        opt(peer.steps, 0)
+                    );
+                } else {
+                    line.push_str(" | |");
+                }
+            }
+            let _ = writeln!(md, "{line}");
+        }
+        let sources: Vec<&str> = spec
+            .peers
+            .iter()
+            .filter_map(|p| p.source.as_deref())
+            .collect();
+        if !sources.is_empty() {
+            let mut uniq = sources.clone();
+            uniq.dedup();
+            let _ = writeln!(md, "\nRows in italics are other tools' figures: {}.", uniq.join("; "));
+        }
+        let _ = writeln!(
+            md,
+            "\nCurves: `anytime_{0}.svg` (cost), `anytime_ratio_{0}.svg` (ratio), \
+             `anytime_time_{0}.svg` (cost against wall time).\n",
+            e.name
+        );
+    }
+}
+
+/// `## Polishing` — raw against polished cost per polished planner.
+pub fn polish(md: &mut String, s: &CompareSummary) {
+    let rows: Vec<_> = s
+        .experiments
+        .iter()
+        .flat_map(|e| e.planners.iter().map(move |p| (e, p)))
+        .filter_map(|(e, p)| p.polish.as_ref().map(|x| (e, p, x)))
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    let _ = writeln!(md, "\n## Polishing: raw against polished cost\n");
+    let _ = writeln!(
+        md,
+        "A polished planner keeps its best path's horizon N and solves the local optimal-control \
+         problem from it (the QP for a linear system, SCP otherwise). The polished controls are \
+         re-simulated with the problem's propagator and replace the path only if that path is \
+         feasible and cheaper, so polished <= raw. gap = |J_polished - J*_QP(N)| / J*_QP(N).\n"
+    );
+    let _ = writeln!(
+        md,
+        "| experiment | planner | solver | polished / accepted | raw J (median) | polished J (median) | gap median | gap max |"
+    );
+    let _ = writeln!(md, "|---|---|---|---:|---:|---:|---:|---:|");
+    for (e, p, x) in &rows {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} / {} | {} | {} | {} | {} |",
+            e.name,
+            p.summary.planner,
+            x.solver.as_deref().unwrap_or("-"),
+            x.polished,
+            x.accepted,
+            opt(x.raw_cost.map(|v| v.median), 4),
+            opt(x.polished_cost.map(|v| v.median), 6),
+            x.gap.map_or("-".into(), |g| format!("{:.1e}", g.median)),
+            x.gap.map_or("-".into(), |g| format!("{:.1e}", g.max)),
+        );
+    }
+    for (e, p, x) in &rows {
+        for (why, n) in &x.rejections {
+            let _ = writeln!(
+                md,
+                "\n{} / {}: {n} polished path(s) not accepted: {why}.",
+                e.name, p.summary.planner
+            );
+        }
+    }
+}
+
+/// `## Coarse-to-fine against constant p` — the experiment the paper proposes: every pair of
+/// `paper` planners in one experiment of which one has a schedule and the other does not.
+pub fn coarse_to_fine(md: &mut String, s: &CompareSummary) {
+    use ocp::spec::PlannerAlgorithm;
+    let is_paper = |name: &str| {
+        s.spec
+            .planners
+            .get(name)
+            .filter(|p| p.algorithm == PlannerAlgorithm::Paper && p.fixed_horizon.is_none())
+    };
+    let mut lines = Vec::new();
+    for e in &s.experiments {
+        let constant: Vec<_> = e
+            .planners
+            .iter()
+            .filter(|p| is_paper(&p.summary.planner).is_some_and(|q| q.schedule.is_none()))
+            .collect();
+        let scheduled: Vec<_> = e
+            .planners
+            .iter()
+            .filter(|p| is_paper(&p.summary.planner).is_some_and(|q| q.schedule.is_some()))
+            .collect();
+        if constant.is_empty() || scheduled.is_empty() {
+            continue;
+        }
+        for p in constant.iter().chain(&scheduled) {
+            let m = &p.summary;
+            let spec = &s.spec.planners[&m.planner];
+            let p_desc = match &spec.schedule {
+                Some(sc) => format!(
+                    "{} → {} over {} nodes",
+                    sc.p_start,
+                    sc.p_end,
+                    sc.ramp_nodes.map_or("max_iter".into(), |r| r.to_string())
+                ),
+                None => format!("{} (constant)", spec.prob_contr),
+            };
+            lines.push(format!(
+                "| {} | {} | {} | {:.1}% ({:.1}–{:.1}) | {} | {} | {} | {} |",
+                e.name,
+                m.planner,
+                p_desc,
+                100.0 * m.success.rate,
+                100.0 * m.success.lower,
+                100.0 * m.success.upper,
+                opt(m.first_iteration.map(|v| v.mean), 1),
+                opt(m.first_iteration.map(|v| v.median), 0),
+                opt(m.first_cost.map(|v| v.median), 3),
+                opt(p.gaps.ratio_own.map(|v| v.median), 3),
+            ));
+        }
+    }
+    if lines.is_empty() {
+        return;
+    }
+    let _ = writeln!(md, "\n## Coarse-to-fine schedule against the paper's constant p\n");
+    let _ = writeln!(
+        md,
+        "The paper proposes growing p (the probability of a continuous control) with the tree \
+         and never runs it. Same starts and seeds for both planners; success with its 95% \
+         Wilson interval (intervals that overlap do not show a difference); iterations and \
+         cost of the first solution over successful trials.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| experiment | planner | p | success (95% CI) | iterations mean | median | J median | ratio own median |"
+    );
+    let _ = writeln!(md, "|---|---|---|---:|---:|---:|---:|---:|");
+    for l in lines {
+        let _ = writeln!(md, "{l}");
+    }
+}

@@ -1,0 +1,135 @@
+//! `polish`: the hybrid step after a planner. Keep the best path's horizon N and solve the
+//! local optimal-control problem from it — the QP of the reference crate for a linear system
+//! (its optimum at N is global, so the path only fixes N), sequential convex programming
+//! warm-started from the path's controls otherwise. The polished controls are re-simulated
+//! with the problem's own propagator, and they replace the raw path only if that re-simulated
+//! path is feasible (inside the state and control boxes, ending in the goal ball) and cheaper.
+//! So the polished cost never exceeds the raw cost.
+
+use nalgebra::SVector;
+use ocp::{Problem, System};
+use planners::Solution;
+use reference::{QpOptions, Terminal};
+use serde::Serialize;
+
+/// Relative slack on the goal ball and the boxes when checking a re-simulated polished path:
+/// the solvers meet their constraints to about 1e-8.
+pub const FEASIBILITY_SLACK: f64 = 1e-7;
+
+/// What polishing one path gave.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Polished {
+    /// `qp` or `scp`.
+    pub solver: &'static str,
+    /// The solver's status name.
+    pub status: String,
+    /// The cost after polishing: the re-simulated polished cost when it was accepted, else
+    /// the raw cost.
+    pub cost: f64,
+    /// The raw cost it started from.
+    pub raw_cost: f64,
+    /// Whether the polished path replaced the raw one.
+    pub accepted: bool,
+    /// Why it was not accepted, when it was not.
+    pub rejected_because: Option<String>,
+    /// The polished controls (the raw ones when not accepted).
+    #[serde(skip)]
+    pub controls: Vec<Vec<f64>>,
+}
+
+/// Polish `path` (found from `problem.x0`) at its own horizon.
+pub fn polish<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    path: &Solution<NX, NU>,
+) -> Polished {
+    let terminal = Terminal::goal_ball(problem.goal_tol);
+    let (solver, status, controls) = if problem.system.linear_form().is_some() {
+        match reference::solve_qp(problem, path.steps, terminal, QpOptions { state_box: true }) {
+            Ok(qp) if qp.status.is_solved() => ("qp", qp.status.name().to_string(), qp.controls),
+            Ok(qp) => ("qp", qp.status.name().to_string(), Vec::new()),
+            Err(e) => ("qp", format!("error: {e}"), Vec::new()),
+        }
+    } else {
+        scp(problem, path, terminal)
+    };
+    let raw = |why: String| Polished {
+        solver,
+        status: status.clone(),
+        cost: path.cost,
+        raw_cost: path.cost,
+        accepted: false,
+        rejected_because: Some(why),
+        controls: to_rows(&path.controls),
+    };
+    if controls.len() != path.steps {
+        return raw(format!("the {solver} did not solve ({status})"));
+    }
+    match check_feasible(problem, &controls) {
+        Err(why) => raw(why),
+        Ok(cost) if cost > path.cost => raw(format!(
+            "the polished path costs more ({cost:.9} > {:.9})",
+            path.cost
+        )),
+        Ok(cost) => Polished {
+            solver,
+            status,
+            cost,
+            raw_cost: path.cost,
+            accepted: true,
+            rejected_because: None,
+            controls: to_rows(&controls),
+        },
+    }
+}
+
+fn to_rows<const NU: usize>(controls: &[SVector<f64, NU>]) -> Vec<Vec<f64>> {
+    controls.iter().map(|u| u.iter().copied().collect()).collect()
+}
+
+/// SCP from the path's controls. TODO(scp): wire reference::solve_scp when it lands.
+fn scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    _problem: &Problem<NX, NU, S>,
+    _path: &Solution<NX, NU>,
+    _terminal: Terminal,
+) -> (&'static str, String, Vec<SVector<f64, NU>>) {
+    ("scp", "unavailable".into(), Vec::new())
+}
+
+/// Re-simulate `controls` from `problem.x0`; the cost if the path is feasible.
+pub fn check_feasible<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    controls: &[SVector<f64, NU>],
+) -> Result<f64, String> {
+    let slack = |lo: f64, hi: f64| FEASIBILITY_SLACK * (hi - lo).abs().max(1.0);
+    for (k, u) in controls.iter().enumerate() {
+        for i in 0..NU {
+            let (lo, hi) = (problem.control_box.min[i], problem.control_box.max[i]);
+            if u[i] < lo - slack(lo, hi) || u[i] > hi + slack(lo, hi) {
+                return Err(format!("u_{k}[{i}] = {} is outside [{lo}, {hi}]", u[i]));
+            }
+        }
+    }
+    let propagator = problem
+        .propagator()
+        .map_err(|e| format!("no propagator: {e}"))?;
+    let path = propagator
+        .rollout(&problem.x0, controls)
+        .map_err(|e| format!("re-simulation failed: {e}"))?;
+    for (k, (x, _)) in path.iter().enumerate() {
+        for i in 0..NX {
+            let (lo, hi) = (problem.state_box.min[i], problem.state_box.max[i]);
+            if x[i] < lo - slack(lo, hi) || x[i] > hi + slack(lo, hi) {
+                return Err(format!("x_{k}[{i}] = {} leaves [{lo}, {hi}]", x[i]));
+            }
+        }
+    }
+    let (x_end, cost) = path[path.len() - 1];
+    let miss = (x_end - problem.goal).norm();
+    if miss > problem.goal_tol * (1.0 + FEASIBILITY_SLACK) {
+        return Err(format!(
+            "the re-simulated path ends {miss:.9} from the goal (goal_tol {})",
+            problem.goal_tol
+        ));
+    }
+    Ok(cost)
+}
