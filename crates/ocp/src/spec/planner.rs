@@ -8,6 +8,21 @@ use serde::{Deserialize, Serialize};
 pub enum PlannerAlgorithm {
     /// Algorithm 1 of the paper.
     Paper,
+    /// Hauser & Zhou's asymptotically optimal RRT in state-cost space (`ao-rrt`).
+    AoRrt,
+    /// Li, Littlefield & Bekris's Stable Sparse RRT (`sst`).
+    Sst,
+}
+
+impl PlannerAlgorithm {
+    /// The name in problem files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::AoRrt => "ao-rrt",
+            Self::Sst => "sst",
+        }
+    }
 }
 
 /// Nearest-neighbour index.
@@ -61,8 +76,118 @@ pub struct PlannerSpec {
     /// and the polished cost are both reported.
     #[serde(default)]
     pub polish: bool,
+    /// Probability that a sample is the goal (for `ao-rrt`: the goal with a random cost).
+    /// Default 0: the paper's uniform samples.
+    #[serde(default)]
+    pub goal_bias: f64,
+    /// Controls drawn per extension; the child nearest to the sample (in the planner's
+    /// metric) is kept. Default 1: the paper's single random control.
+    #[serde(default = "default_controls_per_extension")]
+    pub controls_per_extension: u32,
+    /// Fixed horizon T (s): paths have exactly N = T / dt steps (an integer), the step count
+    /// is part of the state and the goal counts only at depth N. Default: free horizon.
+    #[serde(default)]
+    pub fixed_horizon: Option<f64>,
+    /// Weight w_t (per second) of time in the nearest-neighbour metric (x, w_t t) of a fixed
+    /// horizon. Default 1.
+    #[serde(default)]
+    pub time_weight: Option<f64>,
+    /// Parameters of `ao-rrt` (`[planners.NAME.ao_rrt]`); only with `algorithm = "ao-rrt"`.
+    #[serde(default)]
+    pub ao_rrt: Option<AoRrtSpec>,
+    /// Parameters of `sst` (`[planners.NAME.sst]`); only with `algorithm = "sst"`.
+    #[serde(default)]
+    pub sst: Option<SstSpec>,
+}
+
+/// `[planners.NAME.ao_rrt]`: AO-RRT's metric on (x, w_c c) and its cost samples.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AoRrtSpec {
+    /// Weight w_c of the accumulated cost in the metric (x, w_c c). Default
+    /// [`AoRrtSpec::DEFAULT_COST_WEIGHT`].
+    #[serde(default = "default_ao_cost_weight")]
+    pub cost_weight: f64,
+    /// Before the first solution, cost samples are uniform in [0, c_max]. Default: none,
+    /// the paper's behaviour (nearest node on x alone until a first solution).
+    #[serde(default)]
+    pub c_max: Option<f64>,
+}
+
+impl AoRrtSpec {
+    /// Default `cost_weight`.
+    pub const DEFAULT_COST_WEIGHT: f64 = 1.0;
+}
+
+impl Default for AoRrtSpec {
+    fn default() -> Self {
+        Self {
+            cost_weight: AoRrtSpec::DEFAULT_COST_WEIGHT,
+            c_max: None,
+        }
+    }
+}
+
+/// `[planners.NAME.sst]`: SST's selection and pruning radii and its propagation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SstSpec {
+    /// delta_bn: among active nodes within this distance of the sample the cheapest is
+    /// extended (else the nearest). Default [`SstSpec::DEFAULT_SELECTION_RADIUS`].
+    #[serde(default = "default_sst_selection_radius")]
+    pub selection_radius: f64,
+    /// delta_s: radius of the witnesses; each keeps only its cheapest node. Default
+    /// [`SstSpec::DEFAULT_PRUNING_RADIUS`].
+    #[serde(default = "default_sst_pruning_radius")]
+    pub pruning_radius: f64,
+    /// A random control is held for 1..=max_steps steps of dt. Default 1.
+    #[serde(default = "default_sst_max_steps")]
+    pub max_steps: u32,
+    /// Weight w_c of the accumulated cost in the metric (x, w_c c); default none (x alone).
+    #[serde(default)]
+    pub cost_weight: Option<f64>,
+}
+
+impl SstSpec {
+    /// Default `selection_radius`.
+    pub const DEFAULT_SELECTION_RADIUS: f64 = 0.2;
+    /// Default `pruning_radius`.
+    pub const DEFAULT_PRUNING_RADIUS: f64 = 0.02;
+    /// Default `max_steps`.
+    pub const DEFAULT_MAX_STEPS: u32 = 1;
+}
+
+impl Default for SstSpec {
+    fn default() -> Self {
+        Self {
+            selection_radius: SstSpec::DEFAULT_SELECTION_RADIUS,
+            pruning_radius: SstSpec::DEFAULT_PRUNING_RADIUS,
+            max_steps: SstSpec::DEFAULT_MAX_STEPS,
+            cost_weight: None,
+        }
+    }
 }
 
 fn default_prob_contr() -> f64 {
     0.5
+}
+
+fn default_controls_per_extension() -> u32 {
+    1
+}
+
+fn default_ao_cost_weight() -> f64 {
+    AoRrtSpec::DEFAULT_COST_WEIGHT
+}
+
+fn default_sst_selection_radius() -> f64 {
+    SstSpec::DEFAULT_SELECTION_RADIUS
+}
+
+fn default_sst_pruning_radius() -> f64 {
+    SstSpec::DEFAULT_PRUNING_RADIUS
+}
+
+fn default_sst_max_steps() -> u32 {
+    SstSpec::DEFAULT_MAX_STEPS
 }
