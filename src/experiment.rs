@@ -215,7 +215,10 @@ pub fn record_polished<const NX: usize, const NU: usize, S: System<NX, NU>>(
 ) -> TrialRecord {
     let mut r = record(experiment, planner, setup, result, seconds);
     if polish && let Some(best) = &result.best {
-        r.polished = Some(crate::polish::polish(&problem.with_start(setup.start), best));
+        r.polished = Some(crate::polish::polish(
+            &problem.with_start(setup.start),
+            best,
+        ));
     }
     r
 }

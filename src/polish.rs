@@ -83,7 +83,10 @@ pub fn polish<const NX: usize, const NU: usize, S: System<NX, NU>>(
 }
 
 fn to_rows<const NU: usize>(controls: &[SVector<f64, NU>]) -> Vec<Vec<f64>> {
-    controls.iter().map(|u| u.iter().copied().collect()).collect()
+    controls
+        .iter()
+        .map(|u| u.iter().copied().collect())
+        .collect()
 }
 
 /// SCP from the path's controls. TODO(scp): wire reference::solve_scp when it lands.

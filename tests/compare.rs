@@ -135,7 +135,25 @@ fn summary_agrees_with_trials_and_terminal_and_is_reproducible() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 4);
+    assert_eq!(checked, 5);
+
+    // Polished rows: never above the raw cost, and at the QP optimum of the path's own N.
+    let polished: Vec<_> = rows
+        .iter()
+        .filter(|r| r["planner"] == "paper-polished" && r["success"] == "true")
+        .collect();
+    assert!(!polished.is_empty());
+    for r in polished {
+        let raw: f64 = r["best_cost"].parse().unwrap();
+        let pol: f64 = r["polished_cost"].parse().unwrap();
+        let qp: f64 = r["qp_own_cost"].parse().unwrap();
+        assert!(pol <= raw, "polished {pol} > raw {raw}");
+        assert_eq!(r["polish_accepted"], "true");
+        assert!(
+            (pol - qp).abs() <= 1e-6 * qp,
+            "polished {pol} vs J*_QP {qp}"
+        );
+    }
 
     // A second run with the same seeds writes the same numbers (times aside), with one thread.
     let b = tempfile::tempdir().unwrap();
@@ -205,4 +223,126 @@ fn a_threshold_below_the_measured_gap_fails_the_check() {
     let out = run(false);
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("FAIL single/paper: median_ratio_own"));
+}
+
+/// anytime.csv against trials.csv and the checkpoints of summary.json: histories strictly
+/// improve, end at the final best cost, and the checkpoint medians count unsolved trials as
+/// +inf.
+#[test]
+fn anytime_histories_and_checkpoints_agree_with_the_trials() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/oscillator.toml"),
+    )
+    .unwrap();
+    // The paper planner without stop_at_first keeps improving; checkpoints at 30, 300, 1000.
+    let anytime = text
+        .replacen(
+            "[planners.paper]\nalgorithm = \"paper\"\nprob_contr = 0.5\nstop_at_first = true",
+            "[planners.paper]\nalgorithm = \"paper\"\nprob_contr = 0.5\nstop_at_first = false",
+            1,
+        )
+        .replacen("seed = 1\n", "seed = 1\ncheckpoints = [30, 300, 1000]\n", 1);
+    assert_ne!(anytime, text, "fixture changed");
+    let file = dir.path().join("anytime.toml");
+    std::fs::write(&file, anytime).unwrap();
+    let out_dir = dir.path().join("out");
+    let out = Command::new(env!("CARGO_BIN_EXE_rrt-control"))
+        .args(["compare"])
+        .arg(&file)
+        .args(["--quiet", "--no-rrd", "--trials", "20", "--out"])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = trials(&out_dir);
+    let mut r = csv::Reader::from_path(out_dir.join("anytime.csv")).unwrap();
+    let mut history: BTreeMap<(String, String, u64), Vec<(u64, f64)>> = BTreeMap::new();
+    for rec in r.deserialize::<BTreeMap<String, String>>() {
+        let rec = rec.unwrap();
+        history
+            .entry((
+                rec["experiment"].clone(),
+                rec["planner"].clone(),
+                rec["trial"].parse().unwrap(),
+            ))
+            .or_default()
+            .push((
+                rec["iteration"].parse().unwrap(),
+                rec["cost"].parse().unwrap(),
+            ));
+    }
+    let mut improved_more_than_once = 0;
+    for row in &rows {
+        let key = (
+            row["experiment"].clone(),
+            row["planner"].clone(),
+            row["trial"].parse().unwrap(),
+        );
+        let h = history.get(&key).cloned().unwrap_or_default();
+        assert_eq!(h.is_empty(), row["success"] != "true", "{key:?}");
+        if let Some(last) = h.last() {
+            assert_eq!(last.1, row["best_cost"].parse::<f64>().unwrap(), "{key:?}");
+            assert_eq!(h[0].0, row["first_iteration"].parse::<u64>().unwrap());
+        }
+        assert!(
+            h.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 < w[0].1),
+            "{key:?}: {h:?}"
+        );
+        improved_more_than_once += usize::from(h.len() > 1);
+    }
+    assert!(
+        improved_more_than_once > 5,
+        "the planner should keep improving"
+    );
+    // The checkpoint medians, recomputed with unsolved trials as +inf.
+    let s = summary(&out_dir);
+    let single = s["experiments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["name"] == "single")
+        .unwrap();
+    let paper = single["planners"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["summary"]["planner"] == "paper")
+        .unwrap();
+    let cps = paper["checkpoints"].as_array().unwrap();
+    assert_eq!(cps.len(), 3);
+    for cp in cps {
+        let k = cp["iteration"].as_u64().unwrap();
+        let costs: Vec<f64> = (0..20u64)
+            .map(|t| {
+                history
+                    .get(&("single".into(), "paper".into(), t))
+                    .and_then(|h| h.iter().rev().find(|(i, _)| *i <= k))
+                    .map_or(f64::INFINITY, |(_, c)| *c)
+            })
+            .collect();
+        let solved = costs.iter().filter(|c| c.is_finite()).count();
+        assert_eq!(cp["solved"].as_u64().unwrap() as usize, solved, "at {k}");
+        let m = median(costs);
+        match cp["cost"].as_f64() {
+            Some(c) => assert!((c - m).abs() < 1e-12, "at {k}: {c} vs {m}"),
+            None => assert!(!m.is_finite(), "at {k}: median {m} but none reported"),
+        }
+    }
+    // Cost medians never rise with the iteration count.
+    let meds: Vec<f64> = cps.iter().filter_map(|c| c["cost"].as_f64()).collect();
+    assert!(meds.windows(2).all(|w| w[1] <= w[0]), "{meds:?}");
+    for f in [
+        "anytime_single.svg",
+        "anytime_ratio_single.svg",
+        "anytime_time_single.svg",
+    ] {
+        assert!(out_dir.join(f).is_file(), "{f} missing");
+    }
+    let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(report.contains("## Anytime"), "no anytime section");
 }

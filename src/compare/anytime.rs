@@ -155,10 +155,7 @@ pub fn curve(
 }
 
 /// The cost (`ratio` false) or ratio curves against iterations of each planner.
-pub fn iteration_curves(
-    planners: &[(String, Vec<&TrialRow>)],
-    ratio: bool,
-) -> Vec<Curve> {
+pub fn iteration_curves(planners: &[(String, Vec<&TrialRow>)], ratio: bool) -> Vec<Curve> {
     let hi = planners
         .iter()
         .flat_map(|(_, rows)| rows.iter().map(|r| r.record.iterations as f64))
@@ -277,7 +274,10 @@ mod tests {
 
     #[test]
     fn curves_are_monotone_for_monotone_histories_and_stop_where_the_runs_stop() {
-        let a = row(&[(1, 5.0, 10, 2.0), (30, 2.0, 12, 1.5), (700, 1.0, 14, 1.1)], 1000);
+        let a = row(
+            &[(1, 5.0, 10, 2.0), (30, 2.0, 12, 1.5), (700, 1.0, 14, 1.1)],
+            1000,
+        );
         let b = row(&[(3, 4.0, 10, 1.9), (90, 1.5, 12, 1.2)], 100);
         let planners = vec![("p".to_string(), vec![&a, &b])];
         let c = &iteration_curves(&planners, false)[0];

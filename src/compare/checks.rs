@@ -83,8 +83,7 @@ pub fn evaluate<'a>(
     checks
         .iter()
         .map(|check| {
-            let measured =
-                find(&check.experiment, &check.planner)
+            let measured = find(&check.experiment, &check.planner)
                 .and_then(|r| measure(check.metric, r, check.at_iteration));
             let passed = measured.is_some_and(|v| {
                 check.min.is_none_or(|lo| v >= lo) && check.max.is_none_or(|hi| v <= hi)

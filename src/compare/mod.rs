@@ -9,6 +9,7 @@ mod gaps;
 mod pmp;
 mod recording;
 mod report;
+mod report_sections;
 mod results;
 mod showcase;
 
@@ -189,6 +190,7 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     let mut files = vec![
         "report.md".to_string(),
         "trials.csv".into(),
+        "anytime.csv".into(),
         "summary.json".into(),
     ];
     let showcase_pick = rows_by_exp
@@ -326,6 +328,7 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         rec.finish()?;
     }
     write_atomic(&out_dir.join("trials.csv"), &report::trials_csv(&rows)?)?;
+    write_atomic(&out_dir.join("anytime.csv"), &report::anytime_csv(&rows)?)?;
     stages.lap("writing files");
     stages.0.push(StageTime {
         stage: "total".into(),
@@ -437,7 +440,12 @@ fn polish_summary(rows: &[&TrialRow]) -> Option<results::PolishSummary> {
     for (_, p) in &polished {
         if let Some(why) = &p.rejected_because {
             // Group by the reason's first words, not its numbers.
-            let key: String = why.split(|c: char| c.is_ascii_digit()).next().unwrap_or(why).trim().to_string();
+            let key: String = why
+                .split(|c: char| c.is_ascii_digit())
+                .next()
+                .unwrap_or(why)
+                .trim()
+                .to_string();
             match rejections.iter_mut().find(|(k, _)| *k == key) {
                 Some((_, n)) => *n += 1,
                 None => rejections.push((key, 1)),
@@ -449,7 +457,12 @@ fn polish_summary(rows: &[&TrialRow]) -> Option<results::PolishSummary> {
         accepted: polished.iter().filter(|(_, p)| p.accepted).count(),
         raw_cost: Summary::of(&polished.iter().map(|(_, p)| p.raw_cost).collect::<Vec<_>>()),
         polished_cost: Summary::of(&polished.iter().map(|(_, p)| p.cost).collect::<Vec<_>>()),
-        gap: Summary::of(&polished.iter().filter_map(|(r, _)| r.polish_gap).collect::<Vec<_>>()),
+        gap: Summary::of(
+            &polished
+                .iter()
+                .filter_map(|(r, _)| r.polish_gap)
+                .collect::<Vec<_>>(),
+        ),
         solver: polished.first().map(|(_, p)| p.solver.to_string()),
         rejections,
     })
@@ -517,6 +530,20 @@ fn terminal_table(s: &CompareSummary) -> String {
                 opt(p.gaps.ratio_own.map(|v| v.median), 3),
                 opt(p.gaps.ratio_best.map(|v| v.median), 1),
             ));
+        }
+        for p in &e.planners {
+            if let Some(x) = &p.polish {
+                out.push_str(&format!(
+                    "  {:<16} polished ({}): J med {} (raw {}), {}/{} accepted, max gap to J*_QP(N) {}\n",
+                    p.summary.planner,
+                    x.solver.as_deref().unwrap_or("-"),
+                    opt(x.polished_cost.map(|v| v.median), 4),
+                    opt(x.raw_cost.map(|v| v.median), 4),
+                    x.accepted,
+                    x.polished,
+                    x.gap.map_or("-".into(), |g| format!("{:.1e}", g.max)),
+                ));
+            }
         }
         if let Some(p) = &e.paper {
             out.push_str(&format!(

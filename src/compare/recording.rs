@@ -69,12 +69,27 @@ pub fn log_static<const NX: usize, const NU: usize, S: System<NX, NU>>(
 
 /// The anytime curves of one experiment (median and band lines per planner).
 pub fn log_anytime(rec: &RecordingStream, f: &super::AnytimeFigures) -> anyhow::Result<()> {
-    for (kind, curves) in [("cost", &f.cost), ("ratio", &f.ratio), ("cost_time", &f.cost_time)] {
+    for (kind, curves) in [
+        ("cost", &f.cost),
+        ("ratio", &f.ratio),
+        ("cost_time", &f.cost_time),
+    ] {
         for c in curves {
-            for (stat, values) in [("median", &c.median), ("p2.5", &c.lower), ("p97.5", &c.upper)] {
+            for (stat, values) in [
+                ("median", &c.median),
+                ("p2.5", &c.lower),
+                ("p97.5", &c.upper),
+            ] {
                 let samples: Vec<(f64, f64)> =
                     c.x.iter().copied().zip(values.iter().copied()).collect();
-                viz::series::log_anytime_series(rec, kind, &f.experiment, &c.planner, stat, &samples)?;
+                viz::series::log_anytime_series(
+                    rec,
+                    kind,
+                    &f.experiment,
+                    &c.planner,
+                    stat,
+                    &samples,
+                )?;
             }
         }
     }

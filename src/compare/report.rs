@@ -80,7 +80,48 @@ pub const CSV_HEADER: &[&str] = &[
     "qp_best_cost",
     "ratio_best",
     "plan_seconds",
+    "polish_solver",
+    "polish_status",
+    "polish_accepted",
+    "polished_cost",
+    "polish_gap",
 ];
+
+/// Column names of anytime.csv.
+pub const ANYTIME_CSV_HEADER: &[&str] = &[
+    "experiment",
+    "planner",
+    "trial",
+    "iteration",
+    "seconds",
+    "cost",
+    "steps",
+    "qp_own_cost",
+    "ratio_own",
+];
+
+/// anytime.csv: one row per improvement of each trial's best cost.
+pub fn anytime_csv(rows: &[TrialRow]) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(ANYTIME_CSV_HEADER)?;
+    for row in rows {
+        let r = &row.record;
+        for p in &row.anytime {
+            w.write_record([
+                r.experiment.clone(),
+                r.planner.clone(),
+                r.trial.to_string(),
+                p.iteration.to_string(),
+                format!("{:.6}", p.seconds),
+                p.cost.to_string(),
+                p.steps.to_string(),
+                cell(p.qp_own),
+                cell(p.ratio_own),
+            ])?;
+        }
+    }
+    Ok(w.into_inner()?)
+}
 
 fn cell<T: ToString>(v: Option<T>) -> String {
     v.map_or_else(String::new, |v| v.to_string())
@@ -115,6 +156,11 @@ pub fn trials_csv(rows: &[TrialRow]) -> anyhow::Result<Vec<u8>> {
             cell(row.qp_best),
             cell(row.ratio_best),
             format!("{:.6}", r.seconds),
+            cell(r.polished.as_ref().map(|p| p.solver)),
+            cell(r.polished.as_ref().map(|p| p.status.clone())),
+            cell(r.polished.as_ref().map(|p| p.accepted)),
+            cell(r.polished.as_ref().map(|p| p.cost)),
+            cell(row.polish_gap),
         ])?;
     }
     Ok(w.into_inner()?)
@@ -275,6 +321,10 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
             "\nSome own-horizon QPs were not solved; see trials.csv (`qp_own_status`)."
         );
     }
+
+    super::report_sections::anytime(&mut md, s);
+    super::report_sections::polish(&mut md, s);
+    super::report_sections::coarse_to_fine(&mut md, s);
 
     if let Some(show) = &s.showcase {
         let _ = writeln!(md, "\n## The showcase run and its references\n");

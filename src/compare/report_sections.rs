@@ -22,7 +22,10 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
     if with.is_empty() {
         return;
     }
-    let _ = writeln!(md, "\n## Anytime: best cost, its N and its ratio by iteration count\n");
+    let _ = writeln!(
+        md,
+        "\n## Anytime: best cost, its N and its ratio by iteration count\n"
+    );
     let _ = writeln!(
         md,
         "Each cell is *median ratio / median J (median N)* over the experiment's trials of the \
@@ -88,7 +91,11 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
         if !sources.is_empty() {
             let mut uniq = sources.clone();
             uniq.dedup();
-            let _ = writeln!(md, "\nRows in italics are other tools' figures: {}.", uniq.join("; "));
+            let _ = writeln!(
+                md,
+                "\nRows in italics are other tools' figures: {}.",
+                uniq.join("; ")
+            );
         }
         let _ = writeln!(
             md,
@@ -154,10 +161,9 @@ pub fn polish(md: &mut String, s: &CompareSummary) {
 pub fn coarse_to_fine(md: &mut String, s: &CompareSummary) {
     use ocp::spec::PlannerAlgorithm;
     let is_paper = |name: &str| {
-        s.spec
-            .planners
-            .get(name)
-            .filter(|p| p.algorithm == PlannerAlgorithm::Paper && p.fixed_horizon.is_none())
+        s.spec.planners.get(name).filter(|p| {
+            p.algorithm == PlannerAlgorithm::Paper && p.fixed_horizon.is_none() && !p.polish
+        })
     };
     let mut lines = Vec::new();
     for e in &s.experiments {
@@ -204,7 +210,10 @@ pub fn coarse_to_fine(md: &mut String, s: &CompareSummary) {
     if lines.is_empty() {
         return;
     }
-    let _ = writeln!(md, "\n## Coarse-to-fine schedule against the paper's constant p\n");
+    let _ = writeln!(
+        md,
+        "\n## Coarse-to-fine schedule against the paper's constant p\n"
+    );
     let _ = writeln!(
         md,
         "The paper proposes growing p (the probability of a continuous control) with the tree \

@@ -38,10 +38,10 @@ pub fn comparison_blueprint_hiding(hidden_controls: &[String]) -> Blueprint {
     let gap = TimeSeriesView::new("Gap to reference").with_origin(paths::GAP);
     let cost = TimeSeriesView::new("Best cost").with_origin(paths::COST);
     let summary = TextDocumentView::new("Summary").with_origin(paths::SUMMARY);
-    let anytime_cost =
-        TimeSeriesView::new("Anytime cost (median, 95% band)").with_origin(format!("{}/cost", paths::ANYTIME));
-    let anytime_ratio =
-        TimeSeriesView::new("Anytime ratio J / J*(N)").with_origin(format!("{}/ratio", paths::ANYTIME));
+    let anytime_cost = TimeSeriesView::new("Anytime cost (median, 95% band)")
+        .with_origin(format!("{}/cost", paths::ANYTIME));
+    let anytime_ratio = TimeSeriesView::new("Anytime ratio J / J*(N)")
+        .with_origin(format!("{}/ratio", paths::ANYTIME));
     let right = Vertical::new([
         gap.into(),
         Tabs::new([

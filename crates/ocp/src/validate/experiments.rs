@@ -44,7 +44,11 @@ pub(crate) fn validate_experiments(ctx: &Ctx, spec: &ProblemFile) -> Result<(), 
             if peer.at_iteration == 0 {
                 return Err(ctx.err(key("at_iteration"), "must be at least 1"));
             }
-            for (k, v) in [("ratio", peer.ratio), ("cost", peer.cost), ("steps", peer.steps)] {
+            for (k, v) in [
+                ("ratio", peer.ratio),
+                ("cost", peer.cost),
+                ("steps", peer.steps),
+            ] {
                 if let Some(v) = v {
                     let v = ctx.finite(&key(k), v)?;
                     if v < 0.0 {
