@@ -69,7 +69,9 @@ fn showcase_paths(summary: &Value) -> Vec<ShowcasePath> {
 fn control_bounds() -> (f64, f64) {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/oscillator.toml");
     let def = ocp::load_problem(&file).expect("problem file");
-    let AnyProblem::Oscillator(problem) = &def.problem;
+    let AnyProblem::Oscillator(problem) = &def.problem else {
+        panic!("problems/oscillator.toml is not an oscillator problem")
+    };
     (problem.control_box.min[0], problem.control_box.max[0])
 }
 

@@ -1,6 +1,8 @@
 //! Which systems have a Pontryagin reference: the oscillator family has one; others do not.
 
-use ocp::{Oscillator, Problem, System};
+use ocp::{
+    CartPole, DampedOscillator, Duffing, Oscillator, Pendulum, Problem, System, Unicycle, VanDerPol,
+};
 use reference::{PmpSolution, ReferenceError, Terminal};
 
 /// A system for which the comparison can ask for a Pontryagin optimum.
@@ -24,3 +26,13 @@ impl PontryaginReference<2, 1> for Oscillator {
         Some(reference::solve_pmp(problem, t, terminal))
     }
 }
+
+// No Pontryagin reference (yet) for the other built-in systems: the default returns None.
+// The damped oscillator is linear and could have one; `reference::solve_pmp` covers the
+// undamped oscillator only.
+impl PontryaginReference<2, 1> for DampedOscillator {}
+impl PontryaginReference<2, 1> for VanDerPol {}
+impl PontryaginReference<2, 1> for Pendulum {}
+impl PontryaginReference<2, 1> for Duffing {}
+impl PontryaginReference<3, 2> for Unicycle {}
+impl PontryaginReference<4, 1> for CartPole {}

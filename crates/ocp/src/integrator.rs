@@ -1,12 +1,21 @@
 //! One-step integration of the cost-augmented state z = (x, s) with u held constant.
 //!
 //! Three methods: `dopri5` (ode_solvers' adaptive Dormand–Prince 5(4), the default), `rk4`
-//! (ode_solvers' fixed-step classical Runge–Kutta) and `exact` (the closed-form zero-order
-//! hold x+ = A_d x + B_d u of a linear system, with the exact cost of a constant control).
+//! (classical fixed-step Runge–Kutta, `steps` sub-steps of h = dt / steps) and `exact` (the
+//! closed-form zero-order hold x+ = A_d x + B_d u of a linear system, with the exact cost of
+//! a constant control).
 //!
-//! The `exact` step allocates nothing. The ode_solvers steppers allocate their stage and
-//! output vectors on every call (the crate's design); the `step` wrappers keep that to the
-//! minimum the crate allows (sparse output: one stored point per accepted sub-step).
+//! `exact` and `rk4` allocate nothing: both work on fixed-size `SVector`s on the stack. `rk4`
+//! is written here rather than taken from ode_solvers because ode_solvers' steppers are
+//! generic over a dynamically sized state (`DVector`, as the cost-augmented state has
+//! NX + 1 entries, which a const generic cannot spell on stable Rust) and allocate their
+//! stage and output vectors on every call; the nonlinear systems integrate with `rk4`, and
+//! the planners must not allocate per iteration. The cost s is integrated alongside x: the
+//! built-in running costs depend on u only, so s' is constant over a step and RK4 gives
+//! s+ = s + h c(u) per sub-step exactly.
+//!
+//! `dopri5` still uses ode_solvers (it allocates; the `step` wrapper keeps that to the
+//! minimum the crate allows: sparse output, one stored point per accepted sub-step).
 
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -27,7 +36,7 @@ pub enum IntegratorKind {
         #[serde(default = "default_atol")]
         atol: f64,
     },
-    /// Classical fixed-step RK4 from ode_solvers, `steps` sub-steps per dt.
+    /// Classical fixed-step RK4 (allocation-free), `steps` sub-steps per dt.
     Rk4 {
         /// Sub-steps per dt (>= 1).
         #[serde(default = "default_rk4_steps")]
@@ -210,24 +219,39 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Propagator<NX, NU, S> 
                     .map_err(|e| IntegrationFailure::Solver(e.to_string()))?;
                 split(solver.y_out().last())?
             }
-            Method::Rk4 { steps } => {
-                // Integrate in scaled time tau = t / h over [0, steps] with unit steps, so the
-                // step count is exact whatever the rounding of dt / steps.
-                let h = self.dt / f64::from(*steps);
-                let ode = AugmentedOde::new(&self.system, &self.cost, *u, h);
-                let mut solver =
-                    ode_solvers::Rk4::new(ode, 0.0, augmented(x, s), f64::from(*steps), 1.0);
-                solver
-                    .integrate()
-                    .map_err(|e| IntegrationFailure::Solver(e.to_string()))?;
-                split(solver.y_out().last())?
-            }
+            Method::Rk4 { steps } => self.rk4(x, s, u, *steps),
         };
         if x_new.iter().all(|v| v.is_finite()) && s_new.is_finite() {
             Ok((x_new, s_new))
         } else {
             Err(IntegrationFailure::NonFinite)
         }
+    }
+
+    /// `steps` classical RK4 sub-steps of h = dt / steps on x, with the cost s accumulated
+    /// alongside (its rate depends on u only, so each sub-step adds exactly h c(u)).
+    #[inline]
+    fn rk4(
+        &self,
+        x: &SVector<f64, NX>,
+        s: f64,
+        u: &SVector<f64, NU>,
+        steps: u32,
+    ) -> (SVector<f64, NX>, f64) {
+        let h = self.dt / f64::from(steps);
+        let ds = h * self.cost.rate(u);
+        let f = |x: &SVector<f64, NX>| self.system.dynamics(x, u);
+        let mut x = *x;
+        let mut s = s;
+        for _ in 0..steps {
+            let k1 = f(&x);
+            let k2 = f(&(x + k1 * (0.5 * h)));
+            let k3 = f(&(x + k2 * (0.5 * h)));
+            let k4 = f(&(x + k3 * h));
+            x += (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+            s += ds;
+        }
+        (x, s)
     }
 
     /// Re-simulate a control sequence from (x0, s0): the states x_0..x_N and costs s_0..s_N.

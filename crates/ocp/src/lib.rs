@@ -21,8 +21,8 @@ pub use cost::RunningCost;
 pub use error::{SpecError, SpecErrorKind};
 pub use integrator::{IntegrationFailure, IntegratorKind, Propagator};
 pub use problem::{AnyProblem, Problem, ProblemDefinition, load_problem, parse_problem};
-pub use system::{LinearForm, System};
-pub use systems::Oscillator;
+pub use system::{LinearForm, System, wrap_angle};
+pub use systems::{CartPole, DampedOscillator, Duffing, Oscillator, Pendulum, Unicycle, VanDerPol};
 
 /// Re-exported so downstream crates name the same nalgebra types.
 pub use nalgebra;

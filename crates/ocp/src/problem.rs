@@ -10,7 +10,9 @@ use crate::error::{SpecError, SpecErrorKind};
 use crate::integrator::{IntegratorKind, NotLinear, Propagator};
 use crate::spec::ProblemFile;
 use crate::system::System;
-use crate::systems::Oscillator;
+use crate::systems::{
+    CartPole, DampedOscillator, Duffing, Oscillator, Pendulum, Unicycle, VanDerPol,
+};
 
 /// An optimal-control problem with `NX` states and `NU` controls.
 #[derive(Debug, Clone)]
@@ -74,14 +76,52 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Problem<NX, NU, S> {
 pub enum AnyProblem {
     /// The oscillator (2 states, 1 control).
     Oscillator(Problem<2, 1, Oscillator>),
+    /// The damped oscillator (2 states, 1 control).
+    DampedOscillator(Problem<2, 1, DampedOscillator>),
+    /// The Van der Pol oscillator (2 states, 1 control).
+    VanDerPol(Problem<2, 1, VanDerPol>),
+    /// The pendulum (2 states, 1 control).
+    Pendulum(Problem<2, 1, Pendulum>),
+    /// The Duffing oscillator (2 states, 1 control).
+    Duffing(Problem<2, 1, Duffing>),
+    /// The unicycle (3 states, 2 controls).
+    Unicycle(Problem<3, 2, Unicycle>),
+    /// The cart-pole (4 states, 1 control).
+    CartPole(Problem<4, 1, CartPole>),
+}
+
+impl AnyProblem {
+    /// The system's name (`system.kind`).
+    pub fn system_name(&self) -> &'static str {
+        crate::with_problem!(self, p => p.system.name())
+    }
+
+    /// The system's state names.
+    pub fn state_names(&self) -> Vec<&'static str> {
+        crate::with_problem!(self, p => p.system.state_names().to_vec())
+    }
+
+    /// Which state coordinates are angles.
+    pub fn angle_coordinates(&self) -> Vec<bool> {
+        crate::with_problem!(self, p => p.system.angle_coordinates().to_vec())
+    }
 }
 
 /// Run `$body` with `$p` bound to the typed problem inside an [`AnyProblem`].
+///
+/// `$body` is compiled once per system, so whatever it calls must accept every built-in
+/// system (e.g. be generic over `S: System<NX, NU>`).
 #[macro_export]
 macro_rules! with_problem {
     ($any:expr, $p:ident => $body:expr) => {
         match $any {
             $crate::AnyProblem::Oscillator($p) => $body,
+            $crate::AnyProblem::DampedOscillator($p) => $body,
+            $crate::AnyProblem::VanDerPol($p) => $body,
+            $crate::AnyProblem::Pendulum($p) => $body,
+            $crate::AnyProblem::Duffing($p) => $body,
+            $crate::AnyProblem::Unicycle($p) => $body,
+            $crate::AnyProblem::CartPole($p) => $body,
         }
     };
 }
@@ -97,6 +137,9 @@ pub struct ProblemDefinition {
     pub spec: ProblemFile,
     /// The typed problem.
     pub problem: AnyProblem,
+    /// Indices of the two state coordinates the phase plane and the recording show
+    /// (`[plot] plane`, default the first two, [0, 1]).
+    pub plane: [usize; 2],
 }
 
 /// Read, parse and validate a problem file.
@@ -118,12 +161,13 @@ pub fn parse_problem(path: &Path, text: &str) -> Result<ProblemDefinition, SpecE
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "problem".into())
     });
-    let problem = crate::validate::validate(path, &spec)?;
+    let (problem, plane) = crate::validate::validate(path, &spec)?;
     Ok(ProblemDefinition {
         file: path.to_path_buf(),
         name,
         spec,
         problem,
+        plane,
     })
 }
 

@@ -35,4 +35,21 @@ pub trait System<const NX: usize, const NU: usize>: Clone + Send + Sync + std::f
 
     /// Names of the state coordinates, for tables and plots.
     fn state_names(&self) -> [&'static str; NX];
+
+    /// Which state coordinates are angles (radians), which plots wrap to (-pi, pi] with
+    /// [`wrap_angle`]. Default: none. The planner itself never wraps: its goal ball and
+    /// nearest-neighbour search are Euclidean on the raw coordinates.
+    fn angle_coordinates(&self) -> [bool; NX] {
+        [false; NX]
+    }
+}
+
+/// `a` wrapped to (-pi, pi] (pi stays pi, -pi becomes pi); non-finite values pass through.
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if !a.is_finite() {
+        return a;
+    }
+    let r = a.rem_euclid(TAU); // in [0, 2 pi)
+    if r > PI { r - TAU } else { r }
 }

@@ -12,7 +12,9 @@ fn problems_dir() -> PathBuf {
 fn oscillator_file_is_the_papers_case() {
     let def = load_problem(&problems_dir().join("oscillator.toml")).expect("loads");
     assert_eq!(def.name, "oscillator");
-    let AnyProblem::Oscillator(p) = &def.problem;
+    let AnyProblem::Oscillator(p) = &def.problem else {
+        panic!("oscillator.toml is not an oscillator problem")
+    };
     assert_eq!(p.max_iter(), 1000);
     assert_eq!(p.x0, nalgebra::Vector2::new(0.0, 0.0));
     assert_eq!(p.goal, nalgebra::Vector2::new(1.0, 1.0));

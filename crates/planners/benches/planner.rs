@@ -15,7 +15,9 @@ use planners::{NoObserver, PaperPlanner, PlannerConfig};
 fn oscillator() -> Problem<2, 1, Oscillator> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator.toml");
     let def = ocp::load_problem(&path).unwrap_or_else(|e| panic!("{e}"));
-    let ocp::AnyProblem::Oscillator(p) = def.problem;
+    let ocp::AnyProblem::Oscillator(p) = def.problem else {
+        panic!("problems/oscillator.toml is not an oscillator problem")
+    };
     p
 }
 

@@ -12,7 +12,9 @@
 //! ```no_run
 //! # use std::path::Path;
 //! let def = ocp::load_problem(Path::new("problems/oscillator.toml")).unwrap();
-//! let ocp::AnyProblem::Oscillator(problem) = &def.problem;
+//! let ocp::AnyProblem::Oscillator(problem) = &def.problem else {
+//!     panic!("not an oscillator problem")
+//! };
 //! let config = planners::PlannerConfig::from_spec(&def.spec.planners["paper"], problem.max_iter());
 //! let result = planners::plan(problem, &config, 42, &mut planners::NoObserver).unwrap();
 //! if let Some(best) = &result.best {

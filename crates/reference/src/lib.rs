@@ -8,6 +8,10 @@
 //!   equality or the goal ball as a second-order cone.
 //! - [`best_horizon`]: min over N <= N_max of J*_QP(N), by branch and bound on the closed-form
 //!   unconstrained optimum with QP checks; [`QpCache`] holds J*_QP(N) per N.
+//! - [`solve_scp`]: sequential convex programming for any system (nonlinear included) on the
+//!   problem's own integrator: a local optimum from a [`WarmStart`] (a planner's controls to
+//!   polish, or the naive zero controls); on a linear system with the `exact` integrator it
+//!   reproduces [`solve_qp`].
 //!
 //! Every result carries a [`Status`]; an infeasible problem is a status, never an error.
 //! [`ReferenceError`] is for bad input only. Results are serde-serialisable.
@@ -16,7 +20,9 @@
 //! # use std::path::Path;
 //! use reference::{QpCache, QpOptions, Terminal};
 //! let def = ocp::load_problem(Path::new("problems/oscillator.toml")).unwrap();
-//! let ocp::AnyProblem::Oscillator(p) = &def.problem;
+//! let ocp::AnyProblem::Oscillator(p) = &def.problem else {
+//!     panic!("not an oscillator problem")
+//! };
 //! let ball = Terminal::goal_ball(p.goal_tol);
 //! // Pontryagin over the paper's 18 steps, with u(t), x(t) sampled densely.
 //! let pmp = reference::solve_pmp(p, 18.0 * p.dt, ball).unwrap();
@@ -31,12 +37,14 @@
 //! ```
 
 pub mod costate_control;
+pub mod discretize;
 pub mod error;
 pub mod horizon;
 pub mod min_energy;
 pub mod oscillator_closed_form;
 pub mod pontryagin;
 pub mod qp;
+pub mod scp;
 pub mod shooting;
 pub mod status;
 pub mod terminal;
@@ -47,6 +55,8 @@ pub use horizon::{
     unconstrained_costs,
 };
 pub use pontryagin::{PmpMethod, PmpOptions, PmpSample, PmpSolution, solve_pmp, solve_pmp_with};
+pub use discretize::{JacobianSource, Linearizer};
 pub use qp::{Formulation, QpOptions, QpSolution, solve_qp};
+pub use scp::{ScpOptions, ScpSolution, ScpStep, WarmStart, WarmStartKind, solve_scp};
 pub use status::Status;
 pub use terminal::Terminal;

@@ -15,7 +15,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map_or_else(|| "oscillator.rrd".into(), PathBuf::from);
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator.toml");
     let def = ocp::load_problem(&file)?;
-    let ocp::AnyProblem::Oscillator(problem) = &def.problem;
+    let ocp::AnyProblem::Oscillator(problem) = &def.problem else {
+        return Err("problems/oscillator.toml is not an oscillator problem".into());
+    };
     let ball = Terminal::goal_ball(problem.goal_tol);
 
     let rec = ComparisonRecording::create("rrt-control", &out)?;

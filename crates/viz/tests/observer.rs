@@ -16,7 +16,9 @@ use viz::{Axes, ComparisonRecording, VizError, paths};
 fn oscillator() -> Problem<2, 1, Oscillator> {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator.toml");
     let def = ocp::load_problem(&file).expect("problem file");
-    let AnyProblem::Oscillator(problem) = def.problem;
+    let AnyProblem::Oscillator(problem) = def.problem else {
+        panic!("problems/oscillator.toml is not an oscillator problem")
+    };
     problem
 }
 

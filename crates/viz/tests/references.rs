@@ -14,7 +14,9 @@ use viz::{Axes, ComparisonRecording, paths, references};
 #[test]
 fn qp_and_pontryagin_solutions_become_trajectories_and_controls() {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator.toml");
-    let AnyProblem::Oscillator(problem) = ocp::load_problem(&file).expect("problem").problem;
+    let AnyProblem::Oscillator(problem) = ocp::load_problem(&file).expect("problem").problem else {
+        panic!("problems/oscillator.toml is not an oscillator problem")
+    };
     let ball = Terminal::goal_ball(problem.goal_tol);
     let n = 18;
     let qp = solve_qp(&problem, n, ball, Default::default()).expect("qp");

@@ -46,6 +46,19 @@ pub struct ProblemFile {
     /// Gap checks that `compare --check` enforces.
     #[serde(default)]
     pub checks: Vec<CheckSpec>,
+    /// What the plots and the recording show.
+    #[serde(default)]
+    pub plot: Option<PlotSpec>,
+}
+
+/// The `[plot]` table.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlotSpec {
+    /// The two state coordinates, by state name, of the phase plane and the Rerun recording
+    /// (default: the first two). Validated into [`crate::ProblemDefinition::plane`].
+    #[serde(default)]
+    pub plane: Option<Vec<String>>,
 }
 
 /// The `[system]` table: `kind` and the system's parameters.
@@ -56,6 +69,49 @@ pub enum SystemSpec {
     Oscillator {
         /// Angular frequency (>= 0; 0 is the double integrator).
         omega: f64,
+    },
+    /// x'' + 2 zeta omega x' + omega^2 x = u.
+    DampedOscillator {
+        /// Natural angular frequency (>= 0).
+        omega: f64,
+        /// Damping ratio (>= 0).
+        zeta: f64,
+    },
+    /// x'' - mu (1 - x^2) x' + x = u.
+    VanDerPol {
+        /// Nonlinear damping (>= 0).
+        mu: f64,
+    },
+    /// theta'' = -(g/l) sin theta - b theta' + u (theta = 0 hanging).
+    Pendulum {
+        /// Gravitational acceleration (> 0).
+        g: f64,
+        /// Length (> 0).
+        l: f64,
+        /// Viscous damping (>= 0).
+        b: f64,
+    },
+    /// x'' + delta x' + alpha x + beta x^3 = u.
+    Duffing {
+        /// Linear damping (>= 0).
+        delta: f64,
+        /// Linear stiffness (any finite value).
+        alpha: f64,
+        /// Cubic stiffness (any finite value).
+        beta: f64,
+    },
+    /// px' = v cos h, py' = v sin h, h' = omega; controls (v, omega). No parameters.
+    Unicycle {},
+    /// The frictionless cart-pole of Florian (2007); control: the force on the cart.
+    CartPole {
+        /// Cart mass (> 0).
+        cart_mass: f64,
+        /// Pole mass (> 0).
+        pole_mass: f64,
+        /// Pole half-length: hinge to centre of mass (> 0).
+        pole_half_length: f64,
+        /// Gravitational acceleration (> 0).
+        g: f64,
     },
 }
 

@@ -11,7 +11,9 @@ use crate::integrator::IntegratorKind;
 use crate::problem::{AnyProblem, Problem};
 use crate::spec::{ProblemFile, ProblemSection, SystemSpec};
 use crate::system::System;
-use crate::systems::Oscillator;
+use crate::systems::{
+    CartPole, DampedOscillator, Duffing, Oscillator, Pendulum, Unicycle, VanDerPol,
+};
 
 mod experiments;
 mod planners;
@@ -55,22 +57,145 @@ impl Ctx<'_> {
     }
 }
 
-/// Validate `spec` (read from `file`) into a typed problem.
-pub(crate) fn validate(file: &Path, spec: &ProblemFile) -> Result<AnyProblem, SpecError> {
+/// The range a system parameter must lie in.
+#[derive(Clone, Copy)]
+enum Range {
+    /// Any finite value.
+    Any,
+    /// > 0.
+    Positive,
+    /// >= 0.
+    NonNegative,
+}
+
+impl Ctx<'_> {
+    /// `system.<name>`, checked finite and in `range`.
+    fn param(&self, name: &str, v: f64, range: Range) -> Result<f64, SpecError> {
+        let key = format!("system.{name}");
+        let v = self.finite(&key, v)?;
+        match range {
+            Range::Positive if v <= 0.0 => Err(self.err(key, format!("must be > 0 (got {v})"))),
+            Range::NonNegative if v < 0.0 => Err(self.err(key, format!("must be >= 0 (got {v})"))),
+            _ => Ok(v),
+        }
+    }
+}
+
+/// Validate `spec` (read from `file`) into a typed problem and the indices of its plot plane.
+pub(crate) fn validate(
+    file: &Path,
+    spec: &ProblemFile,
+) -> Result<(AnyProblem, [usize; 2]), SpecError> {
+    use Range::{Any, NonNegative, Positive};
     let ctx = Ctx { file };
     let problem = match &spec.system {
         SystemSpec::Oscillator { omega } => {
-            let omega = ctx.finite("system.omega", *omega)?;
-            if omega < 0.0 {
-                return Err(ctx.err("system.omega", format!("must be >= 0 (got {omega})")));
-            }
+            let omega = ctx.param("omega", *omega, NonNegative)?;
             AnyProblem::Oscillator(typed(&ctx, Oscillator { omega }, spec)?)
         }
+        SystemSpec::DampedOscillator { omega, zeta } => {
+            let system = DampedOscillator {
+                omega: ctx.param("omega", *omega, NonNegative)?,
+                zeta: ctx.param("zeta", *zeta, NonNegative)?,
+            };
+            AnyProblem::DampedOscillator(typed(&ctx, system, spec)?)
+        }
+        SystemSpec::VanDerPol { mu } => {
+            let system = VanDerPol {
+                mu: ctx.param("mu", *mu, NonNegative)?,
+            };
+            AnyProblem::VanDerPol(typed(&ctx, system, spec)?)
+        }
+        SystemSpec::Pendulum { g, l, b } => {
+            let system = Pendulum {
+                g: ctx.param("g", *g, Positive)?,
+                l: ctx.param("l", *l, Positive)?,
+                b: ctx.param("b", *b, NonNegative)?,
+            };
+            AnyProblem::Pendulum(typed(&ctx, system, spec)?)
+        }
+        SystemSpec::Duffing { delta, alpha, beta } => {
+            let system = Duffing {
+                delta: ctx.param("delta", *delta, NonNegative)?,
+                alpha: ctx.param("alpha", *alpha, Any)?,
+                beta: ctx.param("beta", *beta, Any)?,
+            };
+            AnyProblem::Duffing(typed(&ctx, system, spec)?)
+        }
+        SystemSpec::Unicycle {} => AnyProblem::Unicycle(typed(&ctx, Unicycle, spec)?),
+        SystemSpec::CartPole {
+            cart_mass,
+            pole_mass,
+            pole_half_length,
+            g,
+        } => {
+            let system = CartPole {
+                cart_mass: ctx.param("cart_mass", *cart_mass, Positive)?,
+                pole_mass: ctx.param("pole_mass", *pole_mass, Positive)?,
+                pole_half_length: ctx.param("pole_half_length", *pole_half_length, Positive)?,
+                g: ctx.param("g", *g, Positive)?,
+            };
+            AnyProblem::CartPole(typed(&ctx, system, spec)?)
+        }
     };
+    let plane = validate_plot(&ctx, spec, &problem.state_names())?;
     validate_planners(&ctx, spec)?;
     validate_experiments(&ctx, spec)?;
     validate_checks(&ctx, spec)?;
-    Ok(problem)
+    Ok((problem, plane))
+}
+
+/// `[plot] plane`: two distinct state names, resolved to indices (default the first two).
+fn validate_plot(
+    ctx: &Ctx,
+    spec: &ProblemFile,
+    names: &[&'static str],
+) -> Result<[usize; 2], SpecError> {
+    let default = [0, 1.min(names.len().saturating_sub(1))];
+    let Some(plane) = spec.plot.as_ref().and_then(|p| p.plane.as_ref()) else {
+        return Ok(default);
+    };
+    if plane.len() != 2 {
+        return Err(ctx.err(
+            "plot.plane",
+            format!(
+                "expected 2 state names, got {}; the states are {}",
+                plane.len(),
+                quoted(names)
+            ),
+        ));
+    }
+    let mut idx = [0; 2];
+    for (k, name) in plane.iter().enumerate() {
+        idx[k] = names.iter().position(|n| n == name).ok_or_else(|| {
+            ctx.err(
+                format!("plot.plane[{k}]"),
+                format!(
+                    "`{name}` is not a state of this system; the states are {}",
+                    quoted(names)
+                ),
+            )
+        })?;
+    }
+    if idx[0] == idx[1] {
+        return Err(ctx.err(
+            "plot.plane[1]",
+            format!(
+                "must differ from plot.plane[0] (both `{}`); the states are {}",
+                plane[1],
+                quoted(names)
+            ),
+        ));
+    }
+    Ok(idx)
+}
+
+fn quoted(names: &[&str]) -> String {
+    names
+        .iter()
+        .map(|n| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn typed<const NX: usize, const NU: usize, S: System<NX, NU>>(

@@ -10,9 +10,10 @@ use ocp::{BoxBounds, IntegratorKind, Oscillator, Problem, RunningCost};
 pub fn paper_problem() -> Problem<2, 1, Oscillator> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator.toml");
     let def = ocp::load_problem(&path).expect("problems/oscillator.toml loads");
-    match def.problem {
-        ocp::AnyProblem::Oscillator(p) => p,
-    }
+    let ocp::AnyProblem::Oscillator(p) = def.problem else {
+        panic!("problems/oscillator.toml is not an oscillator problem")
+    };
+    p
 }
 
 /// An oscillator problem with the given data (state box [-10, 10]^2 unless changed).

@@ -1,0 +1,50 @@
+//! The damped harmonic oscillator x'' + 2 zeta omega x' + omega^2 x = u.
+//!
+//! State (x, v) with v = x':
+//!
+//! ```text
+//! x' = v
+//! v' = -omega^2 x - 2 zeta omega v + u
+//! ```
+//!
+//! The standard second-order linear system in the damping-ratio form (e.g. Ogata, *Modern
+//! Control Engineering*, 5th ed., §5-3, second-order systems): zeta = 0 is the
+//! paper's undamped oscillator, 0 < zeta < 1 underdamped, zeta = 1 critically damped. It is
+//! linear, so it gives its [`LinearForm`] (and with it the `exact` zero-order hold).
+
+use nalgebra::{SMatrix, SVector, Vector1, Vector2};
+
+use crate::system::{LinearForm, System};
+
+/// x' = v, v' = -omega^2 x - 2 zeta omega v + u.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DampedOscillator {
+    /// Natural angular frequency omega >= 0.
+    pub omega: f64,
+    /// Damping ratio zeta >= 0.
+    pub zeta: f64,
+}
+
+impl System<2, 1> for DampedOscillator {
+    fn name(&self) -> &'static str {
+        "damped-oscillator"
+    }
+
+    #[inline]
+    fn dynamics(&self, x: &Vector2<f64>, u: &Vector1<f64>) -> Vector2<f64> {
+        let w = self.omega;
+        Vector2::new(x[1], -w * w * x[0] - 2.0 * self.zeta * w * x[1] + u[0])
+    }
+
+    fn linear_form(&self) -> Option<LinearForm<2, 1>> {
+        let w = self.omega;
+        Some(LinearForm {
+            a: SMatrix::<f64, 2, 2>::new(0.0, 1.0, -w * w, -2.0 * self.zeta * w),
+            b: SVector::<f64, 2>::new(0.0, 1.0),
+        })
+    }
+
+    fn state_names(&self) -> [&'static str; 2] {
+        ["x", "v"]
+    }
+}
