@@ -22,7 +22,70 @@ pub struct PlannerConfig {
     pub max_iter: usize,
     /// Stop once the tree has this many nodes (not in the paper; for benchmarks and budgets).
     pub max_nodes: Option<usize>,
+    /// Probability that a sample is the goal (0: the paper's uniform samples).
+    pub goal_bias: f64,
+    /// Controls drawn per extension, the child nearest to the sample kept (1: the paper).
+    pub controls_per_extension: u32,
+    /// Fixed horizon T (s): paths of exactly N = T / dt steps (`None`: free horizon).
+    pub fixed_horizon: Option<f64>,
+    /// Weight w_t (per second) of time in the metric (x, w_t t) of a fixed horizon.
+    pub time_weight: f64,
+    /// Parameters of `ao-rrt` (ignored by the other algorithms).
+    pub ao_rrt: AoRrtParams,
+    /// Parameters of `sst` (ignored by the other algorithms).
+    pub sst: SstParams,
 }
+
+/// AO-RRT's parameters (`[planners.NAME.ao_rrt]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AoRrtParams {
+    /// Weight w_c of the accumulated cost in the metric (x, w_c c).
+    pub cost_weight: f64,
+    /// Cost samples before the first solution are uniform in [0, c_max]; `None`: nearest on
+    /// x alone until the first solution (the paper's behaviour).
+    pub c_max: Option<f64>,
+}
+
+impl Default for AoRrtParams {
+    fn default() -> Self {
+        let s = PlannerSpec::default_ao_rrt();
+        Self {
+            cost_weight: s.cost_weight,
+            c_max: s.c_max,
+        }
+    }
+}
+
+/// SST's parameters (`[planners.NAME.sst]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SstParams {
+    /// delta_bn: the cheapest active node within this distance of the sample is extended.
+    pub selection_radius: f64,
+    /// delta_s: witness radius; each witness keeps only its cheapest node.
+    pub pruning_radius: f64,
+    /// A random control is held for 1..=max_steps steps of dt.
+    pub max_steps: u32,
+    /// Weight w_c of the cost in the metric (x, w_c c); `None`: x alone.
+    pub cost_weight: Option<f64>,
+}
+
+impl Default for SstParams {
+    fn default() -> Self {
+        let s = PlannerSpec::default_sst();
+        Self {
+            selection_radius: s.selection_radius,
+            pruning_radius: s.pruning_radius,
+            max_steps: s.max_steps,
+            cost_weight: s.cost_weight,
+        }
+    }
+}
+
+/// Default weight of time (per second) in the metric of a fixed horizon.
+pub const DEFAULT_TIME_WEIGHT: f64 = 1.0;
+
+/// Most steps `sst.max_steps` may hold one control for.
+pub const MAX_SST_STEPS: u32 = 1000;
 
 impl PlannerConfig {
     /// The paper's settings: Algorithm 1, p = 0.5, all `max_iter` iterations, k-d tree.
@@ -34,6 +97,28 @@ impl PlannerConfig {
             stop_at_first: false,
             max_iter,
             max_nodes: None,
+            goal_bias: 0.0,
+            controls_per_extension: 1,
+            fixed_horizon: None,
+            time_weight: DEFAULT_TIME_WEIGHT,
+            ao_rrt: AoRrtParams::default(),
+            sst: SstParams::default(),
+        }
+    }
+
+    /// AO-RRT with its default parameters and the paper's p = 0.5.
+    pub fn ao_rrt(max_iter: usize) -> Self {
+        Self {
+            algorithm: PlannerAlgorithm::AoRrt,
+            ..Self::paper(max_iter)
+        }
+    }
+
+    /// SST with its default parameters and the paper's p = 0.5.
+    pub fn sst(max_iter: usize) -> Self {
+        Self {
+            algorithm: PlannerAlgorithm::Sst,
+            ..Self::paper(max_iter)
         }
     }
 
@@ -61,6 +146,26 @@ impl PlannerConfig {
             stop_at_first: spec.stop_at_first,
             max_iter,
             max_nodes: None,
+            goal_bias: spec.goal_bias,
+            controls_per_extension: spec.controls_per_extension,
+            fixed_horizon: spec.fixed_horizon,
+            time_weight: spec.time_weight.unwrap_or(DEFAULT_TIME_WEIGHT),
+            ao_rrt: {
+                let a = spec.ao_rrt_or_default();
+                AoRrtParams {
+                    cost_weight: a.cost_weight,
+                    c_max: a.c_max,
+                }
+            },
+            sst: {
+                let s = spec.sst_or_default();
+                SstParams {
+                    selection_radius: s.selection_radius,
+                    pruning_radius: s.pruning_radius,
+                    max_steps: s.max_steps,
+                    cost_weight: s.cost_weight,
+                }
+            },
         }
     }
 
@@ -69,8 +174,63 @@ impl PlannerConfig {
         Self { nearest, ..self }
     }
 
-    /// Check ranges: probabilities in [0, 1], at least one iteration, `max_nodes` >= 1.
+    /// Check ranges: probabilities in [0, 1], at least one iteration, `max_nodes` >= 1,
+    /// at least one control per extension, finite non-negative weights and radii, a positive
+    /// horizon (whether it is a whole number of steps is checked by [`Self::horizon_steps`]).
     pub fn validate(&self) -> Result<(), PlanError> {
+        let invalid =
+            |field: &'static str, reason: String| PlanError::InvalidConfig { field, reason };
+        if !(0.0..=1.0).contains(&self.goal_bias) {
+            return Err(invalid(
+                "goal_bias",
+                format!("must be a probability in [0, 1] (got {})", self.goal_bias),
+            ));
+        }
+        if self.controls_per_extension == 0 {
+            return Err(invalid(
+                "controls_per_extension",
+                "must be at least 1".into(),
+            ));
+        }
+        if let Some(t) = self.fixed_horizon
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(invalid(
+                "fixed_horizon",
+                format!("must be a finite time > 0 s (got {t})"),
+            ));
+        }
+        let weights = [
+            ("time_weight", Some(self.time_weight)),
+            ("ao_rrt.cost_weight", Some(self.ao_rrt.cost_weight)),
+            ("sst.selection_radius", Some(self.sst.selection_radius)),
+            ("sst.pruning_radius", Some(self.sst.pruning_radius)),
+            ("sst.cost_weight", self.sst.cost_weight),
+        ];
+        for (field, v) in weights {
+            if let Some(v) = v
+                && !(v.is_finite() && v >= 0.0)
+            {
+                return Err(invalid(field, format!("must be finite and >= 0 (got {v})")));
+            }
+        }
+        if let Some(c) = self.ao_rrt.c_max
+            && !(c.is_finite() && c > 0.0)
+        {
+            return Err(invalid(
+                "ao_rrt.c_max",
+                format!("must be finite and > 0 (got {c})"),
+            ));
+        }
+        if !(1..=MAX_SST_STEPS).contains(&self.sst.max_steps) {
+            return Err(invalid(
+                "sst.max_steps",
+                format!(
+                    "must be in 1..={MAX_SST_STEPS} (got {})",
+                    self.sst.max_steps
+                ),
+            ));
+        }
         self.schedule.validate()?;
         if self.max_iter == 0 {
             return Err(PlanError::InvalidConfig {
@@ -85,6 +245,25 @@ impl PlannerConfig {
             });
         }
         Ok(())
+    }
+
+    /// N = T / dt of a fixed horizon (`None` for a free horizon); an error unless T is a
+    /// whole number of steps of `dt` (within 1e-9 relative).
+    pub fn horizon_steps(&self, dt: f64) -> Result<Option<u32>, PlanError> {
+        let Some(t) = self.fixed_horizon else {
+            return Ok(None);
+        };
+        let n = t / dt;
+        let r = n.round();
+        if !(r >= 1.0 && (n - r).abs() <= 1e-9 * n.abs() && r < f64::from(u32::MAX)) {
+            return Err(PlanError::InvalidConfig {
+                field: "fixed_horizon",
+                reason: format!(
+                    "must be a whole number of steps of dt = {dt} (got {t} s = {n} steps)"
+                ),
+            });
+        }
+        Ok(Some(r as u32))
     }
 
     /// Nodes to reserve up front: the most the tree can hold (root + one per iteration),
@@ -113,6 +292,12 @@ mod tests {
             stop_at_first: true,
             max_iter: None,
             polish: false,
+            goal_bias: 0.0,
+            controls_per_extension: 1,
+            fixed_horizon: None,
+            time_weight: None,
+            ao_rrt: None,
+            sst: None,
         }
     }
 
@@ -153,6 +338,117 @@ mod tests {
                 ramp_nodes: 400
             }
         );
+    }
+
+    #[test]
+    fn from_spec_maps_the_new_keys() {
+        let c = PlannerConfig::from_spec(&spec(), 1000);
+        assert_eq!(c.goal_bias, 0.0);
+        assert_eq!(c.controls_per_extension, 1);
+        assert_eq!(c.fixed_horizon, None);
+        assert_eq!(c.time_weight, DEFAULT_TIME_WEIGHT);
+        assert_eq!(c.ao_rrt, AoRrtParams::default());
+        assert_eq!(c.sst, SstParams::default());
+        let mut s = PlannerSpec {
+            algorithm: PlannerAlgorithm::Sst,
+            goal_bias: 0.1,
+            controls_per_extension: 3,
+            fixed_horizon: Some(1.8),
+            time_weight: Some(2.5),
+            sst: Some(PlannerSpec::default_sst()),
+            ..spec()
+        };
+        if let Some(t) = s.sst.as_mut() {
+            t.selection_radius = 0.7;
+            t.pruning_radius = 0.03;
+            t.max_steps = 4;
+            t.cost_weight = Some(0.25);
+        }
+        let c = PlannerConfig::from_spec(&s, 1000);
+        assert_eq!(c.algorithm, PlannerAlgorithm::Sst);
+        assert_eq!((c.goal_bias, c.controls_per_extension), (0.1, 3));
+        assert_eq!((c.fixed_horizon, c.time_weight), (Some(1.8), 2.5));
+        assert_eq!(
+            c.sst,
+            SstParams {
+                selection_radius: 0.7,
+                pruning_radius: 0.03,
+                max_steps: 4,
+                cost_weight: Some(0.25)
+            }
+        );
+        let mut s = PlannerSpec {
+            algorithm: PlannerAlgorithm::AoRrt,
+            ao_rrt: Some(PlannerSpec::default_ao_rrt()),
+            ..spec()
+        };
+        if let Some(a) = s.ao_rrt.as_mut() {
+            a.cost_weight = 3.0;
+            a.c_max = Some(4.0);
+        }
+        let c = PlannerConfig::from_spec(&s, 1000);
+        assert_eq!(
+            c.ao_rrt,
+            AoRrtParams {
+                cost_weight: 3.0,
+                c_max: Some(4.0)
+            }
+        );
+    }
+
+    #[test]
+    fn new_fields_are_validated() {
+        let ok = PlannerConfig::sst(100);
+        assert!(ok.validate().is_ok());
+        let field = |c: PlannerConfig| match c.validate() {
+            Err(PlanError::InvalidConfig { field, .. }) => field,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            field(PlannerConfig {
+                goal_bias: -0.1,
+                ..ok
+            }),
+            "goal_bias"
+        );
+        assert_eq!(
+            field(PlannerConfig {
+                controls_per_extension: 0,
+                ..ok
+            }),
+            "controls_per_extension"
+        );
+        assert_eq!(
+            field(PlannerConfig {
+                fixed_horizon: Some(0.0),
+                ..ok
+            }),
+            "fixed_horizon"
+        );
+        assert_eq!(
+            field(PlannerConfig {
+                time_weight: f64::NAN,
+                ..ok
+            }),
+            "time_weight"
+        );
+        let mut c = ok;
+        c.sst.pruning_radius = -1.0;
+        assert_eq!(field(c), "sst.pruning_radius");
+        let mut c = ok;
+        c.sst.max_steps = 0;
+        assert_eq!(field(c), "sst.max_steps");
+        let mut c = ok;
+        c.ao_rrt.c_max = Some(0.0);
+        assert_eq!(field(c), "ao_rrt.c_max");
+        let fixed = |t| PlannerConfig {
+            fixed_horizon: Some(t),
+            ..ok
+        };
+        assert_eq!(fixed(1.8).horizon_steps(0.1), Ok(Some(18)));
+        assert_eq!(ok.horizon_steps(0.1), Ok(None));
+        assert!(fixed(1.85).horizon_steps(0.1).is_err());
+        assert!(fixed(0.01).horizon_steps(0.1).is_err());
     }
 
     #[test]

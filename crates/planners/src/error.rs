@@ -22,6 +22,19 @@ pub enum PlanError {
         /// Its upper bound.
         u_max: f64,
     },
+    /// The planner's nearest-neighbour metric needs more dimensions than it is built for.
+    #[error(
+        "the {algorithm} planner's metric has {dims} dimensions ({nx} states plus time/cost); \
+         supported are 1 to 6 states"
+    )]
+    UnsupportedDimension {
+        /// The algorithm's name.
+        algorithm: &'static str,
+        /// State dimension.
+        nx: usize,
+        /// Dimension of the metric space.
+        dims: usize,
+    },
     /// A configuration value is out of range.
     #[error("planner config `{field}`: {reason}")]
     InvalidConfig {

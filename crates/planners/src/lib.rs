@@ -7,7 +7,10 @@
 //! - [`nearest`]: the paper's linear scan and a k-d tree, answering identically;
 //! - [`observer`]: events a planner emits (it knows nothing of logging);
 //! - [`config`], [`result`], [`seed`]: settings, outcomes, per-trial seeds;
-//! - [`paper`]: Algorithm 1 itself.
+//! - [`paper`]: Algorithm 1 itself;
+//! - [`planner`]: AO-RRT and SST, and [`Planner`], any planner by its algorithm;
+//! - [`search`]: their loop (also the paper's with goal bias, best of k controls or a fixed
+//!   horizon), [`kd`]: its k-d tree in (x, t, c) space.
 //!
 //! ```no_run
 //! # use std::path::Path;
@@ -24,38 +27,39 @@
 
 pub mod config;
 pub mod error;
+pub mod kd;
 pub mod nearest;
 pub mod observer;
 pub mod paper;
+pub mod planner;
 pub mod result;
 pub mod sampler;
+pub mod search;
 pub mod seed;
 pub mod tree;
 
-pub use config::PlannerConfig;
+pub use config::{AoRrtParams, PlannerConfig, SstParams};
 pub use error::PlanError;
 pub use nearest::{KdTreeIndex, LinearScan, NearestIndex};
 pub use observer::{NoObserver, Observer, PlannerEvent};
 pub use paper::PaperPlanner;
+pub use planner::{AoRrtPlanner, Planner, SstPlanner};
 pub use result::{FirstSolution, Improvement, PlanResult, Solution, StopReason};
 pub use sampler::{DrawKind, MixedControlSampler, ProbSchedule};
 pub use seed::trial_seed;
 pub use tree::{Node, Tree};
 
-use ocp::spec::PlannerAlgorithm;
 use ocp::{Problem, System};
 
 /// Plan `problem` once with `config` from its start `x0`, seeded with `seed`.
 ///
-/// Validates `config` and builds the planner each call; to plan many trials, build a
-/// [`PaperPlanner`] once and call [`PaperPlanner::plan`] or [`PaperPlanner::plan_from`].
+/// Validates `config` and builds the planner `config.algorithm` names each call; to plan
+/// many trials, build a [`Planner`] once and call [`Planner::plan`] or [`Planner::plan_from`].
 pub fn plan<const NX: usize, const NU: usize, S: System<NX, NU>, O: Observer<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     config: &PlannerConfig,
     seed: u64,
     observer: &mut O,
 ) -> Result<PlanResult<NX, NU>, PlanError> {
-    match config.algorithm {
-        PlannerAlgorithm::Paper => Ok(PaperPlanner::new(problem, config)?.plan(seed, observer)),
-    }
+    Ok(Planner::new(problem, config)?.plan(seed, observer))
 }

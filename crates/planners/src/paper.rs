@@ -12,7 +12,7 @@
 //! index, the integrator or whether the step succeeds.
 
 use nalgebra::SVector;
-use ocp::spec::NearestKind;
+use ocp::spec::{NearestKind, PlannerAlgorithm};
 use ocp::{Problem, Propagator, System};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -22,56 +22,55 @@ use crate::error::PlanError;
 use crate::nearest::{KdTreeIndex, LinearScan, NearestIndex};
 use crate::observer::{Observer, PlannerEvent};
 use crate::result::{FirstSolution, Improvement, PlanResult, Solution, StopReason};
-use crate::sampler::MixedControlSampler;
+use crate::search::Core;
 use crate::tree::Tree;
 
 /// The paper's planner for one problem and configuration, validated up front; plan as many
 /// seeds and starts with it as needed.
+///
+/// At the defaults of the options the paper does not have (`goal_bias` 0, one control per
+/// extension, free horizon) this is Algorithm 1 exactly; with any of them it runs the shared
+/// search loop of [`crate::search`] without pruning (the nearest node on (x, t)).
 #[derive(Debug, Clone)]
 pub struct PaperPlanner<const NX: usize, const NU: usize, S: System<NX, NU>> {
-    problem: Problem<NX, NU, S>,
-    propagator: Propagator<NX, NU, S>,
-    sampler: MixedControlSampler<NU>,
-    config: PlannerConfig,
+    core: Core<NX, NU, S>,
 }
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S> {
     /// Validate `config` against `problem` and build the propagator.
     pub fn new(problem: &Problem<NX, NU, S>, config: &PlannerConfig) -> Result<Self, PlanError> {
-        config.validate()?;
-        let propagator = problem.propagator()?;
-        let sampler = if config.schedule.min_p() < 1.0 {
-            MixedControlSampler::new(problem.control_box)?
-        } else {
-            MixedControlSampler::new(problem.control_box)
-                .unwrap_or_else(|_| MixedControlSampler::continuous_only(problem.control_box))
+        let config = PlannerConfig {
+            algorithm: PlannerAlgorithm::Paper,
+            ..*config
         };
         Ok(Self {
-            problem: problem.clone(),
-            propagator,
-            sampler,
-            config: *config,
+            core: Core::new(problem, &config)?,
         })
     }
 
     /// The problem being solved.
     pub fn problem(&self) -> &Problem<NX, NU, S> {
-        &self.problem
+        &self.core.problem
     }
 
     /// The configuration.
     pub fn config(&self) -> &PlannerConfig {
-        &self.config
+        &self.core.config
     }
 
     /// The propagator the tree is grown with.
     pub fn propagator(&self) -> &Propagator<NX, NU, S> {
-        &self.propagator
+        &self.core.propagator
+    }
+
+    /// N = T / dt of a fixed horizon.
+    pub fn horizon_steps(&self) -> Option<u32> {
+        self.core.horizon
     }
 
     /// Plan from the problem's start `x0`.
     pub fn plan<O: Observer<NX, NU>>(&self, seed: u64, observer: &mut O) -> PlanResult<NX, NU> {
-        self.plan_from(&self.problem.x0, seed, observer)
+        self.plan_from(&self.core.problem.x0, seed, observer)
     }
 
     /// Plan from another start.
@@ -81,7 +80,10 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
         seed: u64,
         observer: &mut O,
     ) -> PlanResult<NX, NU> {
-        match self.config.nearest {
+        if self.core.uses_search() {
+            return self.core.run(x0, seed, observer);
+        }
+        match self.core.config.nearest {
             NearestKind::Linear => self.plan_with::<LinearScan<NX>, O>(x0, seed, observer),
             NearestKind::KdTree => self.plan_with::<KdTreeIndex<NX>, O>(x0, seed, observer),
         }
@@ -89,14 +91,19 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
 
     /// Plan with a nearest-neighbour index of the caller's choice (ignoring `config.nearest`),
     /// e.g. a k-d tree with another bucket size. The loop is monomorphised per index type.
+    /// Only the paper's loop at its defaults uses `I` (the options run the shared search loop,
+    /// see [`PaperPlanner::plan_from`]).
     pub fn plan_with<I: NearestIndex<NX>, O: Observer<NX, NU>>(
         &self,
         x0: &SVector<f64, NX>,
         seed: u64,
         observer: &mut O,
     ) -> PlanResult<NX, NU> {
-        let cfg = &self.config;
-        let problem = &self.problem;
+        if self.core.uses_search() {
+            return self.core.run(x0, seed, observer);
+        }
+        let cfg = &self.core.config;
+        let problem = &self.core.problem;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let capacity = cfg.node_capacity();
         let mut tree = Tree::with_root(*x0, capacity);
@@ -120,9 +127,13 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
                 iterations = iteration;
                 let x_rand = problem.state_box.sample(&mut rng);
                 let near = index.nearest(&x_rand);
-                let (u, _) = self.sampler.sample(cfg.schedule.p(tree.len()), &mut rng);
+                let (u, _) = self
+                    .core
+                    .sampler
+                    .sample(cfg.schedule.p(tree.len()), &mut rng);
                 let z_near = tree.node(near);
-                let Ok((x_new, s_new)) = self.propagator.step(&z_near.x, z_near.cost, &u) else {
+                let Ok((x_new, s_new)) = self.core.propagator.step(&z_near.x, z_near.cost, &u)
+                else {
                     rejected_integration += 1;
                     continue;
                 };
@@ -180,6 +191,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
             iterations,
             rejected_out_of_bounds,
             rejected_integration,
+            pruned: 0,
             stop_reason,
         }
     }

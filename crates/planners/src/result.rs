@@ -114,6 +114,11 @@ pub struct PlanResult<const NX: usize, const NU: usize> {
     pub rejected_out_of_bounds: usize,
     /// Children discarded because the integration failed.
     pub rejected_integration: usize,
+    /// Children discarded and nodes taken out of the search because they cannot lead to a
+    /// better path: branch and bound against the best cost (`ao-rrt`, `sst`), SST's witness
+    /// dominance and its removal of dominated leaves, a fixed horizon's last step outside the
+    /// goal ball. 0 for the paper's planner at its defaults.
+    pub pruned: usize,
     /// Why planning stopped.
     pub stop_reason: StopReason,
 }

@@ -100,6 +100,28 @@ pub struct PlannerSpec {
     pub sst: Option<SstSpec>,
 }
 
+impl PlannerSpec {
+    /// The `ao_rrt` table, or its defaults when absent.
+    pub fn ao_rrt_or_default(&self) -> AoRrtSpec {
+        self.ao_rrt.unwrap_or_default()
+    }
+
+    /// The `sst` table, or its defaults when absent.
+    pub fn sst_or_default(&self) -> SstSpec {
+        self.sst.unwrap_or_default()
+    }
+
+    /// The defaults of the `ao_rrt` table.
+    pub fn default_ao_rrt() -> AoRrtSpec {
+        AoRrtSpec::default()
+    }
+
+    /// The defaults of the `sst` table.
+    pub fn default_sst() -> SstSpec {
+        SstSpec::default()
+    }
+}
+
 /// `[planners.NAME.ao_rrt]`: AO-RRT's metric on (x, w_c c) and its cost samples.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -1,0 +1,341 @@
+//! A bucketed k-d tree over points in R^D with removal, exact nearest neighbour (lowest
+//! item on ties, as [`crate::LinearScan`] answers) and an allocation-free radius visit.
+//!
+//! kiddo answers nearest-neighbour queries fast but its radius queries allocate (a result
+//! vector, or a generator's stack), and SST needs one per iteration; this tree visits the
+//! points within a radius through a callback instead. Storage grows by amortised doubling
+//! (two vectors: stems and fixed-size leaf buckets); queries and removals never allocate.
+//!
+//! A full bucket splits on its widest axis at a value that leaves points on both sides (so
+//! a split always succeeds unless every point is identical); identical points beyond a full
+//! bucket go to a linearly scanned overflow list.
+
+/// Points per leaf bucket.
+const BUCKET: usize = 16;
+/// Marks a reference to a leaf (else a stem).
+const LEAF: u32 = 1 << 31;
+
+#[derive(Debug, Clone, Copy)]
+struct Stem {
+    dim: u32,
+    split: f64,
+    /// Points with `p[dim] < split`.
+    left: u32,
+    /// Points with `p[dim] >= split`.
+    right: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Leaf<const D: usize> {
+    len: u32,
+    items: [u32; BUCKET],
+    points: [[f64; D]; BUCKET],
+}
+
+impl<const D: usize> Leaf<D> {
+    fn empty() -> Self {
+        Self {
+            len: 0,
+            items: [0; BUCKET],
+            points: [[0.0; D]; BUCKET],
+        }
+    }
+}
+
+/// Squared Euclidean distance.
+#[inline]
+pub fn dist2<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
+    let mut s = 0.0;
+    for i in 0..D {
+        let d = a[i] - b[i];
+        s += d * d;
+    }
+    s
+}
+
+/// A k-d tree of `(item, point)` pairs (see the module docs).
+#[derive(Debug, Clone)]
+pub struct KdIndex<const D: usize> {
+    stems: Vec<Stem>,
+    leaves: Vec<Leaf<D>>,
+    root: u32,
+    len: usize,
+    overflow: Vec<(u32, [f64; D])>,
+}
+
+impl<const D: usize> KdIndex<D> {
+    /// An empty index with room for about `capacity` points before it grows.
+    pub fn with_capacity(capacity: usize) -> Self {
+        let leaves = (capacity / (BUCKET / 2)).max(1) + 1;
+        let mut l = Vec::with_capacity(leaves);
+        l.push(Leaf::empty());
+        Self {
+            stems: Vec::with_capacity(leaves),
+            leaves: l,
+            root: LEAF,
+            len: 0,
+            overflow: Vec::with_capacity(16),
+        }
+    }
+
+    /// Points stored.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether no point is stored.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Remove every point (keeps the storage).
+    pub fn clear(&mut self) {
+        self.stems.clear();
+        self.leaves.clear();
+        self.leaves.push(Leaf::empty());
+        self.root = LEAF;
+        self.len = 0;
+        self.overflow.clear();
+    }
+
+    /// Where `p` lives: the leaf and a setter for the reference to it.
+    #[inline]
+    fn leaf_of(&self, p: &[f64; D]) -> (u32, Option<(usize, bool)>) {
+        let mut r = self.root;
+        let mut parent = None;
+        while r & LEAF == 0 {
+            let s = &self.stems[r as usize];
+            let right = p[s.dim as usize] >= s.split;
+            parent = Some((r as usize, right));
+            r = if right { s.right } else { s.left };
+        }
+        (r & !LEAF, parent)
+    }
+
+    /// Add `item` at `p` (coordinates must not be NaN).
+    pub fn insert(&mut self, item: u32, p: &[f64; D]) {
+        self.len += 1;
+        let (leaf, parent) = self.leaf_of(p);
+        let l = &mut self.leaves[leaf as usize];
+        if (l.len as usize) < BUCKET {
+            l.items[l.len as usize] = item;
+            l.points[l.len as usize] = *p;
+            l.len += 1;
+            return;
+        }
+        // Split the full bucket plus the new point on the widest axis.
+        let mut pts = [[0.0; D]; BUCKET + 1];
+        let mut its = [0u32; BUCKET + 1];
+        pts[..BUCKET].copy_from_slice(&l.points);
+        its[..BUCKET].copy_from_slice(&l.items);
+        pts[BUCKET] = *p;
+        its[BUCKET] = item;
+        let mut best = (0, 0.0);
+        for d in 0..D {
+            let (lo, hi) = pts
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+                    (lo.min(q[d]), hi.max(q[d]))
+                });
+            if hi - lo > best.1 {
+                best = (d, hi - lo);
+            }
+        }
+        if best.1 <= 0.0 {
+            // Every point identical: nothing to split on.
+            self.overflow.push((item, *p));
+            return;
+        }
+        let dim = best.0;
+        let mut vals = [0.0; BUCKET + 1];
+        for (v, q) in vals.iter_mut().zip(&pts) {
+            *v = q[dim];
+        }
+        vals.sort_unstable_by(f64::total_cmp);
+        let mut split = vals[BUCKET.div_ceil(2)];
+        if split <= vals[0] {
+            // The median is the minimum: split just above it.
+            split = *vals.iter().find(|&&v| v > vals[0]).expect("spread > 0");
+        }
+        let mut left = Leaf::empty();
+        let mut right = Leaf::empty();
+        for (q, it) in pts.iter().zip(its) {
+            let side = if q[dim] < split {
+                &mut left
+            } else {
+                &mut right
+            };
+            side.items[side.len as usize] = it;
+            side.points[side.len as usize] = *q;
+            side.len += 1;
+        }
+        debug_assert!(left.len > 0 && right.len > 0);
+        self.leaves[leaf as usize] = left;
+        let right_index = self.leaves.len() as u32;
+        assert!(right_index < LEAF, "k-d index full");
+        self.leaves.push(right);
+        let stem = self.stems.len() as u32;
+        self.stems.push(Stem {
+            dim: dim as u32,
+            split,
+            left: leaf | LEAF,
+            right: right_index | LEAF,
+        });
+        match parent {
+            None => self.root = stem,
+            Some((s, true)) => self.stems[s].right = stem,
+            Some((s, false)) => self.stems[s].left = stem,
+        }
+    }
+
+    /// Remove `item` stored at `p`; whether it was there.
+    pub fn remove(&mut self, item: u32, p: &[f64; D]) -> bool {
+        let (leaf, _) = self.leaf_of(p);
+        let l = &mut self.leaves[leaf as usize];
+        let n = l.len as usize;
+        if let Some(k) = l.items[..n].iter().position(|&i| i == item) {
+            l.items[k] = l.items[n - 1];
+            l.points[k] = l.points[n - 1];
+            l.len -= 1;
+            self.len -= 1;
+            return true;
+        }
+        if let Some(k) = self.overflow.iter().position(|&(i, _)| i == item) {
+            self.overflow.swap_remove(k);
+            self.len -= 1;
+            return true;
+        }
+        false
+    }
+
+    /// The lowest item among the points nearest to `q`, with its squared distance.
+    pub fn nearest(&self, q: &[f64; D]) -> Option<(u32, f64)> {
+        let mut best = (u32::MAX, f64::INFINITY);
+        self.nearest_in(self.root, q, &mut best);
+        for (i, p) in &self.overflow {
+            let d = dist2(q, p);
+            if d < best.1 || (d == best.1 && *i < best.0) {
+                best = (*i, d);
+            }
+        }
+        (best.0 != u32::MAX).then_some(best)
+    }
+
+    fn nearest_in(&self, r: u32, q: &[f64; D], best: &mut (u32, f64)) {
+        if r & LEAF != 0 {
+            let l = &self.leaves[(r & !LEAF) as usize];
+            for k in 0..l.len as usize {
+                let d = dist2(q, &l.points[k]);
+                if d < best.1 || (d == best.1 && l.items[k] < best.0) {
+                    *best = (l.items[k], d);
+                }
+            }
+            return;
+        }
+        let s = &self.stems[r as usize];
+        let diff = q[s.dim as usize] - s.split;
+        let (near, far) = if diff >= 0.0 {
+            (s.right, s.left)
+        } else {
+            (s.left, s.right)
+        };
+        self.nearest_in(near, q, best);
+        if diff * diff <= best.1 {
+            self.nearest_in(far, q, best);
+        }
+    }
+
+    /// Call `f(item, squared distance)` for every point within squared distance `r2` of `q`.
+    pub fn within<F: FnMut(u32, f64)>(&self, q: &[f64; D], r2: f64, mut f: F) {
+        self.within_in(self.root, q, r2, &mut f);
+        for (i, p) in &self.overflow {
+            let d = dist2(q, p);
+            if d <= r2 {
+                f(*i, d);
+            }
+        }
+    }
+
+    fn within_in<F: FnMut(u32, f64)>(&self, r: u32, q: &[f64; D], r2: f64, f: &mut F) {
+        if r & LEAF != 0 {
+            let l = &self.leaves[(r & !LEAF) as usize];
+            for k in 0..l.len as usize {
+                let d = dist2(q, &l.points[k]);
+                if d <= r2 {
+                    f(l.items[k], d);
+                }
+            }
+            return;
+        }
+        let s = &self.stems[r as usize];
+        let diff = q[s.dim as usize] - s.split;
+        if diff >= 0.0 || diff * diff <= r2 {
+            self.within_in(s.right, q, r2, f);
+        }
+        if diff < 0.0 || diff * diff <= r2 {
+            self.within_in(s.left, q, r2, f);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn brute_nearest(pts: &[(u32, [f64; 3])], q: &[f64; 3]) -> Option<(u32, f64)> {
+        let mut best: Option<(u32, f64)> = None;
+        for (i, p) in pts {
+            let d = dist2(q, p);
+            if best.is_none_or(|b| d < b.1 || (d == b.1 && *i < b.0)) {
+                best = Some((*i, d));
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn matches_brute_force_with_removals_duplicates_and_grids() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut idx = KdIndex::<3>::with_capacity(8);
+        let mut live: Vec<(u32, [f64; 3])> = Vec::new();
+        for item in 0..5000u32 {
+            let p = match item % 5 {
+                0 => [0.0, 0.0, 0.0],
+                1 => [
+                    f64::from(rng.random_range(0..4)) / 4.0,
+                    f64::from(rng.random_range(0..4)),
+                    0.5,
+                ],
+                _ => [rng.random(), rng.random(), rng.random()],
+            };
+            idx.insert(item, &p);
+            live.push((item, p));
+            if item % 3 == 0 && !live.is_empty() {
+                let k = rng.random_range(0..live.len());
+                let (i, p) = live.swap_remove(k);
+                assert!(idx.remove(i, &p));
+                assert!(!idx.remove(i, &p));
+            }
+            if item % 7 == 0 {
+                let q = [rng.random(), rng.random::<f64>() * 3.0, rng.random()];
+                assert_eq!(idx.nearest(&q), brute_nearest(&live, &q));
+                let r2 = 0.05;
+                let mut got = Vec::new();
+                idx.within(&q, r2, |i, _| got.push(i));
+                got.sort_unstable();
+                let mut want: Vec<u32> = live
+                    .iter()
+                    .filter(|(_, p)| dist2(&q, p) <= r2)
+                    .map(|(i, _)| *i)
+                    .collect();
+                want.sort_unstable();
+                assert_eq!(got, want);
+            }
+        }
+        assert_eq!(idx.len(), live.len());
+        idx.clear();
+        assert!(idx.is_empty() && idx.nearest(&[0.0; 3]).is_none());
+    }
+}

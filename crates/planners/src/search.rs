@@ -1,0 +1,529 @@
+//! The shared search loop of `ao-rrt`, `sst` and the paper's planner with its options
+//! (goal bias, best of k controls, fixed horizon).
+//!
+//! Nodes are compared in a metric space of dimension D = NX + extra: the state x, then
+//! w_t t (t = depth dt) with a fixed horizon, then w_c c (the accumulated cost) for `ao-rrt`
+//! and for `sst` with a `cost_weight`. D is a const generic chosen at run time from NX and
+//! the extra coordinates (NX in 1..=6), so points are fixed-size arrays and the loop does not
+//! allocate (see [`crate::kd`]).
+//!
+//! One iteration:
+//! 1. sample: with probability `goal_bias` the goal (t = T with a fixed horizon), else x
+//!    uniform in the state box (and t uniform in [0, T]); `ao-rrt` adds a cost c uniform in
+//!    [0, c_best] (before the first solution [0, c_max], or, without `c_max`, no cost: the
+//!    nearest node on (x, t) alone as in the paper);
+//! 2. select: the nearest indexed node (`paper`, `ao-rrt`); for `sst` the cheapest active
+//!    node within `selection_radius` of the sample, else the nearest;
+//! 3. extend: `controls_per_extension` random controls from the mixed sampler, each held for
+//!    one step (`sst`: 1..=`max_steps` steps), from the selected node; candidates leaving the
+//!    state box or failing to integrate are dropped, the one nearest to the sample is kept;
+//! 4. prune (`ao-rrt`, `sst`): a child costing at least the best path's cost is dropped (an
+//!    admissible cost-to-go bound of 0); `sst` keeps it only if it is cheaper than its
+//!    witness's representative (within `pruning_radius`; else it founds a new witness), the
+//!    old representative leaves the active set and inactive leaves are removed, recursively;
+//!    with a fixed horizon a child at depth N outside the goal ball is dropped;
+//! 5. add it; a goal node (at depth exactly N with a fixed horizon) cheaper than the best
+//!    becomes the best, and nodes that can no longer beat it leave the index.
+//!
+//! Random numbers per iteration, in order: the goal coin (only if `goal_bias` > 0), NX for x
+//! (not for a goal sample), one for t (fixed horizon, not for a goal sample), one for c
+//! (`ao-rrt` once costs are sampled), then per control the sampler's draws and (`sst` with
+//! `max_steps` > 1) one for the number of steps.
+
+use nalgebra::SVector;
+use ocp::spec::PlannerAlgorithm;
+use ocp::{Problem, Propagator, System};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::config::PlannerConfig;
+use crate::error::PlanError;
+use crate::kd::{KdIndex, dist2};
+use crate::observer::{Observer, PlannerEvent};
+use crate::result::{FirstSolution, Improvement, PlanResult, Solution, StopReason};
+use crate::sampler::MixedControlSampler;
+use crate::tree::Tree;
+
+/// Largest state dimension the metric spaces are instantiated for.
+pub const MAX_STATE_DIM: usize = 6;
+
+const NONE: u32 = u32::MAX;
+
+/// Node in the nearest-neighbour index (extendable).
+const ACTIVE: u8 = 0;
+/// Out of the index (dominated, or cannot beat the best), still in the tree.
+const INACTIVE: u8 = 1;
+/// An intermediate node of a multi-step edge, or a node that is never extended.
+const INTERNAL: u8 = 2;
+/// Removed (SST's dominated leaves); dropped from the returned tree.
+const DEAD: u8 = 3;
+
+/// What every planner is built from: the problem, its propagator and sampler, the validated
+/// configuration and the fixed horizon in steps.
+#[derive(Debug, Clone)]
+pub(crate) struct Core<const NX: usize, const NU: usize, S: System<NX, NU>> {
+    pub(crate) problem: Problem<NX, NU, S>,
+    pub(crate) propagator: Propagator<NX, NU, S>,
+    pub(crate) sampler: MixedControlSampler<NU>,
+    pub(crate) config: PlannerConfig,
+    pub(crate) horizon: Option<u32>,
+}
+
+impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
+    /// Validate `config` against `problem`; build the propagator and the sampler.
+    pub(crate) fn new(
+        problem: &Problem<NX, NU, S>,
+        config: &PlannerConfig,
+    ) -> Result<Self, PlanError> {
+        config.validate()?;
+        let horizon = config.horizon_steps(problem.dt)?;
+        let propagator = problem.propagator()?;
+        let sampler = if config.schedule.min_p() < 1.0 {
+            MixedControlSampler::new(problem.control_box)?
+        } else {
+            MixedControlSampler::new(problem.control_box)
+                .unwrap_or_else(|_| MixedControlSampler::continuous_only(problem.control_box))
+        };
+        let core = Self {
+            problem: problem.clone(),
+            propagator,
+            sampler,
+            config: *config,
+            horizon,
+        };
+        if core.uses_search() && !(1..=MAX_STATE_DIM).contains(&NX) {
+            return Err(PlanError::UnsupportedDimension {
+                algorithm: config.algorithm.name(),
+                nx: NX,
+                dims: NX + core.extra_dims(),
+            });
+        }
+        Ok(core)
+    }
+
+    /// Whether this configuration runs [`Core::run`] (anything but the paper at its defaults).
+    pub(crate) fn uses_search(&self) -> bool {
+        let c = &self.config;
+        c.algorithm != PlannerAlgorithm::Paper
+            || c.goal_bias > 0.0
+            || c.controls_per_extension != 1
+            || self.horizon.is_some()
+    }
+
+    /// Weight of the cost coordinate, if the metric has one.
+    fn cost_weight(&self) -> Option<f64> {
+        match self.config.algorithm {
+            PlannerAlgorithm::Paper => None,
+            PlannerAlgorithm::AoRrt => Some(self.config.ao_rrt.cost_weight),
+            PlannerAlgorithm::Sst => self.config.sst.cost_weight,
+        }
+    }
+
+    /// Coordinates beyond x: time (fixed horizon), cost.
+    pub(crate) fn extra_dims(&self) -> usize {
+        usize::from(self.horizon.is_some()) + usize::from(self.cost_weight().is_some())
+    }
+
+    /// Plan from `x0` with the search loop, in the metric space of the right dimension.
+    pub(crate) fn run<O: Observer<NX, NU>>(
+        &self,
+        x0: &SVector<f64, NX>,
+        seed: u64,
+        observer: &mut O,
+    ) -> PlanResult<NX, NU> {
+        let d = NX + self.extra_dims();
+        match d {
+            1 => self.run_in::<1, O>(x0, seed, observer),
+            2 => self.run_in::<2, O>(x0, seed, observer),
+            3 => self.run_in::<3, O>(x0, seed, observer),
+            4 => self.run_in::<4, O>(x0, seed, observer),
+            5 => self.run_in::<5, O>(x0, seed, observer),
+            6 => self.run_in::<6, O>(x0, seed, observer),
+            7 => self.run_in::<7, O>(x0, seed, observer),
+            8 => self.run_in::<8, O>(x0, seed, observer),
+            _ => unreachable!("dimension checked in Core::new"),
+        }
+    }
+
+    #[allow(clippy::too_many_lines)]
+    fn run_in<const D: usize, O: Observer<NX, NU>>(
+        &self,
+        x0: &SVector<f64, NX>,
+        seed: u64,
+        observer: &mut O,
+    ) -> PlanResult<NX, NU> {
+        debug_assert_eq!(D, NX + self.extra_dims());
+        let cfg = &self.config;
+        let problem = &self.problem;
+        let algorithm = cfg.algorithm;
+        let is_sst = algorithm == PlannerAlgorithm::Sst;
+        let is_ao = algorithm == PlannerAlgorithm::AoRrt;
+        let bound = algorithm != PlannerAlgorithm::Paper;
+        let dt = problem.dt;
+        let n_fixed = self.horizon.unwrap_or(u32::MAX);
+        let wt = self.horizon.map(|_| cfg.time_weight * dt);
+        let wc = self.cost_weight();
+        // (x, w_t t, w_c cost) with t = depth dt (`depth` in steps, possibly fractional for
+        // samples); `with_cost = false` zeroes the cost coordinate.
+        let point = |x: &SVector<f64, NX>, depth: f64, cost: f64, with_cost: bool| -> [f64; D] {
+            let mut p = [0.0; D];
+            for i in 0..NX {
+                p[i] = x[i] + 0.0;
+            }
+            let mut k = NX;
+            if let Some(w) = wt {
+                p[k] = w * depth;
+                k += 1;
+            }
+            if let Some(w) = wc
+                && with_cost
+            {
+                p[k] = w * cost;
+            }
+            p
+        };
+        let k_controls = cfg.controls_per_extension;
+        let max_steps = if is_sst { cfg.sst.max_steps } else { 1 };
+        let r2_select = cfg.sst.selection_radius * cfg.sst.selection_radius;
+        let r2_prune = cfg.sst.pruning_radius * cfg.sst.pruning_radius;
+        // Without c_max, AO-RRT searches on (x, t) alone until the first solution.
+        let paper_like = is_ao && cfg.ao_rrt.c_max.is_none();
+
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let capacity = cfg.node_capacity();
+        let mut tree = Tree::with_root(*x0, capacity);
+        let mut status: Vec<u8> = Vec::with_capacity(capacity);
+        status.push(ACTIVE);
+        let mut children: Vec<u32> = Vec::with_capacity(if is_sst { capacity } else { 0 });
+        if is_sst {
+            children.push(0);
+        }
+        let mut index = KdIndex::<D>::with_capacity(capacity);
+        index.insert(0, &point(x0, 0.0, 0.0, true));
+        let mut pre = KdIndex::<D>::with_capacity(if paper_like { capacity } else { 0 });
+        if paper_like {
+            pre.insert(0, &point(x0, 0.0, 0.0, false));
+        }
+        let mut witnesses = KdIndex::<D>::with_capacity(if is_sst { capacity / 4 } else { 0 });
+        let mut reps: Vec<u32> = Vec::with_capacity(if is_sst { capacity / 4 } else { 0 });
+        if is_sst {
+            witnesses.insert(0, &point(x0, 0.0, 0.0, true));
+            reps.push(0);
+        }
+        let steps_cap = max_steps as usize;
+        let mut cand: Vec<(SVector<f64, NX>, f64)> = Vec::with_capacity(steps_cap);
+        let mut chain: Vec<(SVector<f64, NX>, f64)> = Vec::with_capacity(steps_cap);
+
+        let mut best: Option<Solution<NX, NU>> = None;
+        let mut best_cost = f64::INFINITY;
+        let mut pinned = NONE;
+        let mut first = None;
+        let mut history = Vec::new();
+        let started = std::time::Instant::now();
+        let mut rejected_out_of_bounds = 0;
+        let mut rejected_integration = 0;
+        let mut pruned = 0;
+        let mut iterations = 0;
+        let mut stop_reason = StopReason::MaxIterations;
+
+        // Take node `i` out of the active set (if it is in it).
+        macro_rules! deactivate {
+            ($i:expr) => {{
+                let i: usize = $i;
+                if status[i] == ACTIVE {
+                    let n = tree.node(i);
+                    index.remove(i as u32, &point(&n.x, f64::from(n.depth), n.cost, true));
+                    status[i] = INACTIVE;
+                }
+            }};
+        }
+        // SST: remove `i` and its ancestors while they are inactive leaves.
+        macro_rules! remove_dead_leaves {
+            ($i:expr) => {{
+                let mut i: usize = $i;
+                while i != 0
+                    && i as u32 != pinned
+                    && (status[i] == INACTIVE || status[i] == INTERNAL)
+                    && children[i] == 0
+                {
+                    status[i] = DEAD;
+                    pruned += 1;
+                    let p = tree.node(i).parent().expect("not the root");
+                    children[p] -= 1;
+                    i = p;
+                }
+            }};
+        }
+
+        if cfg.max_nodes.is_some_and(|m| tree.len() >= m) {
+            stop_reason = StopReason::MaxNodes;
+        } else {
+            for iteration in 1..=cfg.max_iter {
+                iterations = iteration;
+                // 1. Sample.
+                let to_goal = cfg.goal_bias > 0.0 && rng.random::<f64>() < cfg.goal_bias;
+                let x_s = if to_goal {
+                    problem.goal
+                } else {
+                    problem.state_box.sample(&mut rng)
+                };
+                let t_s = match self.horizon {
+                    None => 0.0,
+                    Some(_) if to_goal => f64::from(n_fixed),
+                    Some(_) => rng.random::<f64>() * f64::from(n_fixed),
+                };
+                let pre_phase = paper_like && best.is_none();
+                let c_s = if is_ao && !pre_phase {
+                    let top = if best.is_some() {
+                        best_cost
+                    } else {
+                        cfg.ao_rrt.c_max.unwrap_or(0.0)
+                    };
+                    rng.random::<f64>() * top
+                } else {
+                    0.0
+                };
+                let q = point(&x_s, t_s, c_s, !pre_phase);
+                // 2. Select.
+                let selected = if is_sst {
+                    let mut sel: Option<(u32, f64)> = None;
+                    index.within(&q, r2_select, |i, _| {
+                        let c = tree.node(i as usize).cost;
+                        if sel.is_none_or(|(j, cj)| c < cj || (c == cj && i < j)) {
+                            sel = Some((i, c));
+                        }
+                    });
+                    sel.map(|s| s.0).or_else(|| index.nearest(&q).map(|n| n.0))
+                } else if pre_phase {
+                    pre.nearest(&q).map(|n| n.0)
+                } else {
+                    index.nearest(&q).map(|n| n.0)
+                };
+                let Some(near) = selected else {
+                    // Nothing left to extend (cannot happen while the root is indexed).
+                    break;
+                };
+                let near = near as usize;
+                let parent = *tree.node(near);
+                // 3. Extend with the best of k controls.
+                let p = cfg.schedule.p(tree.len());
+                let mut kept: Option<(f64, SVector<f64, NU>)> = None;
+                let mut failed_integration = false;
+                for _ in 0..k_controls {
+                    let (u, _) = self.sampler.sample(p, &mut rng);
+                    let steps = if max_steps > 1 {
+                        rng.random_range(1..=max_steps)
+                    } else {
+                        1
+                    };
+                    let steps = steps.min(n_fixed.saturating_sub(parent.depth));
+                    cand.clear();
+                    let (mut x, mut s) = (parent.x, parent.cost);
+                    let mut ok = true;
+                    for j in 0..steps {
+                        match self.propagator.step(&x, s, &u) {
+                            Ok((xn, sn)) if problem.state_box.contains(&xn) => {
+                                (x, s) = (xn, sn);
+                                cand.push((x, s));
+                            }
+                            Ok(_) => {
+                                ok = false;
+                                failed_integration = false;
+                                break;
+                            }
+                            Err(_) => {
+                                ok = false;
+                                failed_integration = true;
+                                break;
+                            }
+                        }
+                        // A multi-step edge ends at an improving goal node.
+                        let depth = parent.depth + j + 1;
+                        if steps > 1
+                            && s < best_cost
+                            && problem.goal_reached(&x)
+                            && self.horizon.is_none_or(|n| depth == n)
+                        {
+                            break;
+                        }
+                    }
+                    if !ok {
+                        continue;
+                    }
+                    let d = if k_controls == 1 {
+                        0.0
+                    } else {
+                        let depth = f64::from(parent.depth) + cand.len() as f64;
+                        dist2(&point(&x, depth, s, !pre_phase), &q)
+                    };
+                    if kept.is_none_or(|(dk, _)| d < dk) {
+                        kept = Some((d, u));
+                        std::mem::swap(&mut cand, &mut chain);
+                    }
+                }
+                let Some((_, u)) = kept else {
+                    if failed_integration {
+                        rejected_integration += 1;
+                    } else {
+                        rejected_out_of_bounds += 1;
+                    }
+                    continue;
+                };
+                let (x_new, s_new) = *chain.last().expect("at least one step");
+                let depth_new = parent.depth + chain.len() as u32;
+                let at_end = depth_new >= n_fixed;
+                let goal =
+                    problem.goal_reached(&x_new) && self.horizon.is_none_or(|n| depth_new == n);
+                let improves = goal && s_new < best_cost;
+                // 4. Prune.
+                if at_end && !goal {
+                    pruned += 1;
+                    continue;
+                }
+                if bound && s_new >= best_cost {
+                    pruned += 1;
+                    continue;
+                }
+                let p_new = point(&x_new, f64::from(depth_new), s_new, true);
+                let mut witness = NONE;
+                if is_sst {
+                    witness = match witnesses.nearest(&p_new) {
+                        Some((w, d2)) if d2 <= r2_prune => w,
+                        _ => {
+                            let w = reps.len() as u32;
+                            witnesses.insert(w, &p_new);
+                            reps.push(NONE);
+                            w
+                        }
+                    };
+                    let rep = reps[witness as usize];
+                    if rep != NONE && tree.node(rep as usize).cost <= s_new && !improves {
+                        pruned += 1;
+                        continue;
+                    }
+                }
+                // 5. Add.
+                let mut prev = near;
+                for &(x, s) in &chain {
+                    let i = tree.add_child(prev, x, s, u);
+                    status.push(INTERNAL);
+                    if is_sst {
+                        children.push(0);
+                        children[prev] += 1;
+                    }
+                    observer.observe(&PlannerEvent::NodeAdded {
+                        iteration,
+                        index: i,
+                        node: tree.node(i),
+                        parent: tree.node(prev),
+                    });
+                    prev = i;
+                }
+                let new = prev;
+                if !at_end {
+                    status[new] = ACTIVE;
+                    index.insert(new as u32, &p_new);
+                    if pre_phase {
+                        pre.insert(new as u32, &point(&x_new, f64::from(depth_new), 0.0, false));
+                    }
+                }
+                if is_sst {
+                    let rep = reps[witness as usize];
+                    if rep != NONE {
+                        deactivate!(rep as usize);
+                        remove_dead_leaves!(rep as usize);
+                    }
+                    reps[witness as usize] = new as u32;
+                }
+                if improves {
+                    best_cost = s_new;
+                    pinned = new as u32;
+                    let solution = Solution::from_tree(&tree, new, iteration);
+                    first.get_or_insert(FirstSolution {
+                        iteration,
+                        cost: solution.cost,
+                        steps: solution.steps,
+                    });
+                    history.push(Improvement {
+                        iteration,
+                        seconds: started.elapsed().as_secs_f64(),
+                        cost: solution.cost,
+                        steps: solution.steps,
+                    });
+                    observer.observe(&PlannerEvent::SolutionImproved {
+                        iteration,
+                        solution: &solution,
+                    });
+                    best = Some(solution);
+                    if cfg.stop_at_first {
+                        stop_reason = StopReason::FirstSolution;
+                        break;
+                    }
+                    if paper_like && pre_phase {
+                        pre.clear();
+                    }
+                    if bound {
+                        // Branch and bound: what cannot beat the new best leaves the index.
+                        for i in 0..tree.len() {
+                            if status[i] == ACTIVE && tree.node(i).cost >= best_cost {
+                                deactivate!(i);
+                                pruned += 1;
+                                if is_sst {
+                                    remove_dead_leaves!(i);
+                                }
+                            }
+                        }
+                    }
+                }
+                if cfg.max_nodes.is_some_and(|m| tree.len() >= m) {
+                    stop_reason = StopReason::MaxNodes;
+                    break;
+                }
+            }
+        }
+        observer.observe(&PlannerEvent::Finished {
+            iterations,
+            reason: stop_reason,
+        });
+        if is_sst && status.contains(&DEAD) {
+            (tree, best) = compact(&tree, &status, best);
+        }
+        PlanResult {
+            tree,
+            best,
+            first,
+            history,
+            iterations,
+            rejected_out_of_bounds,
+            rejected_integration,
+            pruned,
+            stop_reason,
+        }
+    }
+}
+
+/// The tree without its dead nodes (their descendants are dead too), and the best path's
+/// end node renumbered.
+fn compact<const NX: usize, const NU: usize>(
+    tree: &Tree<NX, NU>,
+    status: &[u8],
+    best: Option<Solution<NX, NU>>,
+) -> (Tree<NX, NU>, Option<Solution<NX, NU>>) {
+    let live = status.iter().filter(|&&s| s != DEAD).count();
+    let mut out = Tree::with_root(tree.root().x, live);
+    let mut map = vec![NONE; tree.len()];
+    map[0] = 0;
+    for (i, n) in tree.nodes().iter().enumerate().skip(1) {
+        if status[i] == DEAD {
+            continue;
+        }
+        let p = map[n.parent().expect("not the root")];
+        debug_assert_ne!(p, NONE, "a live node's parent is live");
+        map[i] = out.add_child(p as usize, n.x, n.cost, n.control) as u32;
+    }
+    let best = best.map(|mut b| {
+        b.node = map[b.node] as usize;
+        b
+    });
+    (out, best)
+}
