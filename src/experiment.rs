@@ -58,6 +58,9 @@ pub struct TrialRecord {
     pub history: Vec<planners::Improvement>,
     /// The best path polished at its own horizon, for planners with `polish = true`.
     pub polished: Option<crate::polish::Polished>,
+    /// For a nonlinear system: SCP at the best path's N warm-started from that path (a local
+    /// optimum near it; one half of the own-horizon reference, see `compare::local_ref`).
+    pub scp_from_path: Option<f64>,
 }
 
 /// One trial's start and seeds.
@@ -199,10 +202,12 @@ pub fn record<const NX: usize, const NU: usize>(
         seconds,
         history: result.history.clone(),
         polished: None,
+        scp_from_path: None,
     }
 }
 
-/// [`record`], with the best path polished (see [`crate::polish`]) when `polish` is set.
+/// [`record`], with the best path polished (see [`crate::polish`]) when `polish` is set,
+/// and for a nonlinear system the SCP reference warm-started from the path.
 #[allow(clippy::too_many_arguments)]
 pub fn record_polished<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,

@@ -89,13 +89,26 @@ fn to_rows<const NU: usize>(controls: &[SVector<f64, NU>]) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// SCP from the path's controls. TODO(scp): wire reference::solve_scp when it lands.
+/// SCP from the path's controls.
 fn scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
-    _problem: &Problem<NX, NU, S>,
-    _path: &Solution<NX, NU>,
-    _terminal: Terminal,
+    problem: &Problem<NX, NU, S>,
+    path: &Solution<NX, NU>,
+    terminal: Terminal,
 ) -> (&'static str, String, Vec<SVector<f64, NU>>) {
-    ("scp", "unavailable".into(), Vec::new())
+    let warm = reference::WarmStart::Controls(path.controls.clone());
+    match reference::solve_scp(
+        problem,
+        path.steps,
+        terminal,
+        &warm,
+        &reference::ScpOptions::default(),
+    ) {
+        Ok(s) if s.status.is_solved() && s.feasible => {
+            ("scp", s.status.name().to_string(), s.controls)
+        }
+        Ok(s) => ("scp", s.status.name().to_string(), Vec::new()),
+        Err(e) => ("scp", format!("error: {e}"), Vec::new()),
+    }
 }
 
 /// Re-simulate `controls` from `problem.x0`; the cost if the path is feasible.

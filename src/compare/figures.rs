@@ -8,17 +8,12 @@ use plots::{
 
 use super::results::TrialRow;
 use super::showcase::{PlannerRun, ShowcaseReferences};
+use viz::Axes;
 
-/// Phase-plane coordinates shown (the first two states).
-pub const PLANE: [usize; 2] = [0, 1];
-
-fn pt<const NX: usize>(x: &nalgebra::SVector<f64, NX>) -> [f64; 2] {
-    [x[PLANE[0]], x[PLANE[1]]]
-}
-
-/// The paper's Fig. 2: tree, best path and references in the phase plane.
+/// The paper's Fig. 2: tree, best path and references in the phase plane of `axes`.
 pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
+    axes: Axes,
     run: &PlannerRun<NX, NU>,
     refs: &ShowcaseReferences<NX, NU>,
 ) -> anyhow::Result<String> {
@@ -27,24 +22,35 @@ pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
     let edges = tree
         .nodes()
         .iter()
-        .filter_map(|n| n.parent().map(|p| [pt(&tree.node(p).x), pt(&n.x)]))
+        .filter_map(|n| n.parent().map(|p| axes.project_edge(&tree.node(p).x, &n.x)))
         .collect();
     let mut references = Vec::new();
     if let Some(p) = refs.pmp_ball.as_ref().filter(|p| p.status.is_solved()) {
+        let xs: Vec<nalgebra::SVector<f64, 2>> = p.samples.iter().map(|s| s.x).collect();
+        let pts = if NX == 2 {
+            // The Pontryagin samples are of the 2-state oscillator family.
+            viz::Axes::new(0, 1).with_wrap(axes.wrap).project_path(&xs)
+        } else {
+            Vec::new()
+        };
         references.push(Curve {
             name: format!(
                 "Pontryagin, goal ball (J* = {:.3})",
                 p.cost.unwrap_or(f64::NAN)
             ),
-            points: p.samples.iter().map(|s| [s.x[0], s.x[1]]).collect(),
+            points: pts,
             markers: false,
             color: None,
         });
     }
-    if let Some(q) = refs.qp_ball.as_ref().filter(|q| q.status.is_solved()) {
+    for r in refs.ball.iter().filter(|r| r.solved) {
         references.push(Curve {
-            name: format!("QP, goal ball (J* = {:.3})", q.cost.unwrap_or(f64::NAN)),
-            points: q.states.iter().map(pt).collect(),
+            name: format!(
+                "{}, goal ball (J* = {:.3})",
+                r.label(),
+                r.cost.unwrap_or(f64::NAN)
+            ),
+            points: axes.project_path(&r.states),
             markers: true,
             color: None,
         });
@@ -54,10 +60,13 @@ pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
             "tree path {} ({} steps, J = {:.3})",
             run.name, b.steps, b.cost
         ),
-        points: b.states.iter().map(pt).collect(),
+        points: axes.project_path(&b.states),
         markers: false,
         color: None,
     });
+    let (box_min, box_max) =
+        viz::problem::wrapped_box(axes, &problem.state_box.min, &problem.state_box.max);
+    let wrapped = |k: usize| if axes.wrap[k] { " (wrapped)" } else { "" };
     let plot = PhasePlot {
         title: format!(
             "{}: {} tree ({} nodes), best path and references",
@@ -65,19 +74,19 @@ pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
             run.name,
             tree.len()
         ),
-        x_label: names[PLANE[0]].to_string(),
-        y_label: names[PLANE[1]].to_string(),
+        x_label: format!("{}{}", names[axes.x], wrapped(0)),
+        y_label: format!("{}{}", names[axes.y], wrapped(1)),
         state_box: Some(Bounds {
-            x_min: problem.state_box.min[PLANE[0]],
-            x_max: problem.state_box.max[PLANE[0]],
-            y_min: problem.state_box.min[PLANE[1]],
-            y_max: problem.state_box.max[PLANE[1]],
+            x_min: box_min[0],
+            x_max: box_max[0],
+            y_min: box_min[1],
+            y_max: box_max[1],
         }),
         goal: Some(Goal {
-            center: pt(&problem.goal),
+            center: axes.project_f64(&problem.goal),
             radius: problem.goal_tol,
         }),
-        start: Some(pt(&tree.node(0).x)),
+        start: Some(axes.project_f64(&tree.node(0).x)),
         edges,
         best_path,
         references,
@@ -120,10 +129,14 @@ pub fn controls_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
             color: None,
         });
     }
-    if let Some(q) = refs.qp_ball.as_ref().filter(|q| q.status.is_solved()) {
+    for r in refs.ball.iter().filter(|r| r.solved) {
         series.push(ControlSeries {
-            name: format!("QP, goal ball (J* = {:.3})", q.cost.unwrap_or(f64::NAN)),
-            ..steps(&q.controls.iter().map(|u| u[0]).collect::<Vec<_>>())
+            name: format!(
+                "{}, goal ball (J* = {:.3})",
+                r.label(),
+                r.cost.unwrap_or(f64::NAN)
+            ),
+            ..steps(&r.controls.iter().map(|u| u[0]).collect::<Vec<_>>())
         });
     }
     let plot = ControlsPlot {

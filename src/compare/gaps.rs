@@ -7,6 +7,7 @@ use ocp::{Problem, System};
 use rayon::prelude::*;
 use reference::{QpOptions, Terminal};
 
+use super::local_ref;
 use super::results::{AnytimePoint, TrialRow};
 use crate::experiment::TrialRecord;
 
@@ -69,18 +70,21 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
         .par_iter()
         .map(|(key, n, i)| {
             let p = problem.with_start(start_of(&records[*i]));
-            let qp = reference::solve_qp(&p, *n, terminal, options)?;
+            let r = local_ref::own_naive(&p, *n)?;
             Ok((
                 (key.clone(), *n),
                 OwnQp {
-                    cost: qp.cost.filter(|_| qp.status.is_solved()),
-                    status: qp.status.name().to_string(),
+                    cost: r.cost,
+                    status: r.status,
                 },
             ))
         })
         .collect::<anyhow::Result<_>>()?;
+    // A best horizon needs the closed form of a linear system's optimum over N.
+    let linear = local_ref::ReferenceKind::of(problem).is_lower_bound();
     let best: HashMap<Vec<u64>, Best> = starts
         .par_iter()
+        .filter(|_| linear)
         .map(|(key, i)| {
             let p = problem.with_start(start_of(&records[*i]));
             let search = reference::HorizonSearch {
@@ -109,13 +113,20 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 (Some(c), Some(j)) if j > ZERO_OPTIMUM => Some(c / j),
                 _ => None,
             };
-            let qp_own = own_qp.and_then(|q| q.cost);
+            // Nonlinear: the better of SCP from the naive start and from the path.
+            let qp_own = match (own_qp.and_then(|q| q.cost), record.scp_from_path) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            };
             let qp_best = best.and_then(|b| b.cost);
             let anytime = record
                 .history
                 .iter()
                 .map(|h| {
-                    let qp = own.get(&(key.clone(), h.steps)).and_then(|q| q.cost);
+                    let mut qp = own.get(&(key.clone(), h.steps)).and_then(|q| q.cost);
+                    if Some(h.steps) == record.best_steps && Some(h.cost) == record.best_cost {
+                        qp = qp_own;
+                    }
                     AnytimePoint {
                         iteration: h.iteration,
                         seconds: h.seconds,

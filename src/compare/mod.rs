@@ -6,6 +6,7 @@ mod anytime;
 mod checks;
 mod figures;
 mod gaps;
+mod local_ref;
 mod pmp;
 mod recording;
 mod report;
@@ -81,6 +82,9 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
 ) -> Result<ExitCode> {
     let started = Instant::now();
     let mut stages = Stages(Vec::new(), started);
+    let angles = problem.system.angle_coordinates();
+    let axes = viz::Axes::new(def.plane[0], def.plane[1])
+        .with_wrap([angles[def.plane[0]], angles[def.plane[1]]]);
     let out_dir = args
         .out
         .clone()
@@ -224,34 +228,49 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 out_dir.join(&rrd_name),
             )?)
         };
-        let runs = showcase::run_planners(
-            problem,
-            &configs,
-            setup,
-            |name| {
-                recording::MaybeRecorder(
-                    rec.as_ref()
-                        .map(|r| recording::recorder(r.stream(), &p, name, problem.max_iter())),
-                )
-            },
-            |observer| {
-                if let Some(r) = observer.0 {
-                    r.finish()?;
-                }
-                Ok(())
-            },
-        )?;
+        let runs =
+            showcase::run_planners(
+                problem,
+                &configs,
+                setup,
+                |name| {
+                    recording::MaybeRecorder(rec.as_ref().map(|r| {
+                        recording::recorder(r.stream(), &p, name, problem.max_iter(), axes)
+                    }))
+                },
+                |observer| {
+                    if let Some(r) = observer.0 {
+                        r.finish()?;
+                    }
+                    Ok(())
+                },
+            )?;
         let n = runs
             .first()
             .and_then(|r| r.result.best.as_ref())
             .map(|b| b.steps)
             .context("the showcase trial has no path")?;
-        let refs = showcase::references(problem, setup.start, n)?;
+        let path = runs[0]
+            .result
+            .best
+            .as_ref()
+            .map(|b| b.controls.clone())
+            .unwrap_or_default();
+        let refs = showcase::references(problem, setup.start, n, &path)?;
         let desc = showcase::describe(exp_name, setup, &runs, &refs);
         if let Some(rec) = &rec {
-            recording::log_static(rec.stream(), &p, &refs, &showcase_markdown(def, &desc))?;
+            recording::log_static(
+                rec.stream(),
+                &p,
+                &refs,
+                &showcase_markdown(def, &desc),
+                axes,
+            )?;
         }
-        svgs.push(("phase.svg".into(), figures::phase_svg(&p, &runs[0], &refs)?));
+        svgs.push((
+            "phase.svg".into(),
+            figures::phase_svg(&p, axes, &runs[0], &refs)?,
+        ));
         svgs.push((
             "controls.svg".into(),
             figures::controls_svg(&p, &runs, &refs)?,

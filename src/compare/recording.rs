@@ -6,7 +6,7 @@ use std::collections::HashMap;
 
 use ocp::{Problem, System};
 use planners::{Observer, PlannerEvent};
-use reference::{QpOptions, Terminal};
+use reference::{QpOptions, ScpOptions, Terminal, WarmStart};
 use viz::rerun::RecordingStream;
 use viz::{Axes, TreeRecorder};
 
@@ -29,18 +29,34 @@ pub fn recorder<'a, const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &'a Problem<NX, NU, S>,
     planner: &str,
     max_iter: usize,
+    axes: Axes,
 ) -> TreeRecorder<'a> {
     let cache: RefCell<HashMap<usize, Option<f64>>> = RefCell::new(HashMap::new());
     let ball = Terminal::goal_ball(problem.goal_tol);
+    let linear = problem.system.linear_form().is_some();
     TreeRecorder::new(rec, planner, max_iter)
-        .with_axes(Axes { x: 0, y: 1 })
+        .with_axes(axes)
         .with_dt(problem.dt)
         .with_reference_cost(move |n| {
             *cache.borrow_mut().entry(n).or_insert_with(|| {
-                reference::solve_qp(problem, n, ball, QpOptions { state_box: true })
+                if linear {
+                    reference::solve_qp(problem, n, ball, QpOptions { state_box: true })
+                        .ok()
+                        .filter(|q| q.status.is_solved())
+                        .and_then(|q| q.cost)
+                } else {
+                    // Nonlinear: SCP from a naive start (a local optimum) per N.
+                    reference::solve_scp(
+                        problem,
+                        n,
+                        ball,
+                        &WarmStart::Naive,
+                        &ScpOptions::default(),
+                    )
                     .ok()
-                    .filter(|q| q.status.is_solved())
-                    .and_then(|q| q.cost)
+                    .filter(|s| s.status.is_solved() && s.feasible)
+                    .map(|s| s.cost)
+                }
             })
         })
 }
@@ -51,17 +67,23 @@ pub fn log_static<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     refs: &ShowcaseReferences<NX, NU>,
     summary_markdown: &str,
+    axes: Axes,
 ) -> anyhow::Result<()> {
-    let axes = Axes { x: 0, y: 1 };
     viz::scene::log_scene(rec, &viz::problem::scene_of(problem, axes))?;
-    if let Some(p) = &refs.pmp_ball {
-        viz::references::log_pmp(rec, "pontryagin", p, axes)?;
+    if let Some(p) = &refs.pmp_ball
+        && NX == 2
+    {
+        viz::references::log_pmp(rec, "pontryagin", p, Axes::new(0, 1).with_wrap(axes.wrap))?;
     }
-    if let Some(q) = &refs.qp_ball {
-        viz::references::log_qp(rec, "qp", q, axes)?;
+    for r in refs.ball.iter().filter(|r| r.solved) {
+        let name = match r.warm_start {
+            "" => r.solver.to_string(),
+            w => format!("{}_{w}", r.solver),
+        };
+        viz::references::log_discrete(rec, &name, &r.states, &r.controls, r.dt, axes)?;
     }
     if let Some(q) = &refs.qp_best {
-        viz::references::log_qp(rec, "qp_best_horizon", q, axes)?;
+        viz::references::log_discrete(rec, "qp_best_horizon", &q.states, &q.controls, q.dt, axes)?;
     }
     viz::scene::log_summary(rec, summary_markdown)?;
     Ok(())

@@ -4,7 +4,9 @@
 use nalgebra::SVector;
 use ocp::{Problem, System};
 use planners::{Observer, PlanResult, PlannerConfig};
-use reference::{PmpSolution, QpOptions, QpSolution, Terminal};
+use reference::{PmpSolution, QpOptions, Terminal};
+
+use super::local_ref::{self, DiscreteRef, ReferenceKind};
 
 use super::pmp::PontryaginReference;
 use super::results::{ReferenceValue, ShowcasePath, ShowcaseRun};
@@ -20,29 +22,30 @@ pub struct PlannerRun<const NX: usize, const NU: usize> {
 
 /// The references at the showcase horizon.
 pub struct ShowcaseReferences<const NX: usize, const NU: usize> {
-    /// QP with the goal ball at N.
-    pub qp_ball: Option<QpSolution<NX, NU>>,
-    /// Pontryagin with the goal ball at T = N dt.
+    /// Discrete optima with the goal ball at N: the QP (linear systems), or SCP from a naive
+    /// start and from the first planner's path (nonlinear systems).
+    pub ball: Vec<DiscreteRef<NX, NU>>,
+    /// Pontryagin with the goal ball at T = N dt, where the system has it.
     pub pmp_ball: Option<PmpSolution>,
-    /// The QP at the best horizon (goal ball).
-    pub qp_best: Option<QpSolution<NX, NU>>,
+    /// The QP at the best horizon (goal ball), for linear systems.
+    pub qp_best: Option<DiscreteRef<NX, NU>>,
     /// The table rows.
     pub values: Vec<ReferenceValue>,
 }
 
-fn qp_value<const NX: usize, const NU: usize>(
-    q: &QpSolution<NX, NU>,
+fn discrete_value<const NX: usize, const NU: usize>(
+    r: &DiscreteRef<NX, NU>,
     terminal: &str,
 ) -> ReferenceValue {
     ReferenceValue {
-        solver: "qp".into(),
+        solver: r.label(),
         terminal: terminal.into(),
-        steps: q.n_steps,
-        horizon: q.n_steps as f64 * q.dt,
-        status: q.status.name().into(),
-        cost: q.cost,
-        max_abs_control: q.status.is_solved().then_some(q.max_abs_control),
-        solve_seconds: q.solve_time,
+        steps: r.n_steps,
+        horizon: r.n_steps as f64 * r.dt,
+        status: r.status.clone(),
+        cost: r.cost,
+        max_abs_control: r.solved.then_some(r.max_abs_control),
+        solve_seconds: r.solve_time,
     }
 }
 
@@ -59,42 +62,62 @@ fn pmp_value(p: &PmpSolution, steps: usize, terminal: &str) -> ReferenceValue {
     }
 }
 
-/// Solve the references from `start` at `n` steps (and the best horizon).
+/// Solve the references from `start` at `n` steps (and the best horizon); `path` is the
+/// first planner's best path (the warm start of SCP on a nonlinear system).
 pub fn references<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     start: SVector<f64, NX>,
     n: usize,
+    path: &[SVector<f64, NU>],
 ) -> anyhow::Result<ShowcaseReferences<NX, NU>> {
     let p = problem.with_start(start);
     let ball = Terminal::goal_ball(problem.goal_tol);
-    let options = QpOptions { state_box: true };
-    let qp_ball = reference::solve_qp(&p, n, ball, options)?;
-    let qp_exact = reference::solve_qp(&p, n, Terminal::Exact, options)?;
+    let mut values = Vec::new();
+    let mut ball_refs = Vec::new();
+    let mut qp_best = None;
+    match ReferenceKind::of(problem) {
+        ReferenceKind::Qp => {
+            let exact = local_ref::qp(&p, n, Terminal::Exact)?;
+            values.push(discrete_value(&exact, "exact"));
+            ball_refs.push(local_ref::qp(&p, n, ball)?);
+            let search = reference::HorizonSearch {
+                max_qps: Some(50),
+                confirm_inactive: true,
+            };
+            let options = QpOptions { state_box: true };
+            let best = reference::best_horizon_with(&p, problem.max_iter(), ball, options, search)?;
+            if let Some(steps) = best.best_steps.filter(|_| best.status.is_solved()) {
+                let mut b = local_ref::qp(&p, steps, ball)?;
+                b.solve_time = best.wall_time;
+                qp_best = Some(b);
+            }
+        }
+        ReferenceKind::Scp => {
+            ball_refs.push(local_ref::scp(&p, n, ball, None)?);
+            if path.len() == n {
+                ball_refs.push(local_ref::scp(&p, n, ball, Some(path))?);
+            }
+        }
+    }
+    values.extend(ball_refs.iter().map(|r| discrete_value(r, "ball")));
     let t = n as f64 * problem.dt;
     let pmp_ball = S::pontryagin(&p, t, ball).transpose()?;
     let pmp_exact = S::pontryagin(&p, t, Terminal::Exact).transpose()?;
-    let search = reference::HorizonSearch {
-        max_qps: Some(50),
-        confirm_inactive: true,
-    };
-    let best = reference::best_horizon_with(&p, problem.max_iter(), ball, options, search)?;
-    let mut values = vec![qp_value(&qp_exact, "exact"), qp_value(&qp_ball, "ball")];
     if let Some(pe) = &pmp_exact {
         values.push(pmp_value(pe, n, "exact"));
     }
     if let Some(pb) = &pmp_ball {
         values.push(pmp_value(pb, n, "ball"));
     }
-    if let Some(qb) = &best.solution {
-        let mut v = qp_value(qb, "ball");
+    if let Some(qb) = &qp_best {
+        let mut v = discrete_value(qb, "ball");
         v.solver = "qp (best horizon)".into();
-        v.solve_seconds = best.wall_time;
         values.push(v);
     }
     Ok(ShowcaseReferences {
-        qp_ball: Some(qp_ball),
+        ball: ball_refs,
         pmp_ball,
-        qp_best: best.solution,
+        qp_best,
         values,
     })
 }

@@ -31,31 +31,92 @@ use crate::tree::{self, Edge};
 /// manifest) besides its edges: 100 gives a smooth animation for a file of a few hundred KB.
 pub const DEFAULT_MAX_BATCHES: usize = 100;
 
-/// Which two state coordinates span the phase plane.
+/// Which two state coordinates span the phase plane, and which of them are angles shown
+/// wrapped to (-pi, pi].
+///
+/// Points are wrapped; an edge is drawn from its wrapped parent along the true difference,
+/// and a path continues from its wrapped first point the same way, so nothing jumps across
+/// the plane at the wrap (a path may run a little past pi instead).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Axes {
     /// Index of the horizontal coordinate.
     pub x: usize,
     /// Index of the vertical coordinate.
     pub y: usize,
+    /// Whether the horizontal and the vertical coordinate are wrapped angles.
+    pub wrap: [bool; 2],
 }
 
 impl Default for Axes {
     /// Coordinates 0 and 1 (position and velocity for the oscillator).
     fn default() -> Self {
-        Self { x: 0, y: 1 }
+        Self::new(0, 1)
     }
 }
 
+/// `a` wrapped to (-pi, pi].
+fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let w = a - TAU * ((a + PI) / TAU).floor();
+    if w <= -PI { w + TAU } else { w }
+}
+
 impl Axes {
-    /// `state` projected on these axes, as viewer coordinates.
-    pub fn project<const NX: usize>(&self, state: &SVector<f64, NX>) -> [f32; 2] {
-        [state[self.x] as f32, state[self.y] as f32]
+    /// Coordinates `x` and `y`, neither wrapped.
+    pub fn new(x: usize, y: usize) -> Self {
+        Self {
+            x,
+            y,
+            wrap: [false, false],
+        }
     }
 
-    /// `state` projected on these axes, in the problem's units.
+    /// The same axes with angle wrapping per coordinate.
+    pub fn with_wrap(self, wrap: [bool; 2]) -> Self {
+        Self { wrap, ..self }
+    }
+
+    /// `state` projected on these axes, as viewer coordinates.
+    pub fn project<const NX: usize>(&self, state: &SVector<f64, NX>) -> [f32; 2] {
+        let [x, y] = self.project_f64(state);
+        [x as f32, y as f32]
+    }
+
+    /// `state` projected on these axes, in the problem's units (angles wrapped).
     pub fn project_f64<const NX: usize>(&self, state: &SVector<f64, NX>) -> [f64; 2] {
-        [state[self.x], state[self.y]]
+        let w = |v: f64, k: usize| if self.wrap[k] { wrap_angle(v) } else { v };
+        [w(state[self.x], 0), w(state[self.y], 1)]
+    }
+
+    /// The edge `from -> to`: `from` projected, `to` at `from` plus the true difference.
+    pub fn project_edge<const NX: usize>(
+        &self,
+        from: &SVector<f64, NX>,
+        to: &SVector<f64, NX>,
+    ) -> [[f64; 2]; 2] {
+        let a = self.project_f64(from);
+        let b = [
+            a[0] + (to[self.x] - from[self.x]),
+            a[1] + (to[self.y] - from[self.y]),
+        ];
+        [a, b]
+    }
+
+    /// A path: its first state projected, every later one along the true differences.
+    pub fn project_path<const NX: usize>(&self, states: &[SVector<f64, NX>]) -> Vec<[f64; 2]> {
+        let Some(first) = states.first() else {
+            return Vec::new();
+        };
+        let a = self.project_f64(first);
+        states
+            .iter()
+            .map(|x| {
+                [
+                    a[0] + (x[self.x] - first[self.x]),
+                    a[1] + (x[self.y] - first[self.y]),
+                ]
+            })
+            .collect()
     }
 
     /// An error unless both indices are below `nx`.
@@ -186,8 +247,9 @@ impl<'a> TreeRecorder<'a> {
                     self.flush()?;
                     self.pending_window = window;
                 }
+                let [a, b] = self.axes.project_edge(&parent.x, &node.x);
                 self.pending
-                    .push([self.axes.project(&parent.x), self.axes.project(&node.x)]);
+                    .push([[a[0] as f32, a[1] as f32], [b[0] as f32, b[1] as f32]]);
                 self.pending_iteration = iteration;
                 self.summary.edges += 1;
             }
@@ -227,10 +289,11 @@ impl<'a> TreeRecorder<'a> {
         iteration: usize,
         solution: &Solution<NX, NU>,
     ) -> Result<(), VizError> {
-        let strip = solution
-            .states
-            .iter()
-            .map(|x| self.axes.project(x))
+        let strip = self
+            .axes
+            .project_path(&solution.states)
+            .into_iter()
+            .map(|[x, y]| [x as f32, y as f32])
             .collect();
         tree::log_best_path_f32(self.rec, &self.planner, iteration as u64, strip)?;
         self.log_cost_and_gap(iteration, solution.steps, solution.cost)?;

@@ -22,11 +22,8 @@ pub fn log_pmp(
         return Ok(false);
     }
     axes.check(2)?;
-    let states: Vec<[f64; 2]> = solution
-        .samples
-        .iter()
-        .map(|s| axes.project_f64(&s.x))
-        .collect();
+    let xs: Vec<nalgebra::SVector<f64, 2>> = solution.samples.iter().map(|s| s.x).collect();
+    let states = axes.project_path(&xs);
     crate::scene::log_reference_trajectory(rec, name, &states)?;
     let u: Vec<(f64, f64)> = solution.samples.iter().map(|s| (s.t, s.u)).collect();
     log_control_series(rec, name, &u, Interpolation::Linear)?;
@@ -41,19 +38,35 @@ pub fn log_qp<const NX: usize, const NU: usize>(
     solution: &QpSolution<NX, NU>,
     axes: Axes,
 ) -> Result<bool, VizError> {
-    if solution.states.is_empty() {
+    log_discrete(
+        rec,
+        name,
+        &solution.states,
+        &solution.controls,
+        solution.dt,
+        axes,
+    )
+}
+
+/// `phase/reference/<name>` and `control/<name>` (piecewise constant over `dt`) of any
+/// discrete-time reference (QP, SCP): states x_0..x_N and controls u_0..u_{N-1}; returns
+/// whether anything was logged (nothing for an empty trajectory).
+pub fn log_discrete<const NX: usize, const NU: usize>(
+    rec: &RecordingStream,
+    name: &str,
+    states: &[nalgebra::SVector<f64, NX>],
+    controls: &[nalgebra::SVector<f64, NU>],
+    dt: f64,
+    axes: Axes,
+) -> Result<bool, VizError> {
+    if states.is_empty() {
         return Ok(false);
     }
     axes.check(NX)?;
-    let states: Vec<[f64; 2]> = solution
-        .states
-        .iter()
-        .map(|x| axes.project_f64(x))
-        .collect();
-    crate::scene::log_reference_trajectory(rec, name, &states)?;
-    let dt = solution.dt;
+    let points = axes.project_path(states);
+    crate::scene::log_reference_trajectory(rec, name, &points)?;
     for k in 0..NU {
-        let u: Vec<f64> = solution.controls.iter().map(|c| c[k]).collect();
+        let u: Vec<f64> = controls.iter().map(|c| c[k]).collect();
         if NU == 1 {
             log_control_series(rec, name, &zoh_samples(dt, &u), Interpolation::StepAfter)?;
         } else {

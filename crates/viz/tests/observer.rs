@@ -276,7 +276,7 @@ fn axes_outside_the_state_are_reported_and_log_nothing() {
     let target = dir.join("osc.rrd");
     let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
     let mut recorder =
-        viz::TreeRecorder::new(rec.stream(), "paper", 100).with_axes(Axes { x: 0, y: 2 });
+        viz::TreeRecorder::new(rec.stream(), "paper", 100).with_axes(Axes::new(0, 2));
     planners::plan(&problem, &PlannerConfig::paper(100), 1, &mut recorder).expect("plan");
     let err = recorder.finish().expect_err("axis 2 of a 2-D state");
     assert!(matches!(err, VizError::InvalidInput { .. }), "{err}");

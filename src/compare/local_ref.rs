@@ -1,0 +1,145 @@
+//! The reference at a path's own horizon N, for any system: the QP for a linear system (its
+//! optimum at N is global — a true lower bound on every path of N steps), sequential convex
+//! programming otherwise (a local optimum: the best of the runs from a naive start and from
+//! the planner's own path, so not a lower bound — a ratio below 1 means the planner found a
+//! better local optimum than SCP).
+
+use nalgebra::SVector;
+use ocp::{Problem, System};
+use reference::{QpOptions, ScpOptions, Terminal, WarmStart};
+
+/// Which solver gives the own-horizon reference of a problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReferenceKind {
+    /// The QP on the exact zero-order hold (linear systems): a global optimum.
+    Qp,
+    /// SCP (nonlinear systems): a local optimum.
+    Scp,
+}
+
+impl ReferenceKind {
+    /// The solver for `problem`'s system.
+    pub fn of<const NX: usize, const NU: usize, S: System<NX, NU>>(
+        problem: &Problem<NX, NU, S>,
+    ) -> Self {
+        if problem.system.linear_form().is_some() {
+            Self::Qp
+        } else {
+            Self::Scp
+        }
+    }
+
+    /// `qp` or `scp`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Qp => "qp",
+            Self::Scp => "scp",
+        }
+    }
+
+    /// Whether the reference bounds every path of the same N from below.
+    pub fn is_lower_bound(self) -> bool {
+        self == Self::Qp
+    }
+}
+
+/// A reference trajectory over N steps of dt (QP or SCP).
+#[derive(Debug, Clone)]
+pub struct DiscreteRef<const NX: usize, const NU: usize> {
+    /// `qp` or `scp`.
+    pub solver: &'static str,
+    /// How it was started (`naive`, `path`) for SCP; empty for the QP.
+    pub warm_start: &'static str,
+    /// Solver status name.
+    pub status: String,
+    /// Whether a usable optimum came out.
+    pub solved: bool,
+    /// J (re-simulated for SCP).
+    pub cost: Option<f64>,
+    /// x_0..x_N.
+    pub states: Vec<SVector<f64, NX>>,
+    /// u_0..u_{N-1}.
+    pub controls: Vec<SVector<f64, NU>>,
+    /// Steps N.
+    pub n_steps: usize,
+    /// dt.
+    pub dt: f64,
+    /// max |u|.
+    pub max_abs_control: f64,
+    /// Solve time (s).
+    pub solve_time: f64,
+}
+
+impl<const NX: usize, const NU: usize> DiscreteRef<NX, NU> {
+    /// The legend and table label, e.g. `qp` or `scp (from path)`.
+    pub fn label(&self) -> String {
+        if self.warm_start.is_empty() {
+            self.solver.to_string()
+        } else {
+            format!("{} (from {})", self.solver, self.warm_start)
+        }
+    }
+}
+
+/// The QP at `n` steps from `problem.x0`.
+pub fn qp<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n: usize,
+    terminal: Terminal,
+) -> anyhow::Result<DiscreteRef<NX, NU>> {
+    let q = reference::solve_qp(problem, n, terminal, QpOptions { state_box: true })?;
+    let solved = q.status.is_solved();
+    Ok(DiscreteRef {
+        solver: "qp",
+        warm_start: "",
+        status: q.status.name().to_string(),
+        solved,
+        cost: q.cost.filter(|_| solved),
+        states: q.states,
+        controls: q.controls,
+        n_steps: n,
+        dt: q.dt,
+        max_abs_control: q.max_abs_control,
+        solve_time: q.solve_time,
+    })
+}
+
+/// SCP at `n` steps from `problem.x0`, from a naive start or from `controls` (a path).
+pub fn scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n: usize,
+    terminal: Terminal,
+    controls: Option<&[SVector<f64, NU>]>,
+) -> anyhow::Result<DiscreteRef<NX, NU>> {
+    let warm = match controls {
+        Some(c) => WarmStart::Controls(c.to_vec()),
+        None => WarmStart::Naive,
+    };
+    let s = reference::solve_scp(problem, n, terminal, &warm, &ScpOptions::default())?;
+    let solved = s.status.is_solved() && s.feasible;
+    Ok(DiscreteRef {
+        solver: "scp",
+        warm_start: if controls.is_some() { "path" } else { "naive" },
+        status: s.status.name().to_string(),
+        solved,
+        cost: solved.then_some(s.cost),
+        states: s.states,
+        controls: s.controls,
+        n_steps: n,
+        dt: s.dt,
+        max_abs_control: s.max_abs_control,
+        solve_time: s.solve_time,
+    })
+}
+
+/// The own-horizon reference from a naive start: the QP, or SCP from zero controls.
+pub fn own_naive<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n: usize,
+) -> anyhow::Result<DiscreteRef<NX, NU>> {
+    let ball = Terminal::goal_ball(problem.goal_tol);
+    match ReferenceKind::of(problem) {
+        ReferenceKind::Qp => qp(problem, n, ball),
+        ReferenceKind::Scp => scp(problem, n, ball, None),
+    }
+}
