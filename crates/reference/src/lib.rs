@@ -49,13 +49,13 @@ pub mod shooting;
 pub mod status;
 pub mod terminal;
 
+pub use discretize::{JacobianSource, Linearizer};
 pub use error::ReferenceError;
 pub use horizon::{
     BestHorizon, HorizonCheck, HorizonSearch, QpCache, best_horizon, best_horizon_with,
     unconstrained_costs,
 };
 pub use pontryagin::{PmpMethod, PmpOptions, PmpSample, PmpSolution, solve_pmp, solve_pmp_with};
-pub use discretize::{JacobianSource, Linearizer};
 pub use qp::{Formulation, QpOptions, QpSolution, solve_qp};
 pub use scp::{ScpOptions, ScpSolution, ScpStep, WarmStart, WarmStartKind, solve_scp};
 pub use status::Status;

@@ -234,26 +234,26 @@ fn rollout<const NX: usize, const NU: usize, S: System<NX, NU>>(
 }
 
 /// A conic program in Clarabel's form: min 1/2 z^T P z + q^T z, A z + s = b, s in cones.
-struct Program {
-    p: CscMatrix<f64>,
-    q: Vec<f64>,
-    a: CscMatrix<f64>,
-    b: Vec<f64>,
-    cones: Vec<SupportedConeT<f64>>,
+pub(crate) struct Program {
+    pub(crate) p: CscMatrix<f64>,
+    pub(crate) q: Vec<f64>,
+    pub(crate) a: CscMatrix<f64>,
+    pub(crate) b: Vec<f64>,
+    pub(crate) cones: Vec<SupportedConeT<f64>>,
 }
 
 /// Rows of A (as triplets) and b, appended cone by cone.
 #[derive(Default)]
-struct Rows {
-    i: Vec<usize>,
-    j: Vec<usize>,
-    v: Vec<f64>,
-    b: Vec<f64>,
+pub(crate) struct Rows {
+    pub(crate) i: Vec<usize>,
+    pub(crate) j: Vec<usize>,
+    pub(crate) v: Vec<f64>,
+    pub(crate) b: Vec<f64>,
 }
 
 impl Rows {
     /// Append a row with entries (column, value) and right-hand side `rhs`.
-    fn push(&mut self, entries: impl IntoIterator<Item = (usize, f64)>, rhs: f64) {
+    pub(crate) fn push(&mut self, entries: impl IntoIterator<Item = (usize, f64)>, rhs: f64) {
         let r = self.b.len();
         for (c, v) in entries {
             if v != 0.0 {
@@ -265,7 +265,7 @@ impl Rows {
         self.b.push(rhs);
     }
 
-    fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.b.len()
     }
 }
@@ -437,14 +437,14 @@ fn sparse_program<const NX: usize, const NU: usize, S: System<NX, NU>>(
 }
 
 /// What one Clarabel solve returned.
-struct ClarabelRun {
-    status: SolverStatus,
-    x: Vec<f64>,
-    solve_time: f64,
-    iterations: u32,
+pub(crate) struct ClarabelRun {
+    pub(crate) status: SolverStatus,
+    pub(crate) x: Vec<f64>,
+    pub(crate) solve_time: f64,
+    pub(crate) iterations: u32,
 }
 
-fn run(program: &Program) -> Result<ClarabelRun, ReferenceError> {
+pub(crate) fn run(program: &Program) -> Result<ClarabelRun, ReferenceError> {
     let settings = DefaultSettings {
         verbose: false,
         tol_gap_abs: QP_TOLERANCE,
@@ -528,7 +528,7 @@ impl<const NX: usize, const NU: usize> QpData<NX, NU> {
     }
 }
 
-fn map_status(s: SolverStatus) -> Status {
+pub(crate) fn map_status(s: SolverStatus) -> Status {
     match s {
         SolverStatus::Solved => Status::Solved,
         SolverStatus::AlmostSolved => Status::SolvedInaccurate,

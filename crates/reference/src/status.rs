@@ -22,6 +22,9 @@ pub enum Status {
     NotConverged,
     /// The solver stopped on a numerical error or for lack of progress.
     NumericalError,
+    /// A local method (SCP) converged to a stationary point of its merit at which the
+    /// constraints are violated: no feasible point nearby, but not a proof of infeasibility.
+    LocallyInfeasible,
 }
 
 impl Status {
@@ -44,6 +47,7 @@ impl Status {
             Self::InfeasibleInaccurate => "infeasible_inaccurate",
             Self::NotConverged => "not_converged",
             Self::NumericalError => "numerical_error",
+            Self::LocallyInfeasible => "locally_infeasible",
         }
     }
 }
