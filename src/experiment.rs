@@ -219,11 +219,26 @@ pub fn record_polished<const NX: usize, const NU: usize, S: System<NX, NU>>(
     seconds: f64,
 ) -> TrialRecord {
     let mut r = record(experiment, planner, setup, result, seconds);
-    if polish && let Some(best) = &result.best {
-        r.polished = Some(crate::polish::polish(
-            &problem.with_start(setup.start),
-            best,
-        ));
+    let Some(best) = &result.best else { return r };
+    let p = problem.with_start(setup.start);
+    if polish {
+        r.polished = Some(crate::polish::polish(&p, best));
+    }
+    if p.system.linear_form().is_none() {
+        r.scp_from_path = match &r.polished {
+            // The polish of a nonlinear path is this very SCP run.
+            Some(x) if x.solver == "scp" && x.accepted => Some(x.cost),
+            _ => reference::solve_scp(
+                &p,
+                best.steps,
+                reference::Terminal::goal_ball(p.goal_tol),
+                &reference::WarmStart::Controls(best.controls.clone()),
+                &reference::ScpOptions::default(),
+            )
+            .ok()
+            .filter(|s| s.status.is_solved() && s.feasible)
+            .map(|s| s.cost),
+        };
     }
     r
 }

@@ -225,6 +225,7 @@ mod tests {
                 seconds: 1.0,
                 history: Vec::new(),
                 polished: None,
+                scp_from_path: None,
             },
             qp_own: None,
             qp_own_status: None,
@@ -245,6 +246,7 @@ mod tests {
                 })
                 .collect(),
             polish_gap: None,
+            ref_naive: None,
         }
     }
 

@@ -142,6 +142,7 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 _ => None,
             };
             TrialRow {
+                ref_naive: own_qp.and_then(|q| q.cost),
                 anytime,
                 polish_gap,
                 qp_own,

@@ -138,7 +138,15 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         iterations.dedup();
         let planners = experiment_planners(def, exp)
             .iter()
-            .map(|name| planner_result(exp_name, name, &exp_rows, &iterations))
+            .map(|name| {
+                planner_result(
+                    exp_name,
+                    name,
+                    &exp_rows,
+                    &iterations,
+                    local_ref::ReferenceKind::of(problem).name(),
+                )
+            })
             .collect();
         experiments.push(ExperimentResult {
             name: exp_name.clone(),
@@ -395,6 +403,7 @@ fn planner_result(
     planner: &str,
     rows: &[TrialRow],
     checkpoints: &[u64],
+    reference_name: &str,
 ) -> PlannerResult {
     let mine: Vec<&TrialRow> = rows
         .iter()
@@ -405,6 +414,13 @@ fn planner_result(
         Summary::of(&mine.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
     };
     let polish = polish_summary(&mine);
+    let scp_cmp = |f: fn(f64, f64) -> bool| {
+        mine.iter()
+            .filter(
+                |r| matches!((r.ref_naive, r.record.scp_from_path), (Some(a), Some(b)) if f(a, b)),
+            )
+            .count()
+    };
     PlannerResult {
         checkpoints: checkpoints
             .iter()
@@ -419,14 +435,21 @@ fn planner_result(
                 .iter()
                 .filter(|r| r.record.success && r.qp_own.is_none())
                 .count(),
-            best_unresolved: mine
-                .iter()
-                .filter(|r| r.record.success && r.qp_best.is_none())
-                .count(),
+            best_unresolved: if reference_name == "qp" {
+                mine.iter()
+                    .filter(|r| r.record.success && r.qp_best.is_none())
+                    .count()
+            } else {
+                0
+            },
             zero_optimum: mine
                 .iter()
                 .filter(|r| r.qp_own.is_some_and(|j| j <= gaps::ZERO_OPTIMUM))
                 .count(),
+            reference: reference_name.to_string(),
+            scp_same_optimum: scp_cmp(|a, b| (a - b).abs() <= 1e-6 * a.abs().max(b.abs())),
+            scp_path_lower: scp_cmp(|naive, path| path < naive * (1.0 - 1e-6)),
+            scp_naive_lower: scp_cmp(|naive, path| naive < path * (1.0 - 1e-6)),
             best_zero_optimum: mine
                 .iter()
                 .filter(|r| r.record.success && r.qp_best.is_some_and(|j| j <= gaps::ZERO_OPTIMUM))

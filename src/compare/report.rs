@@ -79,6 +79,8 @@ pub const CSV_HEADER: &[&str] = &[
     "best_horizon_steps",
     "qp_best_cost",
     "ratio_best",
+    "ref_naive_cost",
+    "ref_path_cost",
     "plan_seconds",
     "polish_solver",
     "polish_status",
@@ -155,6 +157,8 @@ pub fn trials_csv(rows: &[TrialRow]) -> anyhow::Result<Vec<u8>> {
             cell(row.best_horizon_steps),
             cell(row.qp_best),
             cell(row.ratio_best),
+            cell(row.ref_naive),
+            cell(r.scp_from_path),
             format!("{:.6}", r.seconds),
             cell(r.polished.as_ref().map(|p| p.solver)),
             cell(r.polished.as_ref().map(|p| p.status.clone())),
@@ -241,14 +245,50 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
         }
     }
 
-    let _ = writeln!(md, "\n## Gaps to the QP optimum\n");
-    let _ = writeln!(
-        md,
-        "ratio = J_tree / J*_QP from the same start, with the same dt, goal ball and bounds. \
-         *Own horizon*: the QP over the path's own N steps — a true lower bound, so every \
-         ratio is >= 1 up to integration error. *Best horizon*: the QP at the N* <= max_iter \
-         that minimises J*; a planner that keeps its paths short is far from it.\n"
-    );
+    let scp = s
+        .experiments
+        .iter()
+        .flat_map(|e| &e.planners)
+        .any(|p| p.gaps.reference == "scp");
+    if scp {
+        let _ = writeln!(md, "\n## Gaps to the SCP local optimum\n");
+        let _ = writeln!(
+            md,
+            "The system is nonlinear: the reference at a path's own N steps is sequential convex \
+             programming (Clarabel, trust region) from the same start, with the same dt, \
+             integrator, goal ball and bounds — the better of two runs, one from a naive start \
+             (zero controls) and one warm-started from the planner's path. It is a local \
+             optimum, not a lower bound: a ratio below 1 would mean the planner found a better \
+             one. There is no best-horizon reference for a nonlinear system (its row is empty).\n"
+        );
+        for e in &s.experiments {
+            for p in &e.planners {
+                let g = &p.gaps;
+                let _ = writeln!(
+                    md,
+                    "- {} / {}: both warm starts solved in {} trials: the same optimum in {}, the \
+                     path's lower in {}, the naive start's lower in {} (trials.csv: \
+                     `ref_naive_cost`, `ref_path_cost`).",
+                    e.name,
+                    p.summary.planner,
+                    g.scp_same_optimum + g.scp_path_lower + g.scp_naive_lower,
+                    g.scp_same_optimum,
+                    g.scp_path_lower,
+                    g.scp_naive_lower
+                );
+            }
+        }
+        let _ = writeln!(md);
+    } else {
+        let _ = writeln!(md, "\n## Gaps to the QP optimum\n");
+        let _ = writeln!(
+            md,
+            "ratio = J_tree / J*_QP from the same start, with the same dt, goal ball and bounds. \
+             *Own horizon*: the QP over the path's own N steps — a true lower bound, so every \
+             ratio is >= 1 up to integration error. *Best horizon*: the QP at the N* <= max_iter \
+             that minimises J*; a planner that keeps its paths short is far from it.\n"
+        );
+    }
     let _ = writeln!(
         md,
         "| experiment | planner | horizon | median | q1 | q3 | min | max | n |"

@@ -24,6 +24,8 @@ pub struct TrialRow {
     pub qp_best: Option<f64>,
     /// J_tree / J*_QP(N*).
     pub ratio_best: Option<f64>,
+    /// The own-horizon optimum from the naive start alone (the QP, or SCP from zero controls).
+    pub ref_naive: Option<f64>,
     /// The anytime curve: every improvement with its own-horizon optimum and ratio.
     pub anytime: Vec<AnytimePoint>,
     /// |J_polished - J*_QP(N)| / J*_QP(N), for polished planners.
@@ -64,6 +66,16 @@ pub struct GapSummary {
     pub zero_optimum: usize,
     /// Successful trials whose best-horizon optimum is zero to solver precision.
     pub best_zero_optimum: usize,
+    /// The own-horizon reference solver: `qp` (a global optimum, a lower bound) or `scp`
+    /// (the better of two local optima: from a naive start and from the path).
+    pub reference: String,
+    /// SCP only: trials where both warm starts solved and reached the same optimum (within
+    /// 1e-6 relative), where the path's was lower, and where the naive one was lower.
+    pub scp_same_optimum: usize,
+    /// See `scp_same_optimum`.
+    pub scp_path_lower: usize,
+    /// See `scp_same_optimum`.
+    pub scp_naive_lower: usize,
 }
 
 /// What polishing did for one planner in one experiment.
