@@ -25,9 +25,12 @@ pub enum TerminalArg {
 pub enum SolverArg {
     /// Pontryagin (closed form, or costate shooting when the bound is active).
     Pmp,
-    /// The Clarabel QP on the exact zero-order-hold discretisation.
+    /// The Clarabel QP on the exact zero-order-hold discretisation (linear systems).
     Qp,
-    /// Both.
+    /// Sequential convex programming from a naive start (zero controls); any system.
+    Scp,
+    /// Every solver that applies: Pontryagin where the system has it, the QP for a linear
+    /// system, SCP for a nonlinear one.
     All,
 }
 
@@ -115,7 +118,33 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 None => {}
             }
         }
-        if matches!(args.solver, SolverArg::Qp | SolverArg::All) {
+        let linear = problem.system.linear_form().is_some();
+        if args.solver == SolverArg::Qp && !linear {
+            bail!(
+                "{}: system `{}` is nonlinear, so it has no QP reference; use --solver scp",
+                def.file.display(),
+                problem.system.name()
+            );
+        }
+        if args.solver == SolverArg::Scp || (args.solver == SolverArg::All && !linear) {
+            let s = reference::solve_scp(
+                problem,
+                n,
+                terminal,
+                &reference::WarmStart::Naive,
+                &reference::ScpOptions::default(),
+            )?;
+            rows.push(Row {
+                solver: "scp (naive start)".into(),
+                status: s.status.name().into(),
+                steps: Some(n),
+                horizon: n as f64 * problem.dt,
+                cost: (s.status.is_solved() && s.feasible).then_some(s.cost),
+                max_abs_control: s.status.is_solved().then_some(s.max_abs_control),
+                solve_seconds: s.solve_time,
+            });
+        }
+        if linear && matches!(args.solver, SolverArg::Qp | SolverArg::All) {
             let q = reference::solve_qp(problem, n, terminal, QpOptions { state_box: true })?;
             rows.push(Row {
                 solver: "qp".into(),
@@ -129,6 +158,13 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         }
     }
     if args.best_horizon {
+        if problem.system.linear_form().is_none() {
+            bail!(
+                "{}: --best-horizon needs a linear system (the closed form of J*(N)); `{}` is nonlinear",
+                def.file.display(),
+                problem.system.name()
+            );
+        }
         let b = reference::best_horizon(
             problem,
             problem.max_iter(),
