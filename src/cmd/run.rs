@@ -7,7 +7,7 @@ use clap::Args;
 use ocp::{Problem, ProblemDefinition, System, with_problem};
 use serde::Serialize;
 
-use crate::experiment::{TrialSetup, planner_config, record, run_trial};
+use crate::experiment::{TrialSetup, planner_config, run_trial};
 
 /// Arguments of `run`.
 #[derive(Debug, Args)]
@@ -59,7 +59,9 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         start: problem.x0,
     };
     let (result, seconds) = run_trial(problem, &config, &setup)?;
-    let rec = record("run", &name, &setup, &result, seconds);
+    let polish = crate::experiment::planner_polishes(def, &name);
+    let rec =
+        crate::experiment::record_polished(problem, "run", &name, polish, &setup, &result, seconds);
     if args.json {
         let out = RunOutput {
             problem: &def.name,
@@ -108,6 +110,19 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 }
             }
             None => println!("success: no"),
+        }
+        if let Some(p) = &rec.polished {
+            match &p.rejected_because {
+                None => println!(
+                    "polished ({}, {}): J = {:.6} (raw {:.4}), same {} steps",
+                    p.solver,
+                    p.status,
+                    p.cost,
+                    p.raw_cost,
+                    p.controls.len()
+                ),
+                Some(why) => println!("polish ({}) not accepted: {why}", p.solver),
+            }
         }
         println!(
             "{} iterations, {} nodes, stopped: {:?}, {:.3} ms",
