@@ -17,12 +17,15 @@
 //!                                                              for [`Terminal::Exact`]).
 //!
 //! **The state box and the terminal condition are soft** (an exact L1 / Euclidean penalty
-//! with weight w = [`ScpOptions::penalty`]): the convex program is then always feasible, and
+//! with weight w, initially [`ScpOptions::penalty`]): the convex program is then always
+//! feasible, and
 //! its objective is exactly the first-order model of the nonlinear merit below, so the ratio
 //! test compares like with like. For w above the constraints' multipliers the minimisers of
 //! the penalised and of the hard-constrained problem coincide (exact penalty), which is why
-//! SCP reproduces [`crate::solve_qp`] on linear systems. The virtual controls ν_k (L1 weight
-//! w_ν = [`ScpOptions::virtual_penalty`]) keep the linearised dynamics satisfiable whatever
+//! SCP reproduces [`crate::solve_qp`] on linear systems. Should SCP converge to an infeasible
+//! point, w is multiplied by 10 (up to [`ScpOptions::max_penalty`]) and the iteration goes on,
+//! in case w was below the multipliers. The virtual controls ν_k (L1 weight
+//! w_ν = [`ScpOptions::virtual_penalty_ratio`] w) keep the linearised dynamics satisfiable whatever
 //! the data; they are a safeguard only, and the step's largest |ν| is recorded
 //! ([`ScpStep::max_virtual`]; 0 to solver precision in every test).
 //!
@@ -105,11 +108,14 @@ impl WarmStartKind {
 pub struct ScpOptions {
     /// Maximum number of convex subproblems.
     pub max_iterations: usize,
-    /// Exact-penalty weight w on the terminal excess and the state-box violation (> 0; must
-    /// exceed the constraints' multipliers for the penalty to be exact).
+    /// Initial exact-penalty weight w on the terminal excess and the state-box violation
+    /// (> 0; must exceed the constraints' multipliers for the penalty to be exact).
     pub penalty: f64,
-    /// L1 weight w_ν on the virtual controls (>= `penalty`).
-    pub virtual_penalty: f64,
+    /// When SCP converges to an infeasible point, w is multiplied by 10 while it stays at
+    /// most this (>= `penalty`); only then is the result [`Status::LocallyInfeasible`].
+    pub max_penalty: f64,
+    /// L1 weight of the virtual controls as a multiple of w (>= 1).
+    pub virtual_penalty_ratio: f64,
     /// Initial trust-region radius Δ_0, as a fraction of the widest control range
     /// max_i (u_max,i - u_min,i).
     pub trust_region: f64,
@@ -138,9 +144,10 @@ pub struct ScpOptions {
 impl Default for ScpOptions {
     fn default() -> Self {
         Self {
-            max_iterations: 100,
-            penalty: 1e3,
-            virtual_penalty: 1e4,
+            max_iterations: 300,
+            penalty: 1e2,
+            max_penalty: 1e6,
+            virtual_penalty_ratio: 10.0,
             trust_region: 0.25,
             min_trust_region: 1e-10,
             optimality_tol: 1e-9,
@@ -159,6 +166,8 @@ impl Default for ScpOptions {
 pub struct ScpStep {
     /// Merit φ(ū) of the iterate the subproblem was built at.
     pub merit: f64,
+    /// The penalty weight w of φ and of the subproblem.
+    pub penalty: f64,
     /// Trust-region radius Δ of the subproblem.
     pub trust_region: f64,
     /// Clarabel's status of the subproblem, verbatim.
@@ -215,8 +224,11 @@ pub struct ScpSolution<const NX: usize, const NU: usize> {
     pub max_abs_control: f64,
     /// Convex subproblems solved.
     pub iterations: usize,
-    /// φ of the current iterate: \[0\] the warm start, \[i\] after iteration i.
+    /// φ of the current iterate: \[0\] the warm start, \[i\] after iteration i (with the
+    /// penalty of iteration i: φ jumps up where w was raised, see [`ScpStep::penalty`]).
     pub merit: Vec<f64>,
+    /// The final penalty weight w.
+    pub penalty: f64,
     /// Every iteration in detail.
     pub history: Vec<ScpStep>,
     /// Which warm start was used.
@@ -265,13 +277,14 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
     let propagator = problem
         .propagator()
         .map_err(|e| ReferenceError::NotLinear(e.0))?;
-    let ctx = Context {
+    let mut ctx = Context {
         problem,
         propagator: &propagator,
         terminal,
         options,
         weights,
         n: n_steps,
+        penalty: options.penalty,
     };
 
     let initial = match warm_start {
@@ -312,6 +325,7 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
     for _ in 0..options.max_iterations {
         let mut step = ScpStep {
             merit: current.merit,
+            penalty: ctx.penalty,
             trust_region: delta,
             solver_status: String::new(),
             predicted: f64::NAN,
@@ -407,6 +421,16 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 None => delta *= REJECT_SHRINK,
             }
         }
+        if converged && !current.feasible && 10.0 * ctx.penalty <= options.max_penalty {
+            // Converged to an infeasible point: raise w (in case it was below the
+            // multipliers) and go on from the same controls.
+            converged = false;
+            ctx.penalty *= 10.0;
+            current = ctx
+                .iterate(current.controls.clone())
+                .expect("the current controls re-simulated before");
+            step.accepted = true;
+        }
         if step.accepted {
             if current.feasible
                 && best_feasible
@@ -458,6 +482,7 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
         controls: returned.controls,
         states: returned.states,
         iterations: history.len(),
+        penalty: ctx.penalty,
         merit,
         history,
         warm_start: warm_start.kind(),
@@ -530,7 +555,10 @@ fn validate<const NX: usize, const NU: usize, S: System<NX, NU>>(
     }
     let positive = |v: f64| v.is_finite() && v > 0.0;
     if !(positive(options.penalty)
-        && positive(options.virtual_penalty)
+        && options.max_penalty.is_finite()
+        && options.max_penalty >= options.penalty
+        && options.virtual_penalty_ratio.is_finite()
+        && options.virtual_penalty_ratio >= 1.0
         && positive(options.trust_region)
         && options.min_trust_region.is_finite()
         && options.min_trust_region >= 0.0
@@ -570,6 +598,8 @@ struct Context<'a, const NX: usize, const NU: usize, S: System<NX, NU>> {
     options: &'a ScpOptions,
     weights: SVector<f64, NU>,
     n: usize,
+    /// The current exact-penalty weight w.
+    penalty: f64,
 }
 
 /// The linearised step k: x_{k+1} = A x_k + B u_k + c.
@@ -577,6 +607,10 @@ type StepModel<const NX: usize, const NU: usize> =
     (SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>, SVector<f64, NX>);
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S> {
+    fn virtual_penalty(&self) -> f64 {
+        self.options.virtual_penalty_ratio * self.penalty
+    }
+
     fn clip(&self, u: &SVector<f64, NU>) -> SVector<f64, NU> {
         let b = &self.problem.control_box;
         SVector::from_fn(|i, _| u[i].clamp(b.min[i], b.max[i]))
@@ -608,7 +642,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
                 }
             }
         }
-        let violation = self.options.penalty * (excess + sum);
+        let violation = self.penalty * (excess + sum);
         let tol = self.options.feasibility_tol;
         Some(Iterate {
             merit: cost + violation,
@@ -647,9 +681,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
             .map(|k| SVector::from_fn(|i, _| z[l.u(k, i)]))
             .collect();
         let value = self.energy(&controls)
-            + self.options.penalty
-                * (z[l.t()] + pairs().map(|(k, i)| z[l.slack(k + 1, i)]).sum::<f64>())
-            + self.options.virtual_penalty
+            + self.penalty * (z[l.t()] + pairs().map(|(k, i)| z[l.slack(k + 1, i)]).sum::<f64>())
+            + self.virtual_penalty()
                 * pairs()
                     .map(|(k, i)| z[l.nu_plus(k, i)] + z[l.nu_minus(k, i)])
                     .sum::<f64>();
@@ -755,12 +788,12 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
         let mut q = vec![0.0; l.len()];
         for k in 0..n {
             for i in 0..NX {
-                q[l.nu_plus(k, i)] = self.options.virtual_penalty;
-                q[l.nu_minus(k, i)] = self.options.virtual_penalty;
-                q[l.slack(k + 1, i)] = self.options.penalty;
+                q[l.nu_plus(k, i)] = self.virtual_penalty();
+                q[l.nu_minus(k, i)] = self.virtual_penalty();
+                q[l.slack(k + 1, i)] = self.penalty;
             }
         }
-        q[l.t()] = self.options.penalty;
+        q[l.t()] = self.penalty;
         Program {
             p: CscMatrix::new_from_triplets(l.len(), l.len(), idx.clone(), idx, vals),
             q,

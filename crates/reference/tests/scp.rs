@@ -124,9 +124,17 @@ fn assert_resimulates_feasibly<const NX: usize, const NU: usize, S: System<NX, N
     let d = (sol.states[sol.n_steps] - p.goal).norm();
     assert_eq!(d, sol.terminal_distance);
     assert!(d <= sol.terminal.radius() + 1e-6, "terminal distance {d}");
-    // Accepted steps never increase the merit.
-    for w in sol.merit.windows(2) {
-        assert!(w[1] <= w[0], "merit increased: {:?}", sol.merit);
+    // Accepted steps never increase the merit (at a fixed penalty weight).
+    assert_eq!(sol.merit.len(), sol.history.len() + 1);
+    for (i, h) in sol.history.iter().enumerate() {
+        let after = sol.history.get(i + 1).map_or(sol.penalty, |n| n.penalty);
+        if after == h.penalty {
+            assert!(
+                sol.merit[i + 1] <= sol.merit[i],
+                "merit increased: {:?}",
+                sol.merit
+            );
+        }
     }
 }
 
@@ -457,4 +465,62 @@ fn discrete_jacobians_match_finite_differences_of_the_propagator() {
     let (ap, bp) = propagator_jacobians(&q, &Vector2::new(0.3, -0.2), &Vector1::new(1.0), 1e-5);
     assert!((a - ap).amax() < 1e-8 && (b - bp).amax() < 1e-8);
     assert!((a - zoh.ad).amax() < 1e-6 && (b - zoh.bd).amax() < 1e-6);
+}
+
+#[test]
+fn a_penalty_below_the_multipliers_is_raised() {
+    // w = 0.01 is far below the terminal multiplier (about 1): the penalised optimum misses
+    // the goal, SCP raises w by 10 until the penalty is exact and lands on the QP optimum.
+    let p = paper_problem();
+    let options = ScpOptions {
+        penalty: 0.01,
+        ..ScpOptions::default()
+    };
+    let qp = solve_qp(&p, 18, Terminal::Exact, QpOptions::default()).unwrap();
+    let sol = solve_scp(&p, 18, Terminal::Exact, &WarmStart::Naive, &options).unwrap();
+    println!(
+        "raised penalty: {} J = {:.10} (QP {:.10}), final w = {}, {} iterations",
+        sol.status,
+        sol.cost,
+        qp.cost.unwrap(),
+        sol.penalty,
+        sol.iterations
+    );
+    assert_eq!(sol.status, Status::Solved);
+    assert!(sol.penalty > 0.01);
+    assert!((sol.cost - qp.cost.unwrap()).abs() < 1e-6 * qp.cost.unwrap());
+    assert_resimulates_feasibly(&p, &sol);
+}
+
+#[test]
+fn unreachable_goals_are_locally_infeasible() {
+    // |u| <= 0.1 cannot reach (1, 1) in 1.8 s: the QP proves it, SCP converges to the
+    // least-violation point and says so.
+    let mut p = paper_problem();
+    p.control_box = BoxBounds::new(Vector1::new(-0.1), Vector1::new(0.1));
+    let ball = Terminal::goal_ball(p.goal_tol);
+    assert!(
+        solve_qp(&p, 18, ball, QpOptions::default())
+            .unwrap()
+            .status
+            .is_infeasible()
+    );
+    let sol = solve_scp(&p, 18, ball, &WarmStart::Naive, &ScpOptions::default()).unwrap();
+    assert_eq!(sol.status, Status::LocallyInfeasible);
+    assert!(!sol.feasible && !sol.status.is_solved());
+    assert_eq!(sol.status.name(), "locally_infeasible");
+    // The nonlinear swing-up with too little time and torque.
+    let sol = solve_scp(
+        &pendulum(3.0, true, RK4),
+        20,
+        ball,
+        &WarmStart::Naive,
+        &ScpOptions::default(),
+    )
+    .unwrap();
+    println!(
+        "pendulum |u| <= 3, N = 20: {} at distance {:.3} after {} iterations",
+        sol.status, sol.terminal_distance, sol.iterations
+    );
+    assert_eq!(sol.status, Status::LocallyInfeasible);
 }
