@@ -188,6 +188,15 @@ impl<const D: usize> KdIndex<D> {
         }
     }
 
+    /// Whether a point equal to `p` is stored (one descent and a bucket scan: equal points
+    /// always share a bucket or the overflow list).
+    pub fn contains(&self, p: &[f64; D]) -> bool {
+        let (leaf, _) = self.leaf_of(p);
+        let l = &self.leaves[leaf as usize];
+        l.points[..l.len as usize].iter().any(|q| q == p)
+            || self.overflow.iter().any(|(_, q)| q == p)
+    }
+
     /// Remove `item` stored at `p`; whether it was there.
     pub fn remove(&mut self, item: u32, p: &[f64; D]) -> bool {
         let (leaf, _) = self.leaf_of(p);
@@ -211,7 +220,8 @@ impl<const D: usize> KdIndex<D> {
     /// The lowest item among the points nearest to `q`, with its squared distance.
     pub fn nearest(&self, q: &[f64; D]) -> Option<(u32, f64)> {
         let mut best = (u32::MAX, f64::INFINITY);
-        self.nearest_in(self.root, q, &mut best);
+        let mut off = [0.0; D];
+        self.nearest_in(self.root, q, 0.0, &mut off, &mut best);
         for (i, p) in &self.overflow {
             let d = dist2(q, p);
             if d < best.1 || (d == best.1 && *i < best.0) {
@@ -221,7 +231,9 @@ impl<const D: usize> KdIndex<D> {
         (best.0 != u32::MAX).then_some(best)
     }
 
-    fn nearest_in(&self, r: u32, q: &[f64; D], best: &mut (u32, f64)) {
+    /// `rd`: a lower bound on the squared distance from `q` to the cell of `r`, the sum of
+    /// the squares of `off` (per axis, the distance from `q` to the cell's slab).
+    fn nearest_in(&self, r: u32, q: &[f64; D], rd: f64, off: &mut [f64; D], best: &mut (u32, f64)) {
         if r & LEAF != 0 {
             let l = &self.leaves[(r & !LEAF) as usize];
             for k in 0..l.len as usize {
@@ -233,21 +245,27 @@ impl<const D: usize> KdIndex<D> {
             return;
         }
         let s = &self.stems[r as usize];
-        let diff = q[s.dim as usize] - s.split;
+        let dim = s.dim as usize;
+        let diff = q[dim] - s.split;
         let (near, far) = if diff >= 0.0 {
             (s.right, s.left)
         } else {
             (s.left, s.right)
         };
-        self.nearest_in(near, q, best);
-        if diff * diff <= best.1 {
-            self.nearest_in(far, q, best);
+        self.nearest_in(near, q, rd, off, best);
+        let old = off[dim];
+        let rd_far = rd - old * old + diff * diff;
+        if rd_far <= best.1 {
+            off[dim] = diff.abs();
+            self.nearest_in(far, q, rd_far, off, best);
+            off[dim] = old;
         }
     }
 
     /// Call `f(item, squared distance)` for every point within squared distance `r2` of `q`.
     pub fn within<F: FnMut(u32, f64)>(&self, q: &[f64; D], r2: f64, mut f: F) {
-        self.within_in(self.root, q, r2, &mut f);
+        let mut off = [0.0; D];
+        self.within_in(self.root, q, r2, 0.0, &mut off, &mut f);
         for (i, p) in &self.overflow {
             let d = dist2(q, p);
             if d <= r2 {
@@ -256,7 +274,15 @@ impl<const D: usize> KdIndex<D> {
         }
     }
 
-    fn within_in<F: FnMut(u32, f64)>(&self, r: u32, q: &[f64; D], r2: f64, f: &mut F) {
+    fn within_in<F: FnMut(u32, f64)>(
+        &self,
+        r: u32,
+        q: &[f64; D],
+        r2: f64,
+        rd: f64,
+        off: &mut [f64; D],
+        f: &mut F,
+    ) {
         if r & LEAF != 0 {
             let l = &self.leaves[(r & !LEAF) as usize];
             for k in 0..l.len as usize {
@@ -268,12 +294,20 @@ impl<const D: usize> KdIndex<D> {
             return;
         }
         let s = &self.stems[r as usize];
-        let diff = q[s.dim as usize] - s.split;
-        if diff >= 0.0 || diff * diff <= r2 {
-            self.within_in(s.right, q, r2, f);
-        }
-        if diff < 0.0 || diff * diff <= r2 {
-            self.within_in(s.left, q, r2, f);
+        let dim = s.dim as usize;
+        let diff = q[dim] - s.split;
+        let (near, far) = if diff >= 0.0 {
+            (s.right, s.left)
+        } else {
+            (s.left, s.right)
+        };
+        self.within_in(near, q, r2, rd, off, f);
+        let old = off[dim];
+        let rd_far = rd - old * old + diff * diff;
+        if rd_far <= r2 {
+            off[dim] = diff.abs();
+            self.within_in(far, q, r2, rd_far, off, f);
+            off[dim] = old;
         }
     }
 }
@@ -310,6 +344,8 @@ mod tests {
                 ],
                 _ => [rng.random(), rng.random(), rng.random()],
             };
+            let dup = live.iter().any(|(_, q)| *q == p);
+            assert_eq!(idx.contains(&p), dup);
             idx.insert(item, &p);
             live.push((item, p));
             if item % 3 == 0 && !live.is_empty() {

@@ -21,7 +21,8 @@
 //!    admissible cost-to-go bound of 0); `sst` keeps it only if it is cheaper than its
 //!    witness's representative (within `pruning_radius`; else it founds a new witness), the
 //!    old representative leaves the active set and inactive leaves are removed, recursively;
-//!    with a fixed horizon a child at depth N outside the goal ball is dropped;
+//!    with a fixed horizon a child at depth N outside the goal ball is dropped, and so is an
+//!    exact duplicate of an indexed point;
 //! 5. add it; a goal node (at depth exactly N with a fixed horizon) cheaper than the best
 //!    becomes the best, and nodes that can no longer beat it leave the index.
 //!
@@ -385,6 +386,12 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                     continue;
                 }
                 let p_new = point(&x_new, f64::from(depth_new), s_new, true);
+                if !at_end && index.contains(&p_new) {
+                    // An exact duplicate (a sibling under the same integer control, a child
+                    // at an equilibrium): it adds nothing.
+                    pruned += 1;
+                    continue;
+                }
                 let mut witness = NONE;
                 if is_sst {
                     witness = match witnesses.nearest(&p_new) {

@@ -11,7 +11,7 @@ use std::cell::Cell;
 
 use ocp::IntegratorKind;
 use ocp::spec::NearestKind;
-use planners::{Observer, PaperPlanner, PlannerConfig, PlannerEvent};
+use planners::{Observer, PaperPlanner, Planner, PlannerConfig, PlannerEvent};
 
 struct Counting;
 
@@ -128,5 +128,68 @@ fn the_loop_allocates_nothing_per_iteration() {
             probe.allocating_node_events.len()
         );
         assert!(probe.allocating_node_events.iter().all(|&(_, n)| n == 1));
+    }
+}
+
+/// AO-RRT and SST (free and fixed horizon, best of k, goal bias, multi-step): the tree, the
+/// status vectors and the k-d leaves are reserved for max_iter nodes, SST's witnesses for a
+/// quarter of them (then they double). Allocations happen only at improvements (the new best
+/// path) and at O(log n) growth events; pruning sweeps allocate nothing.
+#[test]
+fn the_new_planners_allocate_nothing_per_iteration() {
+    let problem = common::oscillator_with(IntegratorKind::Exact);
+    let iterations = 20_000;
+    let mut multi = PlannerConfig::sst(iterations);
+    multi.sst.max_steps = 4;
+    let base = [
+        PlannerConfig::ao_rrt(iterations),
+        PlannerConfig::sst(iterations),
+        multi,
+        PlannerConfig {
+            goal_bias: 0.1,
+            controls_per_extension: 4,
+            fixed_horizon: Some(1.8),
+            ..PlannerConfig::paper(iterations)
+        },
+    ];
+    for config in base.into_iter().flat_map(|c| {
+        [
+            c,
+            PlannerConfig {
+                goal_bias: 0.1,
+                controls_per_extension: 8,
+                ..c
+            },
+            PlannerConfig {
+                fixed_horizon: Some(2.0),
+                goal_bias: 0.1,
+                ..c
+            },
+        ]
+    }) {
+        let planner = Planner::new(&problem, &config).unwrap();
+        let mut probe = AllocationProbe::new();
+        let before = allocations();
+        probe.last = before;
+        let result = planner.plan(5, &mut probe);
+        let nodes = result.tree.len();
+        eprintln!(
+            "{:?} k={} bias={} T={:?}: {nodes} nodes, {} improvements, allocating node events {:?}",
+            config.algorithm,
+            config.controls_per_extension,
+            config.goal_bias,
+            config.fixed_horizon,
+            probe.improvements,
+            probe.allocating_node_events
+        );
+        assert!(probe.node_events > 100, "{} node events", probe.node_events);
+        let max_growth = (2.0 * (probe.node_events as f64).log2()).ceil() as usize;
+        assert!(
+            probe.allocating_node_events.len() <= max_growth,
+            "{:?}: {} allocating node events",
+            config,
+            probe.allocating_node_events.len()
+        );
+        assert!(probe.allocating_node_events.iter().all(|&(_, n)| n <= 2));
     }
 }

@@ -1,0 +1,187 @@
+//! Anytime gap of the planners on the oscillator with u in [-2, 2]: per planner config, the
+//! median over seeds of J_path / J*_QP(N) (the QP with the goal ball at the path's own N),
+//! of J and of N after 10^3, 10^4 and 10^5 iterations (read from one 10^5-iteration run per
+//! seed with `PlanResult::best_at`), and iterations per second.
+//!
+//! ```sh
+//! cargo run --release -p reference --example anytime_gap            # the built-in configs
+//! cargo run --release -p reference --example anytime_gap -- FILE.toml [SEEDS] [ITERATIONS]
+//! ```
+//!
+//! FILE.toml holds `[planners.NAME]` tables as in a problem file (they replace the built-in
+//! ones); they are validated by the problem-file loader.
+
+use std::path::Path;
+use std::time::Instant;
+
+use ocp::{AnyProblem, Oscillator};
+use planners::{NoObserver, PlanResult, Planner, PlannerConfig};
+use reference::{QpCache, QpOptions, Terminal};
+
+const PROBLEM: &str = r#"
+name = "oscillator-u2"
+[system]
+kind = "oscillator"
+omega = 1.0
+[problem]
+x0 = [0.0, 0.0]
+goal = [1.0, 1.0]
+goal_tol = 0.1
+state_min = [-2.0, -2.0]
+state_max = [2.0, 2.0]
+u_min = [-2.0]
+u_max = [2.0]
+dt = 0.1
+t_max = 100.0
+[integrator]
+kind = "exact"
+"#;
+
+const CONFIGS: &str = r#"
+[planners.paper]
+algorithm = "paper"
+
+[planners.ao-rrt]
+algorithm = "ao-rrt"
+goal_bias = 0.05
+controls_per_extension = 8
+ao_rrt = { cost_weight = 1.0 }
+
+[planners.sst]
+algorithm = "sst"
+goal_bias = 0.05
+controls_per_extension = 8
+sst = { selection_radius = 0.2, pruning_radius = 0.02 }
+
+[planners.ao-rrt-T18]
+algorithm = "ao-rrt"
+goal_bias = 0.05
+controls_per_extension = 8
+fixed_horizon = 1.8
+ao_rrt = { cost_weight = 1.0 }
+
+[planners.sst-T18]
+algorithm = "sst"
+goal_bias = 0.05
+controls_per_extension = 8
+fixed_horizon = 1.8
+sst = { selection_radius = 0.2, pruning_radius = 0.02 }
+"#;
+
+const CHECKPOINTS: [usize; 3] = [1_000, 10_000, 100_000];
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let configs = match args.first() {
+        Some(file) => std::fs::read_to_string(file).unwrap_or_else(|e| panic!("{file}: {e}")),
+        None => CONFIGS.to_string(),
+    };
+    let seeds: u64 = args.get(1).map_or(10, |s| s.parse().expect("SEEDS"));
+    let iterations: usize = args
+        .get(2)
+        .map_or(100_000, |s| s.parse().expect("ITERATIONS"));
+    let def = ocp::parse_problem(
+        Path::new("anytime_gap.toml"),
+        &format!("{PROBLEM}{configs}"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let AnyProblem::Oscillator(problem) = &def.problem else {
+        panic!("the oscillator")
+    };
+    let mut qp = QpCache::new(
+        problem,
+        Terminal::goal_ball(problem.goal_tol),
+        QpOptions::default(),
+    );
+    println!(
+        "oscillator, u in [-2, 2], {seeds} seeds, {iterations} iterations; median ratio J / J*_QP(N) \
+         (ball) / J / N at each checkpoint; solved = seeds with a path"
+    );
+    for (name, spec) in &def.spec.planners {
+        let config = PlannerConfig {
+            max_iter: iterations,
+            stop_at_first: false,
+            ..PlannerConfig::from_spec(spec, iterations)
+        };
+        let planner = match Planner::new(problem, &config) {
+            Ok(p) => p,
+            Err(e) => {
+                println!("{name}: {e}");
+                continue;
+            }
+        };
+        let (results, seconds) = run_seeds(&planner, seeds);
+        let total_iterations: usize = results.iter().map(|r| r.iterations).sum();
+        let mut line = format!("{name:>14}:");
+        for &at in CHECKPOINTS.iter().filter(|&&c| c <= iterations) {
+            let (mut ratios, mut costs, mut steps) = (vec![], vec![], vec![]);
+            for r in &results {
+                if let Some(b) = r.best_at(at) {
+                    let j_star = qp
+                        .get(b.steps)
+                        .ok()
+                        .and_then(|s| s.cost)
+                        .unwrap_or(f64::NAN);
+                    ratios.push(b.cost / j_star);
+                    costs.push(b.cost);
+                    steps.push(b.steps as f64);
+                }
+            }
+            line += &format!(
+                "  {at:>6}: {:.3} / {:.3} / {:>3.0} ({}/{seeds})",
+                median(&mut ratios),
+                median(&mut costs),
+                median(&mut steps),
+                ratios.len()
+            );
+        }
+        let nodes: Vec<f64> = results.iter().map(|r| r.tree.len() as f64).collect();
+        line += &format!(
+            "  | {:.2e} it/s, {:.0} nodes (mean)",
+            total_iterations as f64 / seconds,
+            nodes.iter().sum::<f64>() / nodes.len() as f64
+        );
+        println!("{line}");
+    }
+}
+
+/// One run per seed, on every core; the CPU time of all runs.
+fn run_seeds(planner: &Planner<2, 1, Oscillator>, seeds: u64) -> (Vec<PlanResult<2, 1>>, f64) {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut results: Vec<(u64, PlanResult<2, 1>, f64)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads as u64)
+            .map(|t| {
+                s.spawn(move || {
+                    (t..seeds)
+                        .step_by(threads)
+                        .map(|seed| {
+                            let t0 = Instant::now();
+                            let r = planner.plan(seed, &mut NoObserver);
+                            (seed, r, t0.elapsed().as_secs_f64())
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("no panic"))
+            .collect()
+    });
+    results.sort_by_key(|r| r.0);
+    let cpu: f64 = results.iter().map(|r| r.2).sum();
+    (results.into_iter().map(|r| r.1).collect(), cpu)
+}
