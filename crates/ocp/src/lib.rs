@@ -5,6 +5,13 @@
 //! horizon. [`Propagator`] integrates the cost-augmented state z = (x, s) over one `dt` with
 //! the control held constant. Problems are read from TOML ([`spec`]) and validated into a
 //! typed [`Problem`] ([`load_problem`]); every error names the file, the key and the reason.
+//!
+//! Built-in systems ([`systems`]): the paper's [`Oscillator`], the [`DampedOscillator`] (both
+//! linear), [`VanDerPol`], [`Pendulum`], [`Duffing`], the kinematic [`Unicycle`] (3 states,
+//! 2 controls) and the frictionless [`CartPole`] (4 states). Each gives analytic Jacobians and
+//! marks its angle coordinates ([`System::angle_coordinates`]), which plots wrap with
+//! [`wrap_angle`]. A validated file resolves to an [`AnyProblem`]; [`with_problem!`] runs
+//! generic code on whichever system it holds.
 
 pub mod bounds;
 pub mod cost;
