@@ -6,11 +6,12 @@
 //! a constant control).
 //!
 //! `exact` and `rk4` allocate nothing: both work on fixed-size `SVector`s on the stack. `rk4`
-//! is written here rather than taken from ode_solvers because ode_solvers' steppers are
-//! generic over a dynamically sized state (`DVector`, as the cost-augmented state has
-//! NX + 1 entries, which a const generic cannot spell on stable Rust) and allocate their
-//! stage and output vectors on every call; the nonlinear systems integrate with `rk4`, and
-//! the planners must not allocate per iteration. The cost s is integrated alongside x: the
+//! is written here rather than taken from ode_solvers because every ode_solvers integration
+//! allocates: the stepper is built per call and pushes each output point into its own `Vec`s,
+//! and the cost-augmented state of NX + 1 entries has to be a heap `DVector` (generic code
+//! cannot name `SVector<f64, { NX + 1 }>` on stable Rust). The nonlinear systems integrate
+//! with `rk4` and the planners must not allocate per iteration (crates/ocp/tests/alloc.rs
+//! checks that the step allocates nothing). The cost s is integrated alongside x: the
 //! built-in running costs depend on u only, so s' is constant over a step and RK4 gives
 //! s+ = s + h c(u) per sub-step exactly.
 //!
