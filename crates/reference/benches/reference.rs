@@ -1,6 +1,8 @@
 //! Reference-solver benchmarks on the paper's oscillator (problems/oscillator.toml):
 //! the QP with N = 1000 (T = 100, dt = 0.1), the Pontryagin closed form and shooting, and
-//! the best-horizon search over N <= 1000.
+//! the best-horizon search over N <= 1000; and sequential convex programming on the
+//! oscillator (N = 18 from the naive start, where it reproduces the QP) and on a damped
+//! pendulum swing-up defined here (nonlinear, rk4).
 //!
 //! `cargo bench -p reference` (add `-- --quick` for a shorter run).
 
@@ -8,9 +10,11 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ocp::{Oscillator, Problem};
+use nalgebra::{SMatrix, SVector, Vector1, Vector2};
+use ocp::{BoxBounds, IntegratorKind, Oscillator, Problem, RunningCost, System};
 use reference::{
-    PmpOptions, QpOptions, Terminal, best_horizon, solve_pmp_with, solve_qp, unconstrained_costs,
+    PmpOptions, QpOptions, ScpOptions, Terminal, WarmStart, best_horizon, solve_pmp_with, solve_qp,
+    solve_scp, unconstrained_costs,
 };
 
 fn oscillator() -> Problem<2, 1, Oscillator> {
@@ -113,5 +117,112 @@ fn horizon(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, qp, pontryagin, horizon);
+/// theta'' = -(g/l) sin(theta) - b theta' + u (as in tests/scp.rs).
+#[derive(Debug, Clone)]
+struct BenchPendulum;
+
+impl System<2, 1> for BenchPendulum {
+    fn name(&self) -> &'static str {
+        "bench-pendulum"
+    }
+    fn dynamics(&self, x: &SVector<f64, 2>, u: &SVector<f64, 1>) -> SVector<f64, 2> {
+        Vector2::new(x[1], -9.81 * x[0].sin() - 0.1 * x[1] + u[0])
+    }
+    fn jacobians(
+        &self,
+        x: &SVector<f64, 2>,
+        _u: &SVector<f64, 1>,
+    ) -> Option<(SMatrix<f64, 2, 2>, SMatrix<f64, 2, 1>)> {
+        Some((
+            SMatrix::<f64, 2, 2>::new(0.0, 1.0, -9.81 * x[0].cos(), -0.1),
+            SMatrix::<f64, 2, 1>::new(0.0, 1.0),
+        ))
+    }
+    fn state_names(&self) -> [&'static str; 2] {
+        ["theta", "omega"]
+    }
+}
+
+/// Swing-up from rest to (pi, 0) within 0.1, |u| <= 4, 40 steps of 0.1 s, rk4 (2 sub-steps).
+fn pendulum() -> Problem<2, 1, BenchPendulum> {
+    Problem {
+        system: BenchPendulum,
+        cost: RunningCost::control_energy(),
+        x0: Vector2::new(0.0, 0.0),
+        goal: Vector2::new(std::f64::consts::PI, 0.0),
+        goal_tol: 0.1,
+        state_box: BoxBounds::new(
+            Vector2::new(-2.0 * std::f64::consts::PI, -8.0),
+            Vector2::new(2.0 * std::f64::consts::PI, 8.0),
+        ),
+        control_box: BoxBounds::new(Vector1::new(-4.0), Vector1::new(4.0)),
+        dt: 0.1,
+        t_max: 10.0,
+        integrator: IntegratorKind::Rk4 { steps: 2 },
+    }
+}
+
+fn scp(c: &mut Criterion) {
+    let p = oscillator();
+    let ball = Terminal::goal_ball(p.goal_tol);
+    let o = ScpOptions::default();
+    let mut g = c.benchmark_group("scp");
+    g.sample_size(20);
+    for (name, terminal) in [
+        ("oscillator N=18 ball naive", ball),
+        ("oscillator N=18 exact naive", Terminal::Exact),
+    ] {
+        let sol =
+            solve_scp(&p, 18, terminal, &WarmStart::Naive, &o).unwrap_or_else(|e| panic!("{e}"));
+        println!(
+            "scp {name}: {} J = {:.9}, {} SCP iterations, {} IP iterations, Clarabel {:.2} ms of {:.2} ms",
+            sol.status,
+            sol.cost,
+            sol.iterations,
+            sol.clarabel_iterations,
+            sol.clarabel_time * 1e3,
+            sol.solve_time * 1e3
+        );
+        g.bench_function(name, |b| {
+            b.iter(|| solve_scp(black_box(&p), 18, terminal, &WarmStart::Naive, &o))
+        });
+    }
+    let pend = pendulum();
+    let pball = Terminal::goal_ball(pend.goal_tol);
+    let sol = solve_scp(&pend, 40, pball, &WarmStart::Naive, &o).unwrap_or_else(|e| panic!("{e}"));
+    println!(
+        "scp pendulum N=40 ball naive: {} J = {:.9}, {} SCP iterations ({} corrected, {} rejected), {} IP iterations, Clarabel {:.1} ms of {:.1} ms",
+        sol.status,
+        sol.cost,
+        sol.iterations,
+        sol.history.iter().filter(|s| s.corrected).count(),
+        sol.history.iter().filter(|s| !s.accepted).count(),
+        sol.clarabel_iterations,
+        sol.clarabel_time * 1e3,
+        sol.solve_time * 1e3
+    );
+    g.sample_size(10);
+    g.bench_function("pendulum N=40 ball naive", |b| {
+        b.iter(|| solve_scp(black_box(&pend), 40, pball, &WarmStart::Naive, &o))
+    });
+    // Polishing a feasible path: the exact-hit optimum, relaxed to the ball.
+    let exact = solve_scp(&pend, 40, Terminal::Exact, &WarmStart::Naive, &o)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let warm = WarmStart::Controls(exact.controls.clone());
+    let sol = solve_scp(&pend, 40, pball, &warm, &o).unwrap_or_else(|e| panic!("{e}"));
+    println!(
+        "scp pendulum N=40 ball from the exact-hit path: {} J = {:.9} (warm {:.9}), {} SCP iterations, {:.1} ms",
+        sol.status,
+        sol.cost,
+        sol.warm_start_cost,
+        sol.iterations,
+        sol.solve_time * 1e3
+    );
+    g.bench_function("pendulum N=40 ball polish", |b| {
+        b.iter(|| solve_scp(black_box(&pend), 40, pball, &warm, &o))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, qp, pontryagin, horizon, scp);
 criterion_main!(benches);
