@@ -18,15 +18,14 @@
 //!
 //! **The state box and the terminal condition are soft** (an exact L1 / Euclidean penalty
 //! with weight w, initially [`ScpOptions::penalty`]): the convex program is then always
-//! feasible, and
-//! its objective is exactly the first-order model of the nonlinear merit below, so the ratio
-//! test compares like with like. For w above the constraints' multipliers the minimisers of
+//! feasible, and its objective is exactly the first-order model of the nonlinear merit below,
+//! so the ratio test compares like with like. For w above the constraints' multipliers the minimisers of
 //! the penalised and of the hard-constrained problem coincide (exact penalty), which is why
 //! SCP reproduces [`crate::solve_qp`] on linear systems. Should SCP converge to an infeasible
 //! point, w is multiplied by 10 (up to [`ScpOptions::max_penalty`]) and the iteration goes on,
 //! in case w was below the multipliers. The virtual controls ν_k (L1 weight
-//! w_ν = [`ScpOptions::virtual_penalty_ratio`] w) keep the linearised dynamics satisfiable whatever
-//! the data; they are a safeguard only, and the step's largest |ν| is recorded
+//! w_ν = [`ScpOptions::virtual_penalty_ratio`] w) keep the linearised dynamics satisfiable
+//! whatever the data; they are a safeguard only, and the step's largest |ν| is recorded
 //! ([`ScpStep::max_virtual`]; 0 to solver precision in every test).
 //!
 //! The nonlinear merit of controls u is computed on their re-simulation with the problem's
@@ -34,13 +33,21 @@
 //! A step is accepted by the ratio ρ = (φ(ū) - φ(u*)) / (φ̂(ū) - φ̂*) of the actual to the
 //! predicted reduction (φ̂ the convex objective; φ̂(ū) = φ(ū) up to the quadrature of J):
 //! ρ < 0.1 rejects and shrinks Δ by 4, ρ < 0.25 accepts and halves Δ, ρ > 0.75 accepts and
-//! doubles Δ (up to the widest control range). SCP stops when the predicted reduction is
+//! doubles Δ (up to the widest control range). A rejected step gets one second-order
+//! correction first ([`ScpOptions::second_order_correction`]): the same subproblem with
+//! c_k re-evaluated at the rejected controls, accepted if it passes the test (the exact
+//! penalty's Maratos effect otherwise rejects good steps near an active terminal
+//! constraint). SCP stops when the predicted reduction is
 //! below `optimality_tol` (1 + |φ|) or the step is below `step_tol` (1 + |ū|_∞) inside the
 //! trust region: [`Status::Solved`] when the final controls re-simulate feasibly (terminal
 //! within tol + `feasibility_tol`, box violated by at most `feasibility_tol`),
-//! [`Status::LocallyInfeasible`] when not. Accepted steps never increase φ, and φ = J on
-//! feasible controls, so from a feasible warm start the returned cost never exceeds the warm
-//! start's.
+//! [`Status::LocallyInfeasible`] when not (after the penalty raises). At a fixed w accepted
+//! steps never increase φ, φ = J on feasible controls, and the best feasible iterate is
+//! kept, so from a feasible warm start the returned cost never exceeds the warm start's.
+//!
+//! The subproblem carries no curvature of the dynamics, so near a nonlinear optimum SCP
+//! converges linearly (tens to a hundred iterations on a pendulum swing-up; see
+//! BENCHMARKS.md); on the oscillator it takes 2–5.
 //!
 //! For a linear system with the `exact` integrator the Jacobians are the exact zero-order
 //! hold, the model is exact (ρ = 1) and SCP converges to the QP optimum from any warm start.

@@ -524,3 +524,39 @@ fn unreachable_goals_are_locally_infeasible() {
     );
     assert_eq!(sol.status, Status::LocallyInfeasible);
 }
+
+#[test]
+fn oscillator_with_a_numerical_integrator_matches_the_qp_to_its_accuracy() {
+    // The same linear system integrated by dopri5 (rtol 1e-10) or rk4 (4 sub-steps): SCP
+    // linearises through the variational equations instead of the exact hold, and the
+    // optimum differs from the exact-hold QP only by the integrator's error.
+    let base = paper_problem();
+    let ball = Terminal::goal_ball(base.goal_tol);
+    let qp = solve_qp(&base, 18, ball, QpOptions::default()).unwrap();
+    let j_qp = qp.cost.unwrap();
+    for (integrator, tol) in [
+        (
+            IntegratorKind::Dopri5 {
+                rtol: 1e-10,
+                atol: 1e-10,
+            },
+            1e-7,
+        ),
+        (IntegratorKind::Rk4 { steps: 4 }, 1e-5),
+    ] {
+        let mut p = base.clone();
+        p.integrator = integrator;
+        let sol = solve_scp(&p, 18, ball, &WarmStart::Naive, &ScpOptions::default()).unwrap();
+        let rel = (sol.cost - j_qp).abs() / j_qp;
+        println!(
+            "oscillator, {}: J = {:.10} vs QP {j_qp:.10} (rel {rel:.1e}), {} iterations",
+            integrator.name(),
+            sol.cost,
+            sol.iterations
+        );
+        assert_eq!(sol.status, Status::Solved);
+        assert!(!sol.exact_zoh);
+        assert_resimulates_feasibly(&p, &sol);
+        assert!(rel < tol);
+    }
+}
