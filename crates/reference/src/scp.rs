@@ -76,7 +76,10 @@ pub enum WarmStart<const NX: usize, const NU: usize> {
     /// box are clipped into it.
     Controls(Vec<SVector<f64, NU>>),
     /// Zero controls (the point of the control box nearest to 0 if the box excludes 0): the
-    /// free motion from the start, which SCP bends towards the goal.
+    /// free motion from the start, which SCP bends towards the goal. Where the linearisation
+    /// along the free motion is not controllable (the unicycle at rest cannot move sideways
+    /// to first order) SCP stops there, [`Status::LocallyInfeasible`]; such systems need
+    /// [`WarmStart::Controls`] (any non-degenerate controls do).
     Naive,
 }
 
