@@ -560,3 +560,26 @@ fn oscillator_with_a_numerical_integrator_matches_the_qp_to_its_accuracy() {
         assert!(rel < tol);
     }
 }
+
+#[test]
+fn results_and_warm_starts_serialise() {
+    let p = paper_problem();
+    let warm = WarmStart::Controls(wiggly_controls(18, 1.0));
+    let text = serde_json::to_string(&warm).unwrap();
+    let back: WarmStart<2, 1> = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, warm);
+    let naive: WarmStart<2, 1> = serde_json::from_str("\"naive\"").unwrap();
+    assert_eq!(naive, WarmStart::Naive);
+    let sol = solve_scp(&p, 18, Terminal::Exact, &warm, &ScpOptions::default()).unwrap();
+    let json = serde_json::to_value(&sol).unwrap();
+    assert_eq!(json["status"], "solved");
+    assert_eq!(json["warm_start"], "controls");
+    assert_eq!(json["controls"].as_array().unwrap().len(), 18);
+    assert_eq!(
+        serde_json::to_value(Status::LocallyInfeasible).unwrap(),
+        "locally_infeasible"
+    );
+    let options: ScpOptions =
+        serde_json::from_value(serde_json::to_value(ScpOptions::default()).unwrap()).unwrap();
+    assert_eq!(options, ScpOptions::default());
+}
