@@ -17,8 +17,10 @@
 //! 3. extend: `controls_per_extension` random controls from the mixed sampler, each held for
 //!    one step (`sst`: 1..=`max_steps` steps), from the selected node; candidates leaving the
 //!    state box or failing to integrate are dropped, the one nearest to the sample is kept;
-//! 4. prune (`ao-rrt`, `sst`): a child costing at least the best path's cost is dropped (an
-//!    admissible cost-to-go bound of 0); `sst` keeps it only if it is cheaper than its
+//! 4. prune (`ao-rrt`, `sst`): a child whose cost plus an admissible lower bound on its cost
+//!    to go is at least the best path's cost is dropped (the bound is 0 for a free horizon;
+//!    for a fixed horizon on a linear system see [`Core::cost_to_go`], which also drops, for
+//!    every algorithm, children that cannot reach the goal ball in the steps left); `sst` keeps it only if it is cheaper than its
 //!    witness's representative (within `pruning_radius`; else it founds a new witness), the
 //!    old representative leaves the active set and inactive leaves are removed, recursively;
 //!    with a fixed horizon a child at depth N outside the goal ball is dropped, and so is an
@@ -31,9 +33,10 @@
 //! (`ao-rrt` once costs are sampled), then per control the sampler's draws and (`sst` with
 //! `max_steps` > 1) one for the number of steps.
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
+use ocp::integrator::ZeroOrderHold;
 use ocp::spec::PlannerAlgorithm;
-use ocp::{Problem, Propagator, System};
+use ocp::{Problem, Propagator, RunningCost, System};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -68,6 +71,74 @@ pub(crate) struct Core<const NX: usize, const NU: usize, S: System<NX, NU>> {
     pub(crate) sampler: MixedControlSampler<NU>,
     pub(crate) config: PlannerConfig,
     pub(crate) horizon: Option<u32>,
+    /// With a fixed horizon and a linear system: per number of steps to go k = 0..=N, the
+    /// data of [`Core::cost_to_go`].
+    to_go: Vec<ToGo<NX>>,
+}
+
+/// Lower bounds after k more steps of the exact zero-order hold: x_k = A_d^k x + sum G_j u_j.
+#[derive(Debug, Clone, Copy)]
+struct ToGo<const NX: usize> {
+    /// A_d^k.
+    ad_k: SMatrix<f64, NX, NX>,
+    /// dt / (2 lambda), lambda >= lambda_max(sum G_j R^-1 G_j^T): the energy to move x_k by d is at least
+    /// this times d^2.
+    energy_per_d2: f64,
+    /// Per state axis, the largest displacement sum_j |G_j| |u|_max that k admissible
+    /// controls can produce (the box of reachable displacements).
+    reach: SVector<f64, NX>,
+}
+
+/// The `to_go` table of a fixed horizon of `n` steps (empty unless the system is linear and
+/// the cost is control energy).
+fn to_go_table<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n: u32,
+) -> Vec<ToGo<NX>> {
+    let (Some(lin), RunningCost::ControlEnergy { weights }) =
+        (problem.system.linear_form(), problem.cost)
+    else {
+        return Vec::new();
+    };
+    let zoh = ZeroOrderHold::new(&lin.a, &lin.b, problem.dt);
+    let r_inv = SMatrix::<f64, NU, NU>::from_diagonal(&weights.map(|w| 1.0 / w));
+    let u_max = SVector::<f64, NU>::from_fn(|i, _| {
+        problem.control_box.min[i]
+            .abs()
+            .max(problem.control_box.max[i].abs())
+    });
+    let mut table = Vec::with_capacity(n as usize + 1);
+    let mut ad_k = SMatrix::<f64, NX, NX>::identity();
+    let mut gram = SMatrix::<f64, NX, NX>::zeros();
+    let mut reach = SVector::<f64, NX>::zeros();
+    table.push(ToGo {
+        ad_k,
+        energy_per_d2: f64::INFINITY,
+        reach,
+    });
+    for _ in 0..n {
+        // G_j = A_d^j B_d for j = 0..k-1 (the order of the sum does not matter).
+        let g = ad_k * zoh.bd;
+        gram += g * r_inv * g.transpose();
+        reach += g.abs() * u_max;
+        ad_k *= zoh.ad;
+        // An upper bound on lambda_max of the PSD Gramian (the trace, or Gershgorin's
+        // largest absolute row sum), so the energy bound stays a lower bound.
+        let rows = (0..NX)
+            .map(|i| gram.row(i).iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let lambda = gram.trace().min(rows);
+        table.push(ToGo {
+            ad_k,
+            energy_per_d2: if lambda > 0.0 {
+                0.5 * problem.dt / lambda
+            } else {
+                f64::INFINITY
+            },
+            reach,
+        });
+    }
+    table
 }
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
@@ -85,12 +156,14 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
             MixedControlSampler::new(problem.control_box)
                 .unwrap_or_else(|_| MixedControlSampler::continuous_only(problem.control_box))
         };
+        let to_go = horizon.map_or_else(Vec::new, |n| to_go_table(problem, n));
         let core = Self {
             problem: problem.clone(),
             propagator,
             sampler,
             config: *config,
             horizon,
+            to_go,
         };
         if core.uses_search() && !(1..=MAX_STATE_DIM).contains(&NX) {
             return Err(PlanError::UnsupportedDimension {
@@ -109,6 +182,32 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
             || c.goal_bias > 0.0
             || c.controls_per_extension != 1
             || self.horizon.is_some()
+    }
+
+    /// An admissible lower bound on the cost from `x` to the goal ball in exactly `k` more
+    /// steps (+inf if no admissible control reaches it), for a fixed horizon and a linear
+    /// system: the unconstrained minimum energy to move A_d^k x into the ball is at least
+    /// dt/2 d^2 / lambda (lambda an upper bound of the Gramian's largest eigenvalue), d the
+    /// distance of A_d^k x to the ball; and k controls within the bounds move each state
+    /// coordinate at most sum_j |A_d^j B_d| |u|_max, so a ball farther than goal_tol from
+    /// that box of displacements is out of reach. 0 where no table applies. Both
+    /// bounds are shrunk by 1e-9 relative so integrator rounding never prunes a real path.
+    pub(crate) fn cost_to_go(&self, x: &SVector<f64, NX>, k: u32) -> f64 {
+        let Some(t) = self.to_go.get(k as usize) else {
+            return 0.0;
+        };
+        let e = self.problem.goal - t.ad_k * x;
+        let tol = self.problem.goal_tol;
+        // Distance from the needed displacement e to the box of reachable ones.
+        let outside = e.zip_map(&t.reach, |ei, ri| (ei.abs() - ri * (1.0 + 1e-9)).max(0.0));
+        if outside.norm() > tol + 1e-12 {
+            return f64::INFINITY;
+        }
+        let d = (e.norm() - tol).max(0.0);
+        if d == 0.0 {
+            return 0.0;
+        }
+        t.energy_per_d2 * d * d * (1.0 - 1e-9)
     }
 
     /// Weight of the cost coordinate, if the metric has one.
@@ -381,7 +480,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                     pruned += 1;
                     continue;
                 }
-                if bound && s_new >= best_cost {
+                let h = self.cost_to_go(&x_new, n_fixed.saturating_sub(depth_new));
+                if h == f64::INFINITY || (bound && s_new + h >= best_cost) {
                     pruned += 1;
                     continue;
                 }
@@ -472,7 +572,11 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                     if bound {
                         // Branch and bound: what cannot beat the new best leaves the index.
                         for i in 0..tree.len() {
-                            if status[i] == ACTIVE && tree.node(i).cost >= best_cost {
+                            let n = tree.node(i);
+                            if status[i] == ACTIVE
+                                && n.cost + self.cost_to_go(&n.x, n_fixed.saturating_sub(n.depth))
+                                    >= best_cost
+                            {
                                 deactivate!(i);
                                 pruned += 1;
                                 if is_sst {
@@ -533,4 +637,68 @@ fn compact<const NX: usize, const NU: usize>(
         b
     });
     (out, best)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Vector1, Vector2};
+    use ocp::{BoxBounds, IntegratorKind, Oscillator};
+
+    fn problem() -> Problem<2, 1, Oscillator> {
+        Problem {
+            system: Oscillator { omega: 1.0 },
+            cost: RunningCost::control_energy(),
+            x0: Vector2::zeros(),
+            goal: Vector2::new(1.0, 1.0),
+            goal_tol: 0.1,
+            state_box: BoxBounds::new(Vector2::repeat(-2.0), Vector2::repeat(2.0)),
+            control_box: BoxBounds::new(Vector1::new(-2.0), Vector1::new(2.0)),
+            dt: 0.1,
+            t_max: 100.0,
+            integrator: IntegratorKind::Exact,
+        }
+    }
+
+    /// Along every path the paper's planner finds at a fixed horizon (no pruning by cost),
+    /// cost so far plus the bound on the cost to go never exceeds the path's cost, and the
+    /// goal is reachable from each of its nodes.
+    #[test]
+    fn cost_to_go_is_admissible_along_real_paths() {
+        let p = problem();
+        let config = PlannerConfig {
+            goal_bias: 0.1,
+            fixed_horizon: Some(1.8),
+            time_weight: 5.0,
+            ..PlannerConfig::paper(20_000)
+        };
+        let core = Core::new(&p, &config).unwrap();
+        assert_eq!(core.to_go.len(), 19);
+        let mut checked = 0;
+        let mut tight = 0.0_f64;
+        for seed in 0..10 {
+            let r = core.run(&p.x0, seed, &mut crate::NoObserver);
+            let Some(best) = &r.best else { continue };
+            assert_eq!(best.steps, 18);
+            for (i, (x, s)) in best.states.iter().zip(&best.costs).enumerate() {
+                let h = core.cost_to_go(x, 18 - i as u32);
+                assert!(h.is_finite(), "seed {seed}: node {i} deemed unreachable");
+                assert!(
+                    s + h <= best.cost + 1e-12,
+                    "seed {seed} node {i}: {s} + {h} > {}",
+                    best.cost
+                );
+                if i == 0 {
+                    tight = tight.max(h / best.cost);
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 100, "{checked} nodes checked");
+        // The bound is not vacuous: from the start it is a good part of the path's cost.
+        assert!(tight > 0.2, "h(x0) / J at most {tight}");
+        // A state from which the ball is out of reach in one step.
+        assert_eq!(core.cost_to_go(&Vector2::new(-1.0, -1.0), 1), f64::INFINITY);
+        assert_eq!(core.cost_to_go(&p.goal, 0), 0.0);
+    }
 }

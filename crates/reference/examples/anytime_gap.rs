@@ -130,11 +130,13 @@ fn main() {
             let (mut ratios, mut costs, mut steps) = (vec![], vec![], vec![]);
             for r in &results {
                 if let Some(b) = r.best_at(at) {
-                    let j_star = qp
-                        .get(b.steps)
-                        .ok()
-                        .and_then(|s| s.cost)
-                        .unwrap_or(f64::NAN);
+                    let j_star = match qp.get(b.steps) {
+                        Ok(s) => s.cost.unwrap_or(f64::NAN),
+                        Err(e) => {
+                            eprintln!("QP at N = {}: {e}", b.steps);
+                            f64::NAN
+                        }
+                    };
                     ratios.push(b.cost / j_star);
                     costs.push(b.cost);
                     steps.push(b.steps as f64);

@@ -137,8 +137,10 @@ pub struct AoRrtSpec {
 }
 
 impl AoRrtSpec {
-    /// Default `cost_weight`.
-    pub const DEFAULT_COST_WEIGHT: f64 = 1.0;
+    /// Default `cost_weight` (tuned on the oscillator, crates/reference/examples/anytime_gap.rs:
+    /// costs of order 1 against a state box of width 4; larger weights find longer, cheaper
+    /// paths).
+    pub const DEFAULT_COST_WEIGHT: f64 = 3.0;
 }
 
 impl Default for AoRrtSpec {
@@ -171,10 +173,11 @@ pub struct SstSpec {
 }
 
 impl SstSpec {
-    /// Default `selection_radius`.
-    pub const DEFAULT_SELECTION_RADIUS: f64 = 0.2;
+    /// Default `selection_radius` (tuned on the oscillator with its state box of width 4, see
+    /// crates/reference/examples/anytime_gap.rs).
+    pub const DEFAULT_SELECTION_RADIUS: f64 = 0.5;
     /// Default `pruning_radius`.
-    pub const DEFAULT_PRUNING_RADIUS: f64 = 0.02;
+    pub const DEFAULT_PRUNING_RADIUS: f64 = 0.05;
     /// Default `max_steps`.
     pub const DEFAULT_MAX_STEPS: u32 = 1;
 }

@@ -1,0 +1,351 @@
+//! AO-RRT, SST and the paper's planner with its options (goal bias, best of k controls,
+//! fixed horizon): feasible paths, monotone anytime curves, pruning that keeps the best
+//! path, reproducibility, exact horizons.
+
+mod common;
+
+use common::{oscillator, oscillator_with};
+use ocp::spec::PlannerAlgorithm;
+use ocp::{IntegratorKind, Oscillator, Problem};
+use planners::{NoObserver, PlanResult, Planner, PlannerConfig, StopReason};
+
+type Osc = Problem<2, 1, Oscillator>;
+
+/// The tuning problem: the oscillator with u in [-2, 2] and the exact integrator.
+fn problem() -> Osc {
+    let mut p = oscillator_with(IntegratorKind::Exact);
+    p.control_box.min[0] = -2.0;
+    p.control_box.max[0] = 2.0;
+    p
+}
+
+fn ao_rrt(iterations: usize) -> PlannerConfig {
+    PlannerConfig {
+        goal_bias: 0.05,
+        controls_per_extension: 4,
+        ..PlannerConfig::ao_rrt(iterations)
+    }
+}
+
+fn sst(iterations: usize) -> PlannerConfig {
+    PlannerConfig {
+        goal_bias: 0.05,
+        controls_per_extension: 4,
+        ..PlannerConfig::sst(iterations)
+    }
+}
+
+/// A fixed horizon with the tuned time weight, goal bias and one control per extension.
+fn fixed(config: PlannerConfig, seconds: f64) -> PlannerConfig {
+    PlannerConfig {
+        fixed_horizon: Some(seconds),
+        time_weight: 5.0,
+        goal_bias: 0.1,
+        controls_per_extension: 1,
+        ..config
+    }
+}
+
+/// Every tree node is one propagator step from its parent under its control (bitwise: the
+/// same propagator), inside the state box with an admissible control.
+fn check_tree(planner: &Planner<2, 1, Oscillator>, r: &PlanResult<2, 1>, what: &str) {
+    let p = planner.problem();
+    let nodes = r.tree.nodes();
+    assert!(nodes[0].is_root() && nodes[0].cost == 0.0);
+    for (i, n) in nodes.iter().enumerate().skip(1) {
+        let j = n.parent().expect("only the root has no parent");
+        assert!(j < i, "{what}: node {i} has a later parent {j}");
+        let parent = &nodes[j];
+        assert_eq!(n.depth, parent.depth + 1, "{what}: depth of node {i}");
+        assert!(
+            p.state_box.contains(&n.x),
+            "{what}: node {i} outside the box"
+        );
+        assert!(
+            p.control_box.contains(&n.control),
+            "{what}: control of node {i}"
+        );
+        let step = planner
+            .propagator()
+            .step(&parent.x, parent.cost, &n.control)
+            .expect("re-stepping an edge succeeds");
+        assert_eq!(
+            step,
+            (n.x, n.cost),
+            "{what}: node {i} is not its parent's step"
+        );
+        if let Some(n_fixed) = planner.horizon_steps() {
+            assert!(n.depth <= n_fixed, "{what}: node {i} beyond the horizon");
+        }
+    }
+}
+
+/// The best path: re-simulated from x0 with an independent propagator (dopri5, tight) it
+/// matches states and costs to 1e-9; inside the bounds; in the goal ball; still in the tree
+/// (path_to reproduces it); the anytime curve strictly decreases and ends at it.
+fn check_solution(planner: &Planner<2, 1, Oscillator>, r: &PlanResult<2, 1>, what: &str) {
+    let p = planner.problem();
+    let best = r.best.as_ref().expect("solved");
+    let n = best.steps;
+    assert_eq!(
+        (best.states.len(), best.costs.len(), best.controls.len()),
+        (n + 1, n + 1, n)
+    );
+    assert_eq!(best.states[0], r.tree.root().x);
+    assert!(
+        p.goal_reached(&best.states[n]),
+        "{what}: ends outside the goal ball"
+    );
+    assert!(
+        best.states.iter().all(|x| p.state_box.contains(x)),
+        "{what}: state bounds"
+    );
+    assert!(
+        best.controls.iter().all(|u| p.control_box.contains(u)),
+        "{what}: control bounds"
+    );
+    let tight = p
+        .propagator_with(IntegratorKind::Dopri5 {
+            rtol: 1e-12,
+            atol: 1e-12,
+        })
+        .unwrap();
+    let z = tight.rollout(&best.states[0], &best.controls).unwrap();
+    for (k, (x, s)) in z.iter().enumerate() {
+        assert!((x - best.states[k]).norm() <= 1e-9, "{what}: state {k}");
+        assert!((s - best.costs[k]).abs() <= 1e-9, "{what}: cost {k}");
+    }
+    let j: f64 = best.controls.iter().map(|u| 0.5 * u[0] * u[0] * p.dt).sum();
+    assert!((j - best.cost).abs() <= 1e-12, "{what}: J = dt/2 sum u^2");
+    // Pruning kept the best path: its nodes are in the returned tree, linked to the root.
+    let path = r.tree.path_to(best.node);
+    let states: Vec<_> = path.iter().map(|&i| r.tree.node(i).x).collect();
+    let costs: Vec<_> = path.iter().map(|&i| r.tree.node(i).cost).collect();
+    assert_eq!(states, best.states, "{what}: path_to(best.node)");
+    assert_eq!(costs, best.costs, "{what}: path_to(best.node) costs");
+    // The anytime curve.
+    assert!(
+        r.history
+            .windows(2)
+            .all(|w| w[1].cost < w[0].cost && w[1].iteration > w[0].iteration),
+        "{what}: history not strictly decreasing: {:?}",
+        r.history
+    );
+    let last = r.history.last().expect("an improvement");
+    assert_eq!(
+        (last.cost, last.steps, last.iteration),
+        (best.cost, best.steps, best.iteration)
+    );
+    let first = r.first.expect("first solution");
+    assert_eq!(
+        (first.cost, first.iteration),
+        (r.history[0].cost, r.history[0].iteration)
+    );
+    if let Some(n_fixed) = planner.horizon_steps() {
+        assert_eq!(best.steps, n_fixed as usize, "{what}: fixed horizon");
+        assert!(
+            r.history.iter().all(|h| h.steps == n_fixed as usize),
+            "{what}: horizon"
+        );
+    }
+}
+
+fn run_checked(problem: &Osc, config: PlannerConfig, seeds: u64, what: &str) -> usize {
+    let planner = Planner::new(problem, &config).unwrap_or_else(|e| panic!("{what}: {e}"));
+    let mut solved = 0;
+    for seed in 0..seeds {
+        let r = planner.plan(seed, &mut NoObserver);
+        let what = format!("{what} seed {seed}");
+        check_tree(&planner, &r, &what);
+        assert_eq!(r.iterations, config.max_iter);
+        if r.best.is_some() {
+            check_solution(&planner, &r, &what);
+            solved += 1;
+        }
+    }
+    solved
+}
+
+#[test]
+fn ao_rrt_paths_are_feasible_and_improve_monotonically() {
+    let p = problem();
+    assert_eq!(run_checked(&p, ao_rrt(4000), 8, "ao-rrt"), 8);
+    let mut c = ao_rrt(4000);
+    c.ao_rrt.c_max = Some(3.0);
+    c.ao_rrt.cost_weight = 0.5;
+    assert_eq!(run_checked(&p, c, 4, "ao-rrt c_max"), 4);
+    // The paper's sampler and one control per extension, no goal bias.
+    assert!(run_checked(&p, PlannerConfig::ao_rrt(4000), 4, "ao-rrt plain") >= 3);
+}
+
+#[test]
+fn sst_paths_are_feasible_and_improve_monotonically() {
+    let p = problem();
+    assert_eq!(run_checked(&p, sst(4000), 8, "sst"), 8);
+    let mut c = sst(4000);
+    c.sst.max_steps = 5;
+    c.sst.cost_weight = Some(0.5);
+    assert!(run_checked(&p, c, 4, "sst multi-step") >= 3);
+    assert!(run_checked(&p, PlannerConfig::sst(4000), 4, "sst plain") >= 3);
+}
+
+#[test]
+fn fixed_horizon_paths_have_exactly_n_steps() {
+    let p = problem();
+    for (name, config) in [
+        (
+            "paper",
+            PlannerConfig {
+                goal_bias: 0.05,
+                ..PlannerConfig::paper(6000)
+            },
+        ),
+        ("ao-rrt", ao_rrt(6000)),
+        ("sst", sst(6000)),
+    ] {
+        let config = fixed(config, 1.8);
+        let planner = Planner::new(&p, &config).unwrap();
+        assert_eq!(planner.horizon_steps(), Some(18));
+        let solved = run_checked(&p, config, 6, &format!("{name} T = 1.8"));
+        assert!(solved >= 3, "{name}: {solved} of 6 solved");
+    }
+    // Multi-step SST edges are cut at depth N.
+    let mut c = fixed(sst(6000), 1.8);
+    c.sst.max_steps = 4;
+    run_checked(&p, c, 3, "sst max_steps 4, T = 1.8");
+    // T must be a whole number of steps.
+    let bad = fixed(ao_rrt(100), 1.85);
+    assert!(matches!(
+        Planner::new(&p, &bad),
+        Err(planners::PlanError::InvalidConfig {
+            field: "fixed_horizon",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn same_seed_same_result() {
+    let p = problem();
+    let mut multi = sst(3000);
+    multi.sst.max_steps = 3;
+    for config in [
+        ao_rrt(3000),
+        sst(3000),
+        multi,
+        fixed(ao_rrt(3000), 1.8),
+        fixed(sst(3000), 1.8),
+        PlannerConfig {
+            goal_bias: 0.1,
+            controls_per_extension: 3,
+            ..PlannerConfig::paper(3000)
+        },
+    ] {
+        let planner = Planner::new(&p, &config).unwrap();
+        let a = planner.plan(11, &mut NoObserver);
+        let b = planner.plan(11, &mut NoObserver);
+        assert_eq!(a, b, "{config:?}");
+        common::assert_trees_bitwise_equal(&a.tree, &b.tree, "same seed");
+        let c = planner.plan(12, &mut NoObserver);
+        assert_ne!(a.tree, c.tree, "{config:?}");
+    }
+}
+
+/// Cost keeps falling after the first solution, and pruning is real: SST's tree is sparse,
+/// AO-RRT drops children that cannot beat the best.
+#[test]
+fn anytime_planners_keep_improving_and_prune() {
+    let p = problem();
+    for (name, config) in [("ao-rrt", ao_rrt(20_000)), ("sst", sst(20_000))] {
+        let planner = Planner::new(&p, &config).unwrap();
+        let (mut improved, mut pruned, mut nodes) = (0, 0, 0);
+        for seed in 0..4 {
+            let r = planner.plan(seed, &mut NoObserver);
+            let first = r.first.expect("solved");
+            if r.best_cost() < 0.8 * first.cost {
+                improved += 1;
+            }
+            pruned += r.pruned;
+            nodes += r.tree.len();
+            assert_eq!(r.stop_reason, StopReason::MaxIterations);
+        }
+        eprintln!("{name}: {improved}/4 improved by 20%, {pruned} pruned, {nodes} nodes");
+        assert!(
+            improved >= 3,
+            "{name}: {improved} of 4 runs improved by 20%"
+        );
+        assert!(pruned > 1000, "{name}: {pruned} pruned");
+        if name == "sst" {
+            assert!(nodes < 4 * 20_000 / 2, "sst kept {nodes} nodes in 4 runs");
+        }
+    }
+}
+
+/// `Planner` dispatches on the algorithm; the paper's planner with every option at its
+/// default is Algorithm 1 (the same result as before the options existed, see
+/// reproduction.rs and determinism.rs), whichever way it is built.
+#[test]
+fn planner_dispatch_and_the_paper_at_its_defaults() {
+    let (p, _) = oscillator();
+    let config = PlannerConfig::paper(1000);
+    let a = Planner::new(&p, &config).unwrap().plan(3, &mut NoObserver);
+    let b = planners::PaperPlanner::new(&p, &config)
+        .unwrap()
+        .plan(3, &mut NoObserver);
+    let c = planners::plan(&p, &config, 3, &mut NoObserver).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a, c);
+    assert_eq!(a.pruned, 0);
+    assert_eq!(
+        a.tree.len() + a.rejected_out_of_bounds + a.rejected_integration,
+        1001
+    );
+    for (algorithm, name) in [
+        (PlannerAlgorithm::Paper, "paper"),
+        (PlannerAlgorithm::AoRrt, "ao-rrt"),
+        (PlannerAlgorithm::Sst, "sst"),
+    ] {
+        let planner = Planner::new(
+            &p,
+            &PlannerConfig {
+                algorithm,
+                ..config
+            },
+        )
+        .unwrap();
+        assert_eq!(planner.config().algorithm.name(), name);
+        let matches = matches!(
+            (&planner, algorithm),
+            (Planner::Paper(_), PlannerAlgorithm::Paper)
+                | (Planner::AoRrt(_), PlannerAlgorithm::AoRrt)
+                | (Planner::Sst(_), PlannerAlgorithm::Sst)
+        );
+        assert!(matches, "{name}");
+    }
+}
+
+#[test]
+fn bad_options_are_errors() {
+    let p = problem();
+    for (config, field) in [
+        (
+            PlannerConfig {
+                goal_bias: 2.0,
+                ..ao_rrt(10)
+            },
+            "goal_bias",
+        ),
+        (
+            PlannerConfig {
+                controls_per_extension: 0,
+                ..sst(10)
+            },
+            "controls_per_extension",
+        ),
+    ] {
+        assert!(
+            matches!(Planner::new(&p, &config), Err(planners::PlanError::InvalidConfig { field: f, .. }) if f == field),
+            "{field}"
+        );
+    }
+}
