@@ -424,7 +424,7 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
                     current = c;
                     if step.rho < RHO_SHRINK {
                         delta *= 0.5;
-                    } else if step.rho > RHO_GROW && !step.corrected {
+                    } else if step.rho > RHO_GROW {
                         delta = (2.0 * delta).min(delta_max);
                     }
                 }
