@@ -1,5 +1,7 @@
-//! Planner benchmarks: the paper's 1000-iteration plan per integrator and nearest index, and
-//! growing a tree to 10^5 nodes (iterations per second printed).
+//! Planner benchmarks: the paper's 1000-iteration plan per integrator and nearest index,
+//! growing a tree to 10^5 nodes (iterations per second printed), and the anytime planners
+//! (ao-rrt, sst, free and fixed horizon) at 10^3, 10^4 and 10^5 iterations
+//! (`cargo bench -p planners --bench planner -- anytime`).
 //!
 //! `cargo bench -p planners` (add `-- --quick` for a shorter run).
 
@@ -10,7 +12,7 @@ use std::time::{Duration, Instant};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use ocp::spec::NearestKind;
 use ocp::{IntegratorKind, Oscillator, Problem};
-use planners::{NoObserver, PaperPlanner, PlannerConfig};
+use planners::{NoObserver, PaperPlanner, Planner, PlannerConfig};
 
 fn oscillator() -> Problem<2, 1, Oscillator> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator.toml");
@@ -169,5 +171,84 @@ fn grow_1e5(c: &mut Criterion) {
     );
 }
 
-criterion_group!(benches, paper_1000, grow_1e5);
+/// The anytime planners on the oscillator with u in [-2, 2] and the exact integrator (the
+/// tuning problem of crates/reference/examples/anytime_gap.rs), with the parameter sets of
+/// BENCHMARKS.md, at 10^3, 10^4 and 10^5 iterations (seed 1).
+fn anytime_planners(c: &mut Criterion) {
+    let mut problem = Problem {
+        integrator: IntegratorKind::Exact,
+        ..oscillator()
+    };
+    problem.control_box.min[0] = -2.0;
+    problem.control_box.max[0] = 2.0;
+    let ao = |n| {
+        let mut c = PlannerConfig {
+            schedule: planners::ProbSchedule::Constant(1.0),
+            controls_per_extension: 4,
+            ..PlannerConfig::ao_rrt(n)
+        };
+        c.ao_rrt.cost_weight = 3.0;
+        c
+    };
+    let sst = |n| {
+        let mut c = PlannerConfig {
+            schedule: planners::ProbSchedule::Constant(1.0),
+            controls_per_extension: 4,
+            goal_bias: 0.1,
+            ..PlannerConfig::sst(n)
+        };
+        c.sst.selection_radius = 0.3;
+        c.sst.pruning_radius = 0.05;
+        c
+    };
+    let fixed = |c: PlannerConfig| PlannerConfig {
+        fixed_horizon: Some(1.8),
+        time_weight: 20.0,
+        goal_bias: 0.1,
+        ..c
+    };
+    let configs = [
+        ("paper", PlannerConfig::paper(1)),
+        ("ao-rrt", ao(1)),
+        ("sst", sst(1)),
+        ("ao-rrt-T18", fixed(ao(1))),
+        ("sst-T18", fixed(sst(1))),
+    ];
+    for iterations in [1_000, 10_000, 100_000] {
+        let mut group = c.benchmark_group(format!("anytime_{iterations}_iterations"));
+        group.throughput(Throughput::Elements(iterations as u64));
+        match iterations {
+            1_000 => group
+                .sample_size(50)
+                .measurement_time(Duration::from_secs(2)),
+            10_000 => group
+                .sample_size(20)
+                .measurement_time(Duration::from_secs(4)),
+            _ => group
+                .sample_size(10)
+                .measurement_time(Duration::from_secs(10)),
+        };
+        for (name, config) in &configs {
+            let config = PlannerConfig {
+                max_iter: iterations,
+                ..*config
+            };
+            let planner = Planner::new(&problem, &config).expect("valid");
+            let r = planner.plan(1, &mut NoObserver);
+            println!(
+                "{name}, {iterations} iterations: {} nodes, best J {:.4} ({} steps), {} pruned",
+                r.tree.len(),
+                r.best_cost(),
+                r.best.as_ref().map_or(0, |b| b.steps),
+                r.pruned
+            );
+            group.bench_function(BenchmarkId::new(*name, iterations), |b| {
+                b.iter(|| black_box(planner.plan(1, &mut NoObserver)))
+            });
+        }
+        group.finish();
+    }
+}
+
+criterion_group!(benches, paper_1000, grow_1e5, anytime_planners);
 criterion_main!(benches);
