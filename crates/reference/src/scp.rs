@@ -116,7 +116,8 @@ impl WarmStartKind {
 /// Options of [`solve_scp`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ScpOptions {
-    /// Maximum number of convex subproblems.
+    /// Maximum number of SCP iterations (one convex subproblem each, two when the step is
+    /// second-order corrected).
     pub max_iterations: usize,
     /// Initial exact-penalty weight w on the terminal excess and the state-box violation
     /// (> 0; must exceed the constraints' multipliers for the penalty to be exact).
@@ -232,7 +233,8 @@ pub struct ScpSolution<const NX: usize, const NU: usize> {
     pub max_state_violation: f64,
     /// max_k max_i |u_k,i|.
     pub max_abs_control: f64,
-    /// Convex subproblems solved.
+    /// SCP iterations (= `history.len()`; a second-order correction solves a second
+    /// subproblem within its iteration).
     pub iterations: usize,
     /// φ of the current iterate: \[0\] the warm start, \[i\] after iteration i (with the
     /// penalty of iteration i: φ jumps up where w was raised, see [`ScpStep::penalty`]).
