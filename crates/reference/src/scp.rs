@@ -17,13 +17,15 @@
 //!                                                              for [`Terminal::Exact`]).
 //!
 //! **The state box and the terminal condition are soft** (an exact L1 / Euclidean penalty
-//! with weight w = [`ScpOptions::penalty`]): the convex program is then always feasible, and
-//! its objective is exactly the first-order model of the nonlinear merit below, so the ratio
-//! test compares like with like. For w above the constraints' multipliers the minimisers of
+//! with weight w, initially [`ScpOptions::penalty`]): the convex program is then always
+//! feasible, and its objective is exactly the first-order model of the nonlinear merit below,
+//! so the ratio test compares like with like. For w above the constraints' multipliers the minimisers of
 //! the penalised and of the hard-constrained problem coincide (exact penalty), which is why
-//! SCP reproduces [`crate::solve_qp`] on linear systems. The virtual controls ν_k (L1 weight
-//! w_ν = [`ScpOptions::virtual_penalty`]) keep the linearised dynamics satisfiable whatever
-//! the data; they are a safeguard only, and the step's largest |ν| is recorded
+//! SCP reproduces [`crate::solve_qp`] on linear systems. Should SCP converge to an infeasible
+//! point, w is multiplied by 10 (up to [`ScpOptions::max_penalty`]) and the iteration goes on,
+//! in case w was below the multipliers. The virtual controls ν_k (L1 weight
+//! w_ν = [`ScpOptions::virtual_penalty_ratio`] w) keep the linearised dynamics satisfiable
+//! whatever the data; they are a safeguard only, and the step's largest |ν| is recorded
 //! ([`ScpStep::max_virtual`]; 0 to solver precision in every test).
 //!
 //! The nonlinear merit of controls u is computed on their re-simulation with the problem's
@@ -31,13 +33,21 @@
 //! A step is accepted by the ratio ρ = (φ(ū) - φ(u*)) / (φ̂(ū) - φ̂*) of the actual to the
 //! predicted reduction (φ̂ the convex objective; φ̂(ū) = φ(ū) up to the quadrature of J):
 //! ρ < 0.1 rejects and shrinks Δ by 4, ρ < 0.25 accepts and halves Δ, ρ > 0.75 accepts and
-//! doubles Δ (up to the widest control range). SCP stops when the predicted reduction is
+//! doubles Δ (up to the widest control range). A rejected step gets one second-order
+//! correction first ([`ScpOptions::second_order_correction`]): the same subproblem with
+//! c_k re-evaluated at the rejected controls, accepted if it passes the test (the exact
+//! penalty's Maratos effect otherwise rejects good steps near an active terminal
+//! constraint). SCP stops when the predicted reduction is
 //! below `optimality_tol` (1 + |φ|) or the step is below `step_tol` (1 + |ū|_∞) inside the
 //! trust region: [`Status::Solved`] when the final controls re-simulate feasibly (terminal
 //! within tol + `feasibility_tol`, box violated by at most `feasibility_tol`),
-//! [`Status::LocallyInfeasible`] when not. Accepted steps never increase φ, and φ = J on
-//! feasible controls, so from a feasible warm start the returned cost never exceeds the warm
-//! start's.
+//! [`Status::LocallyInfeasible`] when not (after the penalty raises). At a fixed w accepted
+//! steps never increase φ, φ = J on feasible controls, and the best feasible iterate is
+//! kept, so from a feasible warm start the returned cost never exceeds the warm start's.
+//!
+//! The subproblem carries no curvature of the dynamics, so near a nonlinear optimum SCP
+//! converges linearly (tens to a hundred iterations on a pendulum swing-up; see
+//! BENCHMARKS.md); on the oscillator it takes 2–5.
 //!
 //! For a linear system with the `exact` integrator the Jacobians are the exact zero-order
 //! hold, the model is exact (ρ = 1) and SCP converges to the QP optimum from any warm start.
@@ -66,7 +76,10 @@ pub enum WarmStart<const NX: usize, const NU: usize> {
     /// box are clipped into it.
     Controls(Vec<SVector<f64, NU>>),
     /// Zero controls (the point of the control box nearest to 0 if the box excludes 0): the
-    /// free motion from the start, which SCP bends towards the goal.
+    /// free motion from the start, which SCP bends towards the goal. Where the linearisation
+    /// along the free motion is not controllable (the unicycle at rest cannot move sideways
+    /// to first order) SCP stops there, [`Status::LocallyInfeasible`]; such systems need
+    /// [`WarmStart::Controls`] (any non-degenerate controls do).
     Naive,
 }
 
@@ -103,13 +116,17 @@ impl WarmStartKind {
 /// Options of [`solve_scp`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ScpOptions {
-    /// Maximum number of convex subproblems.
+    /// Maximum number of SCP iterations (one convex subproblem each, two when the step is
+    /// second-order corrected).
     pub max_iterations: usize,
-    /// Exact-penalty weight w on the terminal excess and the state-box violation (> 0; must
-    /// exceed the constraints' multipliers for the penalty to be exact).
+    /// Initial exact-penalty weight w on the terminal excess and the state-box violation
+    /// (> 0; must exceed the constraints' multipliers for the penalty to be exact).
     pub penalty: f64,
-    /// L1 weight w_ν on the virtual controls (>= `penalty`).
-    pub virtual_penalty: f64,
+    /// When SCP converges to an infeasible point, w is multiplied by 10 while it stays at
+    /// most this (>= `penalty`); only then is the result [`Status::LocallyInfeasible`].
+    pub max_penalty: f64,
+    /// L1 weight of the virtual controls as a multiple of w (>= 1).
+    pub virtual_penalty_ratio: f64,
     /// Initial trust-region radius Δ_0, as a fraction of the widest control range
     /// max_i (u_max,i - u_min,i).
     pub trust_region: f64,
@@ -138,9 +155,10 @@ pub struct ScpOptions {
 impl Default for ScpOptions {
     fn default() -> Self {
         Self {
-            max_iterations: 100,
-            penalty: 1e3,
-            virtual_penalty: 1e4,
+            max_iterations: 300,
+            penalty: 1e2,
+            max_penalty: 1e6,
+            virtual_penalty_ratio: 10.0,
             trust_region: 0.25,
             min_trust_region: 1e-10,
             optimality_tol: 1e-9,
@@ -159,6 +177,8 @@ impl Default for ScpOptions {
 pub struct ScpStep {
     /// Merit φ(ū) of the iterate the subproblem was built at.
     pub merit: f64,
+    /// The penalty weight w of φ and of the subproblem.
+    pub penalty: f64,
     /// Trust-region radius Δ of the subproblem.
     pub trust_region: f64,
     /// Clarabel's status of the subproblem, verbatim.
@@ -213,10 +233,14 @@ pub struct ScpSolution<const NX: usize, const NU: usize> {
     pub max_state_violation: f64,
     /// max_k max_i |u_k,i|.
     pub max_abs_control: f64,
-    /// Convex subproblems solved.
+    /// SCP iterations (= `history.len()`; a second-order correction solves a second
+    /// subproblem within its iteration).
     pub iterations: usize,
-    /// φ of the current iterate: \[0\] the warm start, \[i\] after iteration i.
+    /// φ of the current iterate: \[0\] the warm start, \[i\] after iteration i (with the
+    /// penalty of iteration i: φ jumps up where w was raised, see [`ScpStep::penalty`]).
     pub merit: Vec<f64>,
+    /// The final penalty weight w.
+    pub penalty: f64,
     /// Every iteration in detail.
     pub history: Vec<ScpStep>,
     /// Which warm start was used.
@@ -265,13 +289,14 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
     let propagator = problem
         .propagator()
         .map_err(|e| ReferenceError::NotLinear(e.0))?;
-    let ctx = Context {
+    let mut ctx = Context {
         problem,
         propagator: &propagator,
         terminal,
         options,
         weights,
         n: n_steps,
+        penalty: options.penalty,
     };
 
     let initial = match warm_start {
@@ -312,6 +337,7 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
     for _ in 0..options.max_iterations {
         let mut step = ScpStep {
             merit: current.merit,
+            penalty: ctx.penalty,
             trust_region: delta,
             solver_status: String::new(),
             predicted: f64::NAN,
@@ -400,12 +426,22 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
                     current = c;
                     if step.rho < RHO_SHRINK {
                         delta *= 0.5;
-                    } else if step.rho > RHO_GROW && !step.corrected {
+                    } else if step.rho > RHO_GROW {
                         delta = (2.0 * delta).min(delta_max);
                     }
                 }
                 None => delta *= REJECT_SHRINK,
             }
+        }
+        if converged && !current.feasible && 10.0 * ctx.penalty <= options.max_penalty {
+            // Converged to an infeasible point: raise w (in case it was below the
+            // multipliers) and go on from the same controls.
+            converged = false;
+            ctx.penalty *= 10.0;
+            current = ctx
+                .iterate(current.controls.clone())
+                .expect("the current controls re-simulated before");
+            step.accepted = true;
         }
         if step.accepted {
             if current.feasible
@@ -458,6 +494,7 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
         controls: returned.controls,
         states: returned.states,
         iterations: history.len(),
+        penalty: ctx.penalty,
         merit,
         history,
         warm_start: warm_start.kind(),
@@ -530,7 +567,10 @@ fn validate<const NX: usize, const NU: usize, S: System<NX, NU>>(
     }
     let positive = |v: f64| v.is_finite() && v > 0.0;
     if !(positive(options.penalty)
-        && positive(options.virtual_penalty)
+        && options.max_penalty.is_finite()
+        && options.max_penalty >= options.penalty
+        && options.virtual_penalty_ratio.is_finite()
+        && options.virtual_penalty_ratio >= 1.0
         && positive(options.trust_region)
         && options.min_trust_region.is_finite()
         && options.min_trust_region >= 0.0
@@ -570,6 +610,8 @@ struct Context<'a, const NX: usize, const NU: usize, S: System<NX, NU>> {
     options: &'a ScpOptions,
     weights: SVector<f64, NU>,
     n: usize,
+    /// The current exact-penalty weight w.
+    penalty: f64,
 }
 
 /// The linearised step k: x_{k+1} = A x_k + B u_k + c.
@@ -577,6 +619,10 @@ type StepModel<const NX: usize, const NU: usize> =
     (SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>, SVector<f64, NX>);
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S> {
+    fn virtual_penalty(&self) -> f64 {
+        self.options.virtual_penalty_ratio * self.penalty
+    }
+
     fn clip(&self, u: &SVector<f64, NU>) -> SVector<f64, NU> {
         let b = &self.problem.control_box;
         SVector::from_fn(|i, _| u[i].clamp(b.min[i], b.max[i]))
@@ -608,7 +654,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
                 }
             }
         }
-        let violation = self.options.penalty * (excess + sum);
+        let violation = self.penalty * (excess + sum);
         let tol = self.options.feasibility_tol;
         Some(Iterate {
             merit: cost + violation,
@@ -647,9 +693,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
             .map(|k| SVector::from_fn(|i, _| z[l.u(k, i)]))
             .collect();
         let value = self.energy(&controls)
-            + self.options.penalty
-                * (z[l.t()] + pairs().map(|(k, i)| z[l.slack(k + 1, i)]).sum::<f64>())
-            + self.options.virtual_penalty
+            + self.penalty * (z[l.t()] + pairs().map(|(k, i)| z[l.slack(k + 1, i)]).sum::<f64>())
+            + self.virtual_penalty()
                 * pairs()
                     .map(|(k, i)| z[l.nu_plus(k, i)] + z[l.nu_minus(k, i)])
                     .sum::<f64>();
@@ -755,12 +800,12 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
         let mut q = vec![0.0; l.len()];
         for k in 0..n {
             for i in 0..NX {
-                q[l.nu_plus(k, i)] = self.options.virtual_penalty;
-                q[l.nu_minus(k, i)] = self.options.virtual_penalty;
-                q[l.slack(k + 1, i)] = self.options.penalty;
+                q[l.nu_plus(k, i)] = self.virtual_penalty();
+                q[l.nu_minus(k, i)] = self.virtual_penalty();
+                q[l.slack(k + 1, i)] = self.penalty;
             }
         }
-        q[l.t()] = self.options.penalty;
+        q[l.t()] = self.penalty;
         Program {
             p: CscMatrix::new_from_triplets(l.len(), l.len(), idx.clone(), idx, vals),
             q,

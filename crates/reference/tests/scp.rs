@@ -124,9 +124,17 @@ fn assert_resimulates_feasibly<const NX: usize, const NU: usize, S: System<NX, N
     let d = (sol.states[sol.n_steps] - p.goal).norm();
     assert_eq!(d, sol.terminal_distance);
     assert!(d <= sol.terminal.radius() + 1e-6, "terminal distance {d}");
-    // Accepted steps never increase the merit.
-    for w in sol.merit.windows(2) {
-        assert!(w[1] <= w[0], "merit increased: {:?}", sol.merit);
+    // Accepted steps never increase the merit (at a fixed penalty weight).
+    assert_eq!(sol.merit.len(), sol.history.len() + 1);
+    for (i, h) in sol.history.iter().enumerate() {
+        let after = sol.history.get(i + 1).map_or(sol.penalty, |n| n.penalty);
+        if after == h.penalty {
+            assert!(
+                sol.merit[i + 1] <= sol.merit[i],
+                "merit increased: {:?}",
+                sol.merit
+            );
+        }
     }
 }
 
@@ -457,4 +465,121 @@ fn discrete_jacobians_match_finite_differences_of_the_propagator() {
     let (ap, bp) = propagator_jacobians(&q, &Vector2::new(0.3, -0.2), &Vector1::new(1.0), 1e-5);
     assert!((a - ap).amax() < 1e-8 && (b - bp).amax() < 1e-8);
     assert!((a - zoh.ad).amax() < 1e-6 && (b - zoh.bd).amax() < 1e-6);
+}
+
+#[test]
+fn a_penalty_below_the_multipliers_is_raised() {
+    // w = 0.01 is far below the terminal multiplier (about 1): the penalised optimum misses
+    // the goal, SCP raises w by 10 until the penalty is exact and lands on the QP optimum.
+    let p = paper_problem();
+    let options = ScpOptions {
+        penalty: 0.01,
+        ..ScpOptions::default()
+    };
+    let qp = solve_qp(&p, 18, Terminal::Exact, QpOptions::default()).unwrap();
+    let sol = solve_scp(&p, 18, Terminal::Exact, &WarmStart::Naive, &options).unwrap();
+    println!(
+        "raised penalty: {} J = {:.10} (QP {:.10}), final w = {}, {} iterations",
+        sol.status,
+        sol.cost,
+        qp.cost.unwrap(),
+        sol.penalty,
+        sol.iterations
+    );
+    assert_eq!(sol.status, Status::Solved);
+    assert!(sol.penalty > 0.01);
+    assert!((sol.cost - qp.cost.unwrap()).abs() < 1e-6 * qp.cost.unwrap());
+    assert_resimulates_feasibly(&p, &sol);
+}
+
+#[test]
+fn unreachable_goals_are_locally_infeasible() {
+    // |u| <= 0.1 cannot reach (1, 1) in 1.8 s: the QP proves it, SCP converges to the
+    // least-violation point and says so.
+    let mut p = paper_problem();
+    p.control_box = BoxBounds::new(Vector1::new(-0.1), Vector1::new(0.1));
+    let ball = Terminal::goal_ball(p.goal_tol);
+    assert!(
+        solve_qp(&p, 18, ball, QpOptions::default())
+            .unwrap()
+            .status
+            .is_infeasible()
+    );
+    let sol = solve_scp(&p, 18, ball, &WarmStart::Naive, &ScpOptions::default()).unwrap();
+    assert_eq!(sol.status, Status::LocallyInfeasible);
+    assert!(!sol.feasible && !sol.status.is_solved());
+    assert_eq!(sol.status.name(), "locally_infeasible");
+    // The nonlinear swing-up with too little time and torque.
+    let sol = solve_scp(
+        &pendulum(3.0, true, RK4),
+        20,
+        ball,
+        &WarmStart::Naive,
+        &ScpOptions::default(),
+    )
+    .unwrap();
+    println!(
+        "pendulum |u| <= 3, N = 20: {} at distance {:.3} after {} iterations",
+        sol.status, sol.terminal_distance, sol.iterations
+    );
+    assert_eq!(sol.status, Status::LocallyInfeasible);
+}
+
+#[test]
+fn oscillator_with_a_numerical_integrator_matches_the_qp_to_its_accuracy() {
+    // The same linear system integrated by dopri5 (rtol 1e-10) or rk4 (4 sub-steps): SCP
+    // linearises through the variational equations instead of the exact hold, and the
+    // optimum differs from the exact-hold QP only by the integrator's error.
+    let base = paper_problem();
+    let ball = Terminal::goal_ball(base.goal_tol);
+    let qp = solve_qp(&base, 18, ball, QpOptions::default()).unwrap();
+    let j_qp = qp.cost.unwrap();
+    for (integrator, tol) in [
+        (
+            IntegratorKind::Dopri5 {
+                rtol: 1e-10,
+                atol: 1e-10,
+            },
+            1e-7,
+        ),
+        (IntegratorKind::Rk4 { steps: 4 }, 1e-5),
+    ] {
+        let mut p = base.clone();
+        p.integrator = integrator;
+        let sol = solve_scp(&p, 18, ball, &WarmStart::Naive, &ScpOptions::default()).unwrap();
+        let rel = (sol.cost - j_qp).abs() / j_qp;
+        println!(
+            "oscillator, {}: J = {:.10} vs QP {j_qp:.10} (rel {rel:.1e}), {} iterations",
+            integrator.name(),
+            sol.cost,
+            sol.iterations
+        );
+        assert_eq!(sol.status, Status::Solved);
+        assert!(!sol.exact_zoh);
+        assert_resimulates_feasibly(&p, &sol);
+        assert!(rel < tol);
+    }
+}
+
+#[test]
+fn results_and_warm_starts_serialise() {
+    let p = paper_problem();
+    let warm = WarmStart::Controls(wiggly_controls(18, 1.0));
+    let text = serde_json::to_string(&warm).unwrap();
+    let back: WarmStart<2, 1> = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, warm);
+    let naive: WarmStart<2, 1> = serde_json::from_str("\"naive\"").unwrap();
+    assert_eq!(naive, WarmStart::Naive);
+    let sol = solve_scp(&p, 18, Terminal::Exact, &warm, &ScpOptions::default()).unwrap();
+    let json = serde_json::to_value(&sol).unwrap();
+    assert_eq!(json["status"], "solved");
+    assert_eq!(json["warm_start"], "controls");
+    assert_eq!(json["controls"].as_array().unwrap().len(), 18);
+    assert_eq!(
+        serde_json::to_value(Status::LocallyInfeasible).unwrap(),
+        "locally_infeasible"
+    );
+    let options: ScpOptions =
+        serde_json::from_value(serde_json::to_value(ScpOptions::default()).unwrap()).unwrap();
+    assert_eq!(options, ScpOptions::default());
 }
