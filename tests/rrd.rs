@@ -315,14 +315,22 @@ fn blueprint_is_present_and_active() {
     assert_eq!(c.rrd.blueprints, 1);
     assert!(c.rrd.blueprint_activated);
     assert!(c.rrd.blueprint_entities.contains("/viewport"));
-    // Phase plane, static controls plot, control series, gap, cost, summary.
+    // Phase plane, static controls plot, control series, gap, cost, anytime cost and ratio,
+    // summary.
     let views = c
         .rrd
         .blueprint_entities
         .iter()
         .filter(|e| e.starts_with("/view/") && e.matches('/').count() == 2)
         .count();
-    assert_eq!(views, 6, "{:?}", c.rrd.blueprint_entities);
+    assert_eq!(views, 8, "{:?}", c.rrd.blueprint_entities);
+    for name in ["Anytime cost (median, 95% band)", "Anytime ratio J / J*(N)"] {
+        assert!(
+            c.rrd.views.contains_key(name),
+            "no view {name}: {:?}",
+            c.rrd.views.keys()
+        );
+    }
     assert_eq!(c.rrd.views["Phase plane"], ["+ /phase/**"]);
     // The static u(t) plot shows every planner; it may leave out only controls that exist.
     let plane = &c.rrd.views["Controls u(t) (static)"];
