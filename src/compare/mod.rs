@@ -576,7 +576,7 @@ fn terminal_table(s: &CompareSummary) -> String {
         for p in &e.planners {
             if let Some(x) = &p.polish {
                 out.push_str(&format!(
-                    "  {:<16} polished ({}): J med {} (raw {}), {}/{} accepted, max gap to J*_QP(N) {}\n",
+                    "  {:<16} polished ({}): J med {} (raw {}), {}/{} accepted, max gap to the own-N reference {}\n",
                     p.summary.planner,
                     x.solver.as_deref().unwrap_or("-"),
                     opt(x.polished_cost.map(|v| v.median), 4),
