@@ -298,10 +298,13 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         "ratios_own.svg".into(),
         figures::ratios_svg(&rows, &groups, false)?,
     ));
-    svgs.push((
-        "ratios_best.svg".into(),
-        figures::ratios_svg(&rows, &groups, true)?,
-    ));
+    // A best horizon exists only for linear systems (closed form of J*(N)).
+    if local_ref::ReferenceKind::of(problem).is_lower_bound() {
+        svgs.push((
+            "ratios_best.svg".into(),
+            figures::ratios_svg(&rows, &groups, true)?,
+        ));
+    }
     for f in &anytime_figures {
         let e = &f.experiment;
         svgs.push((
