@@ -12,7 +12,9 @@
 //!    uniform in the state box (and t uniform in [0, T]); `ao-rrt` adds a cost c uniform in
 //!    [0, c_best] (before the first solution [0, c_max], or, without `c_max`, no cost: the
 //!    nearest node on (x, t) alone as in the paper);
-//! 2. select: the nearest indexed node (`paper`, `ao-rrt`); for `sst` the cheapest active
+//! 2. select: the nearest indexed node (`paper`, `ao-rrt`; with a fixed horizon on a linear
+//!    system AO-RRT's cost coordinate is the cost so far plus the cost-to-go bound of
+//!    [`Core::cost_to_go`]); for `sst` the cheapest active (by cost plus that bound)
 //!    node within `selection_radius` of the sample, else the nearest;
 //! 3. extend: `controls_per_extension` random controls from the mixed sampler, each held for
 //!    one step (`sst`: 1..=`max_steps` steps), from the selected node; candidates leaving the
@@ -282,6 +284,21 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
             }
             p
         };
+        // AO-RRT with a cost-to-go bound h (fixed horizon, linear system): the cost coordinate
+        // of a node is w_c (c + h), its estimated total, so cost samples in [0, c_best] pick
+        // nodes by what they promise rather than by what they spent (as in A*).
+        let f_metric = is_ao && !self.to_go.is_empty();
+        let node_point = |x: &SVector<f64, NX>, depth: f64, cost: f64, with_cost: bool| {
+            let h = if f_metric {
+                self.cost_to_go(x, n_fixed.saturating_sub(depth as u32))
+            } else {
+                0.0
+            };
+            point(x, depth, cost + h, with_cost)
+        };
+        // SST's best-near selection ranks nodes by cost so far plus the cost-to-go bound when
+        // there is one.
+        let sst_f = is_sst && !self.to_go.is_empty();
         let k_controls = cfg.controls_per_extension;
         let max_steps = if is_sst { cfg.sst.max_steps } else { 1 };
         let r2_select = cfg.sst.selection_radius * cfg.sst.selection_radius;
@@ -299,7 +316,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
             children.push(0);
         }
         let mut index = KdIndex::<D>::with_capacity(capacity);
-        index.insert(0, &point(x0, 0.0, 0.0, true));
+        index.insert(0, &node_point(x0, 0.0, 0.0, true));
         let mut pre = KdIndex::<D>::with_capacity(if paper_like { capacity } else { 0 });
         if paper_like {
             pre.insert(0, &point(x0, 0.0, 0.0, false));
@@ -332,7 +349,10 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                 let i: usize = $i;
                 if status[i] == ACTIVE {
                     let n = tree.node(i);
-                    index.remove(i as u32, &point(&n.x, f64::from(n.depth), n.cost, true));
+                    index.remove(
+                        i as u32,
+                        &node_point(&n.x, f64::from(n.depth), n.cost, true),
+                    );
                     status[i] = INACTIVE;
                 }
             }};
@@ -388,7 +408,12 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                 let selected = if is_sst {
                     let mut sel: Option<(u32, f64)> = None;
                     index.within(&q, r2_select, |i, _| {
-                        let c = tree.node(i as usize).cost;
+                        let n = tree.node(i as usize);
+                        let c = if sst_f {
+                            n.cost + self.cost_to_go(&n.x, n_fixed.saturating_sub(n.depth))
+                        } else {
+                            n.cost
+                        };
                         if sel.is_none_or(|(j, cj)| c < cj || (c == cj && i < j)) {
                             sel = Some((i, c));
                         }
@@ -454,7 +479,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                         0.0
                     } else {
                         let depth = f64::from(parent.depth) + cand.len() as f64;
-                        dist2(&point(&x, depth, s, !pre_phase), &q)
+                        dist2(&node_point(&x, depth, s, !pre_phase), &q)
                     };
                     if kept.is_none_or(|(dk, _)| d < dk) {
                         kept = Some((d, u));
@@ -485,7 +510,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                     pruned += 1;
                     continue;
                 }
-                let p_new = point(&x_new, f64::from(depth_new), s_new, true);
+                let p_new = node_point(&x_new, f64::from(depth_new), s_new, true);
                 if !at_end && index.contains(&p_new) {
                     // An exact duplicate (a sibling under the same integer control, a child
                     // at an equilibrium): it adds nothing.
