@@ -9,7 +9,25 @@
 //! ```
 //!
 //! FILE.toml holds `[planners.NAME]` tables as in a problem file (they replace the built-in
-//! ones); they are validated by the problem-file loader.
+//! ones); they are validated by the problem-file loader. Names must not contain dots unless
+//! quoted (`[planners."a.b"]`).
+//!
+//! Measured with the built-in tables (10 seeds, 10^5 iterations, 2 shared cores), median
+//! ratio / J / N:
+//!
+//! | config | 10^3 | 10^4 | 10^5 |
+//! |---|---|---|---|
+//! | paper | 1.84 / 1.53 / 14 | 1.87 / 1.28 / 14 | 1.53 / 1.22 / 14 |
+//! | ao-rrt | 1.36 / 0.97 / 15 | 1.39 / 0.43 / 46 | 1.58 / 0.28 / 93 |
+//! | ao-rrt-k16 | 1.24 / 1.04 / 13 (7/10 solved) | 1.79 / 0.38 / 76 | 1.59 / 0.23 / 111 |
+//! | sst | 1.29 / 1.03 / 13 | 1.24 / 0.84 / 16 | 1.53 / 0.51 / 43 |
+//! | sst-wide | 1.26 / 1.03 / 13 (9/10) | 1.12 / 0.74 / 16 | 1.37 / 0.47 / 43 |
+//! | ao-rrt-T18 | 1.28 / 0.82 / 18 (6/10) | 1.023 / 0.654 / 18 | 1.004 / 0.642 / 18 |
+//! | sst-T18 | 2.26 / 1.44 / 18 (7/10) | 1.10 / 0.70 / 18 | 1.025 / 0.656 / 18 |
+//!
+//! The ratio is against the optimum at the path's own N: with a free horizon the anytime
+//! planners trade it for cost, finding ever longer paths (J*_QP falls with N), so their
+//! ratio rises while J falls.
 
 use std::path::Path;
 use std::time::Instant;
@@ -43,29 +61,56 @@ algorithm = "paper"
 
 [planners.ao-rrt]
 algorithm = "ao-rrt"
-goal_bias = 0.05
-controls_per_extension = 8
-ao_rrt = { cost_weight = 1.0 }
+prob_contr = 1.0
+controls_per_extension = 4
+ao_rrt = { cost_weight = 3.0 }
+
+[planners.ao-rrt-k16]
+algorithm = "ao-rrt"
+prob_contr = 1.0
+controls_per_extension = 16
+ao_rrt = { cost_weight = 3.0 }
 
 [planners.sst]
 algorithm = "sst"
-goal_bias = 0.05
-controls_per_extension = 8
-sst = { selection_radius = 0.2, pruning_radius = 0.02 }
+prob_contr = 1.0
+goal_bias = 0.1
+controls_per_extension = 4
+sst = { selection_radius = 0.3, pruning_radius = 0.05 }
+
+[planners.sst-wide]
+algorithm = "sst"
+prob_contr = 1.0
+goal_bias = 0.1
+controls_per_extension = 4
+sst = { selection_radius = 1.0, pruning_radius = 0.05 }
 
 [planners.ao-rrt-T18]
 algorithm = "ao-rrt"
-goal_bias = 0.05
-controls_per_extension = 8
+prob_contr = 1.0
+goal_bias = 0.1
+controls_per_extension = 4
 fixed_horizon = 1.8
-ao_rrt = { cost_weight = 1.0 }
+time_weight = 20.0
+ao_rrt = { cost_weight = 3.0 }
+
+[planners.ao-rrt-T18-w5]
+algorithm = "ao-rrt"
+prob_contr = 1.0
+goal_bias = 0.1
+controls_per_extension = 4
+fixed_horizon = 1.8
+time_weight = 5.0
+ao_rrt = { cost_weight = 3.0 }
 
 [planners.sst-T18]
 algorithm = "sst"
-goal_bias = 0.05
-controls_per_extension = 8
+prob_contr = 1.0
+goal_bias = 0.3
+controls_per_extension = 4
 fixed_horizon = 1.8
-sst = { selection_radius = 0.2, pruning_radius = 0.02 }
+time_weight = 5.0
+sst = { selection_radius = 1.0, pruning_radius = 0.02 }
 "#;
 
 const CHECKPOINTS: [usize; 3] = [1_000, 10_000, 100_000];
