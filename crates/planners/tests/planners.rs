@@ -349,3 +349,41 @@ fn bad_options_are_errors() {
         );
     }
 }
+
+/// J*(18) with the goal ball for [`problem`]: the minimum-energy ZOH transfer into the ball
+/// in 18 steps, min over y in the ball of dt/2 y^T W^-1 y (W the 18-step Gramian), computed
+/// independently by a dense scan of the ball's boundary (its controls peak at |u| = 0.995, so
+/// the bound u in [-2, 2] is inactive; the median ratio 1.004 of the anytime_gap example
+/// against reference::solve_qp agrees). A lower bound on every 18-step path.
+const J_STAR_18: f64 = 0.639_432_77;
+
+/// The tuned fixed-horizon AO-RRT of crates/reference/examples/anytime_gap.rs converges to the
+/// QP optimum at N = 18 and never beats it.
+#[test]
+fn fixed_horizon_ao_rrt_approaches_the_optimum() {
+    let p = problem();
+    let mut config = PlannerConfig {
+        schedule: planners::ProbSchedule::Constant(1.0),
+        goal_bias: 0.1,
+        controls_per_extension: 4,
+        fixed_horizon: Some(1.8),
+        time_weight: 20.0,
+        ..PlannerConfig::ao_rrt(20_000)
+    };
+    config.ao_rrt.cost_weight = 3.0;
+    let planner = Planner::new(&p, &config).unwrap();
+    let mut costs: Vec<f64> = (0..5)
+        .map(|seed| planner.plan(seed, &mut NoObserver).best_cost())
+        .collect();
+    costs.sort_by(f64::total_cmp);
+    eprintln!("J at 20 000 iterations: {costs:?} (J*_QP(18) = {J_STAR_18})");
+    assert!(
+        costs[0] >= J_STAR_18 * (1.0 - 1e-7),
+        "below the optimum: {costs:?}"
+    );
+    assert!(
+        costs[2] <= 1.05 * J_STAR_18,
+        "median {} > 1.05 J*",
+        costs[2]
+    );
+}
