@@ -236,23 +236,27 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 out_dir.join(&rrd_name),
             )?)
         };
-        let runs =
-            showcase::run_planners(
-                problem,
-                &configs,
-                setup,
-                |name| {
-                    recording::MaybeRecorder(rec.as_ref().map(|r| {
-                        recording::recorder(r.stream(), &p, name, problem.max_iter(), axes)
-                    }))
-                },
-                |observer| {
-                    if let Some(r) = observer.0 {
-                        r.finish()?;
-                    }
-                    Ok(())
-                },
-            )?;
+        let runs = showcase::run_planners(
+            problem,
+            &configs,
+            setup,
+            |name| {
+                let max_iter = configs
+                    .iter()
+                    .find(|(n, _)| n == name)
+                    .map_or(problem.max_iter(), |(_, c)| c.max_iter);
+                recording::MaybeRecorder(
+                    rec.as_ref()
+                        .map(|r| recording::recorder(r.stream(), &p, name, max_iter, axes)),
+                )
+            },
+            |observer| {
+                if let Some(r) = observer.0 {
+                    r.finish()?;
+                }
+                Ok(())
+            },
+        )?;
         let n = runs
             .first()
             .and_then(|r| r.result.best.as_ref())

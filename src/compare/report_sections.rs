@@ -66,19 +66,30 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
             }
             let _ = writeln!(md, "{line}");
         }
+        let mut peer_names: Vec<&str> = Vec::new();
         for peer in &spec.peers {
-            let mut line = format!("| *{}* |", peer.planner);
+            if !peer_names.contains(&peer.planner.as_str()) {
+                peer_names.push(&peer.planner);
+            }
+        }
+        for name in peer_names {
+            let mut line = format!("| *{name}* |");
             for k in ks {
-                if *k == peer.at_iteration {
-                    let _ = write!(
-                        line,
-                        " {} / {} ({}) | |",
-                        opt(peer.ratio, 2),
-                        opt(peer.cost, 3),
-                        opt(peer.steps, 0)
-                    );
-                } else {
-                    line.push_str(" | |");
+                match spec
+                    .peers
+                    .iter()
+                    .find(|p| p.planner == name && p.at_iteration == *k)
+                {
+                    Some(peer) => {
+                        let _ = write!(
+                            line,
+                            " {} / {} ({}) | |",
+                            opt(peer.ratio, 2),
+                            opt(peer.cost, 3),
+                            opt(peer.steps, 0)
+                        );
+                    }
+                    None => line.push_str(" | |"),
                 }
             }
             let _ = writeln!(md, "{line}");

@@ -15,7 +15,7 @@ mod planner;
 pub use experiment::{
     CheckMetric, CheckSpec, ExperimentSpec, PaperFigures, PeerFigures, StartsSpec,
 };
-pub use planner::{NearestKind, PlannerAlgorithm, PlannerSpec, ScheduleSpec};
+pub use planner::{AoRrtSpec, NearestKind, PlannerAlgorithm, PlannerSpec, ScheduleSpec, SstSpec};
 
 /// A whole problem file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
