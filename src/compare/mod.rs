@@ -207,7 +207,12 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     ];
     let showcase_pick = rows_by_exp
         .iter()
-        .find(|(_, e, ..)| e.starts == StartsSpec::X0)
+        .find(|(_, e, ..)| e.showcase)
+        .or_else(|| {
+            rows_by_exp
+                .iter()
+                .find(|(_, e, ..)| e.starts == StartsSpec::X0)
+        })
         .or(rows_by_exp.first())
         .and_then(|(name, exp, _, setups, records)| {
             let planners = experiment_planners(def, exp);

@@ -60,6 +60,10 @@ pub struct ExperimentSpec {
     /// Other tools' figures on the same setting, printed beside ours in the anytime table.
     #[serde(default)]
     pub peers: Vec<PeerFigures>,
+    /// Show this experiment's first successful trial in the figures and the recording
+    /// (default: the first experiment starting at x0).
+    #[serde(default)]
+    pub showcase: bool,
 }
 
 /// A published or measured figure of another planner (`[[experiments.NAME.peers]]`).

@@ -5,6 +5,21 @@ use crate::error::SpecError;
 use crate::spec::ProblemFile;
 
 pub(crate) fn validate_experiments(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
+    let showcases: Vec<&String> = spec
+        .experiments
+        .iter()
+        .filter(|(_, e)| e.showcase)
+        .map(|(n, _)| n)
+        .collect();
+    if let [_, second, ..] = showcases[..] {
+        return Err(ctx.err(
+            format!("experiments.{second}.showcase"),
+            format!(
+                "only one experiment can be the showcase (also set in `{}`)",
+                showcases[0]
+            ),
+        ));
+    }
     for (name, exp) in &spec.experiments {
         if exp.trials == 0 {
             return Err(ctx.err(format!("experiments.{name}.trials"), "must be at least 1"));
