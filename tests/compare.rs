@@ -72,7 +72,7 @@ fn summary_agrees_with_trials_and_terminal_and_is_reproducible() {
     let s = summary(a.path());
     let rows = trials(a.path());
     let experiments = s["experiments"].as_array().unwrap();
-    assert_eq!(experiments.len(), 2);
+    assert_eq!(experiments.len(), 3);
     let mut checked = 0;
     for e in experiments {
         let exp = e["name"].as_str().unwrap();
@@ -135,7 +135,7 @@ fn summary_agrees_with_trials_and_terminal_and_is_reproducible() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 5);
+    assert_eq!(checked, 7);
 
     // Polished rows: never above the raw cost, and at the QP optimum of the path's own N.
     let polished: Vec<_> = rows
