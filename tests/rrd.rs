@@ -109,10 +109,29 @@ fn entity_paths_follow_the_conventions() {
     }
     let missing: Vec<_> = expected.iter().filter(|e| !found.contains(*e)).collect();
     assert!(missing.is_empty(), "missing {missing:?} in {found:?}");
-    // Only the two timelines of the design.
+    // The anytime curves of oscillator.toml's `anytime` experiment: median and band per
+    // planner, cost and ratio on `iteration`, cost on `plan_time`.
+    for planner in ["ao-rrt", "sst"] {
+        for kind in ["cost", "ratio", "cost_time"] {
+            for stat in ["median", "p2.5", "p97.5"] {
+                let e = format!("/anytime/{kind}/anytime/{planner}/{stat}");
+                assert!(found.contains(&e), "missing {e}");
+            }
+        }
+        let median = c.rrd.scalar_series(
+            &format!("/anytime/cost/anytime/{planner}/median"),
+            ITERATION,
+        );
+        assert!(median.len() > 10, "{planner}: {} points", median.len());
+        assert!(
+            median.windows(2).all(|w| w[1].1 <= w[0].1),
+            "{planner}: the median best cost rises: {median:?}"
+        );
+    }
+    // Only the timelines of the design: plus `plan_time` for the wall-time anytime curves.
     assert_eq!(
         c.rrd.timelines(),
-        [ITERATION, TIME].map(String::from).into()
+        [ITERATION, "plan_time", TIME].map(String::from).into()
     );
     // The scene, references and summary are static; the summary names every planner.
     for e in [

@@ -117,7 +117,8 @@ impl WarmStartKind {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ScpOptions {
     /// Maximum number of SCP iterations (one convex subproblem each, two when the step is
-    /// second-order corrected).
+    /// second-order corrected). Default 2000: near a nonlinear optimum SCP converges
+    /// linearly, and the cart-pole swing-up polished from a planner's path needs about 850.
     pub max_iterations: usize,
     /// Initial exact-penalty weight w on the terminal excess and the state-box violation
     /// (> 0; must exceed the constraints' multipliers for the penalty to be exact).
@@ -155,7 +156,7 @@ pub struct ScpOptions {
 impl Default for ScpOptions {
     fn default() -> Self {
         Self {
-            max_iterations: 300,
+            max_iterations: 2000,
             penalty: 1e2,
             max_penalty: 1e6,
             virtual_penalty_ratio: 10.0,

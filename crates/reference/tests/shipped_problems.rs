@@ -1,0 +1,116 @@
+//! SCP on every problem file in problems/: from the `paper` planner's first path it converges
+//! (status solved), to a path that re-simulates feasibly — states equal the propagator's
+//! rollout, inside the state and control boxes, ending in the goal ball — and costs no more
+//! than the path it started from.
+
+use std::path::PathBuf;
+
+use ocp::{Problem, System, with_problem};
+use planners::{NoObserver, PlannerConfig};
+use reference::{ScpOptions, Terminal, WarmStart};
+
+fn problem_files() -> Vec<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../problems");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("problems/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    files
+}
+
+fn check<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    name: &str,
+    problem: &Problem<NX, NU, S>,
+    config: &PlannerConfig,
+) {
+    // The first of a few seeds that reaches the goal (every file's success rate is >= 90%).
+    let path = (1..=5)
+        .find_map(|seed| {
+            planners::plan(problem, config, seed, &mut NoObserver)
+                .expect("plan")
+                .best
+        })
+        .unwrap_or_else(|| panic!("{name}: no path in 5 seeds"));
+    let ball = Terminal::goal_ball(problem.goal_tol);
+    let s = reference::solve_scp(
+        problem,
+        path.steps,
+        ball,
+        &WarmStart::Controls(path.controls.clone()),
+        &ScpOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert!(
+        s.status.is_solved() && s.feasible,
+        "{name}: SCP from the path ended {} (feasible {})",
+        s.status.name(),
+        s.feasible
+    );
+    assert!(
+        s.cost <= path.cost * (1.0 + 1e-12),
+        "{name}: SCP {} above the path's {}",
+        s.cost,
+        path.cost
+    );
+    // Feasibility by re-simulation with the problem's own propagator.
+    let rollout = problem
+        .propagator()
+        .expect("propagator")
+        .rollout(&problem.x0, &s.controls)
+        .expect("rollout");
+    assert_eq!(rollout.len(), s.states.len());
+    for ((x, _), y) in rollout.iter().zip(&s.states) {
+        assert!(
+            (x - y).norm() <= 1e-12,
+            "{name}: states differ from the rollout"
+        );
+    }
+    let (x_end, j) = rollout[rollout.len() - 1];
+    assert!((j - s.cost).abs() <= 1e-12 * j.max(1.0), "{name}: cost");
+    assert!(
+        (x_end - problem.goal).norm() <= problem.goal_tol * (1.0 + 1e-6),
+        "{name}: ends {} from the goal",
+        (x_end - problem.goal).norm()
+    );
+    let slack = 1e-6;
+    for (x, _) in &rollout {
+        for i in 0..NX {
+            assert!(
+                x[i] >= problem.state_box.min[i] - slack
+                    && x[i] <= problem.state_box.max[i] + slack,
+                "{name}: x[{i}] = {} leaves the box",
+                x[i]
+            );
+        }
+    }
+    for u in &s.controls {
+        for i in 0..NU {
+            assert!(
+                u[i] >= problem.control_box.min[i] - slack
+                    && u[i] <= problem.control_box.max[i] + slack,
+                "{name}: u[{i}] = {} outside the bounds",
+                u[i]
+            );
+        }
+    }
+    eprintln!(
+        "{name}: path {} steps J = {:.4} -> SCP J = {:.4} ({} iterations, {:.2} s)",
+        path.steps, path.cost, s.cost, s.iterations, s.solve_time
+    );
+}
+
+#[test]
+fn scp_converges_from_the_planners_path_on_every_shipped_problem() {
+    let files = problem_files();
+    assert!(files.len() >= 7, "{files:?}");
+    for file in files {
+        let def = ocp::load_problem(&file).unwrap_or_else(|e| panic!("{e}"));
+        let spec = &def.spec.planners["paper"];
+        with_problem!(&def.problem, p => {
+            let config = PlannerConfig::from_spec(spec, p.max_iter());
+            check(&def.name, p, &config)
+        });
+    }
+}
