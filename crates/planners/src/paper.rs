@@ -21,7 +21,7 @@ use crate::config::PlannerConfig;
 use crate::error::PlanError;
 use crate::nearest::{KdTreeIndex, LinearScan, NearestIndex};
 use crate::observer::{Observer, PlannerEvent};
-use crate::result::{FirstSolution, Improvement, PlanResult, Solution, StopReason};
+use crate::result::{Incumbent, PlanResult, StopReason};
 use crate::search::Core;
 use crate::tree::Tree;
 
@@ -110,11 +110,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
         let mut index = I::with_capacity(capacity);
         index.insert(0, x0);
 
-        let mut best: Option<Solution<NX, NU>> = None;
         let mut best_cost = f64::INFINITY;
-        let mut first = None;
-        let mut history = Vec::new();
-        let started = std::time::Instant::now();
+        let mut incumbent = Incumbent::new();
         let mut rejected_out_of_bounds = 0;
         let mut rejected_integration = 0;
         let mut iterations = 0;
@@ -151,23 +148,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
                 });
                 if problem.goal_reached(&x_new) && s_new < best_cost {
                     best_cost = s_new;
-                    let solution = Solution::from_tree(&tree, new, iteration);
-                    first.get_or_insert(FirstSolution {
-                        iteration,
-                        cost: solution.cost,
-                        steps: solution.steps,
-                    });
-                    history.push(Improvement {
-                        iteration,
-                        seconds: started.elapsed().as_secs_f64(),
-                        cost: solution.cost,
-                        steps: solution.steps,
-                    });
-                    observer.observe(&PlannerEvent::SolutionImproved {
-                        iteration,
-                        solution: &solution,
-                    });
-                    best = Some(solution);
+                    incumbent.improve(&tree, new, iteration, observer);
                     if cfg.stop_at_first {
                         stop_reason = StopReason::FirstSolution;
                         break;
@@ -185,9 +166,9 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
         });
         PlanResult {
             tree,
-            best,
-            first,
-            history,
+            best: incumbent.best,
+            first: incumbent.first,
+            history: incumbent.history,
             iterations,
             rejected_out_of_bounds,
             rejected_integration,

@@ -97,6 +97,56 @@ impl PartialEq for Improvement {
     }
 }
 
+/// The best path so far, the first one, and every improvement: what each planner's loop
+/// keeps about its solutions, updated in one place.
+#[derive(Debug)]
+pub(crate) struct Incumbent<const NX: usize, const NU: usize> {
+    pub(crate) best: Option<Solution<NX, NU>>,
+    pub(crate) first: Option<FirstSolution>,
+    pub(crate) history: Vec<Improvement>,
+    started: std::time::Instant,
+}
+
+impl<const NX: usize, const NU: usize> Incumbent<NX, NU> {
+    /// No solution yet; wall times count from now.
+    pub(crate) fn new() -> Self {
+        Self {
+            best: None,
+            first: None,
+            history: Vec::new(),
+            started: std::time::Instant::now(),
+        }
+    }
+
+    /// The path to tree node `node` becomes the best (found at `iteration`): record it as the
+    /// first if it is, add it to the history and tell the observer.
+    pub(crate) fn improve<O: crate::observer::Observer<NX, NU>>(
+        &mut self,
+        tree: &Tree<NX, NU>,
+        node: usize,
+        iteration: usize,
+        observer: &mut O,
+    ) {
+        let solution = Solution::from_tree(tree, node, iteration);
+        self.first.get_or_insert(FirstSolution {
+            iteration,
+            cost: solution.cost,
+            steps: solution.steps,
+        });
+        self.history.push(Improvement {
+            iteration,
+            seconds: self.started.elapsed().as_secs_f64(),
+            cost: solution.cost,
+            steps: solution.steps,
+        });
+        observer.observe(&crate::observer::PlannerEvent::SolutionImproved {
+            iteration,
+            solution: &solution,
+        });
+        self.best = Some(solution);
+    }
+}
+
 /// The outcome of one planning run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanResult<const NX: usize, const NU: usize> {

@@ -46,7 +46,7 @@ use crate::config::PlannerConfig;
 use crate::error::PlanError;
 use crate::kd::{KdIndex, dist2};
 use crate::observer::{Observer, PlannerEvent};
-use crate::result::{FirstSolution, Improvement, PlanResult, Solution, StopReason};
+use crate::result::{Incumbent, PlanResult, Solution, StopReason};
 use crate::sampler::MixedControlSampler;
 use crate::tree::Tree;
 
@@ -331,12 +331,9 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
         let mut cand: Vec<(SVector<f64, NX>, f64)> = Vec::with_capacity(steps_cap);
         let mut chain: Vec<(SVector<f64, NX>, f64)> = Vec::with_capacity(steps_cap);
 
-        let mut best: Option<Solution<NX, NU>> = None;
         let mut best_cost = f64::INFINITY;
         let mut pinned = NONE;
-        let mut first = None;
-        let mut history = Vec::new();
-        let started = std::time::Instant::now();
+        let mut incumbent = Incumbent::new();
         let mut rejected_out_of_bounds = 0;
         let mut rejected_integration = 0;
         let mut pruned = 0;
@@ -392,9 +389,9 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                     Some(_) if to_goal => f64::from(n_fixed),
                     Some(_) => rng.random::<f64>() * f64::from(n_fixed),
                 };
-                let pre_phase = paper_like && best.is_none();
+                let pre_phase = paper_like && incumbent.best.is_none();
                 let c_s = if is_ao && !pre_phase {
-                    let top = if best.is_some() {
+                    let top = if incumbent.best.is_some() {
                         best_cost
                     } else {
                         cfg.ao_rrt.c_max.unwrap_or(0.0)
@@ -570,23 +567,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                 if improves {
                     best_cost = s_new;
                     pinned = new as u32;
-                    let solution = Solution::from_tree(&tree, new, iteration);
-                    first.get_or_insert(FirstSolution {
-                        iteration,
-                        cost: solution.cost,
-                        steps: solution.steps,
-                    });
-                    history.push(Improvement {
-                        iteration,
-                        seconds: started.elapsed().as_secs_f64(),
-                        cost: solution.cost,
-                        steps: solution.steps,
-                    });
-                    observer.observe(&PlannerEvent::SolutionImproved {
-                        iteration,
-                        solution: &solution,
-                    });
-                    best = Some(solution);
+                    incumbent.improve(&tree, new, iteration, observer);
                     if cfg.stop_at_first {
                         stop_reason = StopReason::FirstSolution;
                         break;
@@ -621,14 +602,15 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
             iterations,
             reason: stop_reason,
         });
+        let mut best = incumbent.best;
         if is_sst && status.contains(&DEAD) {
             (tree, best) = compact(&tree, &status, best);
         }
         PlanResult {
             tree,
             best,
-            first,
-            history,
+            first: incumbent.first,
+            history: incumbent.history,
             iterations,
             rejected_out_of_bounds,
             rejected_integration,
