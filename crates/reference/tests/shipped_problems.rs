@@ -1,4 +1,5 @@
-//! SCP on every problem file in problems/: from the `paper` planner's first path it converges
+//! Every problem file in problems/: the `paper` planner's first path re-simulates feasibly,
+//! and SCP from that path converges
 //! (status solved), to a path that re-simulates feasibly — states equal the propagator's
 //! rollout, inside the state and control boxes, ending in the goal ball — and costs no more
 //! than the path it started from.
@@ -33,6 +34,42 @@ fn check<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 .best
         })
         .unwrap_or_else(|| panic!("{name}: no path in 5 seeds"));
+    // The planner's own path re-simulates: its controls, rolled out with the propagator,
+    // give its states and costs, inside the bounds, ending in the goal ball.
+    let replay = problem
+        .propagator()
+        .expect("propagator")
+        .rollout(&problem.x0, &path.controls)
+        .expect("rollout");
+    assert_eq!(replay.len(), path.states.len(), "{name}");
+    for (k, ((x, c), (y, d))) in replay
+        .iter()
+        .zip(path.states.iter().zip(&path.costs))
+        .enumerate()
+    {
+        assert!(
+            (x - y).norm() <= 1e-9,
+            "{name}: path state {k} differs from the replay"
+        );
+        assert!(
+            (c - d).abs() <= 1e-9,
+            "{name}: path cost {k} differs from the replay"
+        );
+        assert!(
+            problem.state_box.contains(x),
+            "{name}: path state {k} leaves the box"
+        );
+    }
+    assert!(
+        problem.goal_reached(&replay[replay.len() - 1].0),
+        "{name}: path misses the goal"
+    );
+    for u in &path.controls {
+        assert!(
+            problem.control_box.contains(u),
+            "{name}: a path control is out of bounds"
+        );
+    }
     let ball = Terminal::goal_ball(problem.goal_tol);
     let s = reference::solve_scp(
         problem,
