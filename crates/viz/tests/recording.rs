@@ -120,18 +120,20 @@ fn blueprint_is_stored_and_activated() {
     assert_eq!(rrd.blueprints, 1);
     assert!(rrd.blueprint_activated);
     // Views of the layout: phase plane, static controls plot, control series, gap, cost,
-    // summary; plus containers.
+    // anytime cost and ratio, summary; plus containers.
     let views = rrd
         .blueprint_entities
         .iter()
         .filter(|e| e.starts_with("/view/") && e.matches('/').count() == 2)
         .count();
-    assert_eq!(views, 6, "{:?}", rrd.blueprint_entities);
+    assert_eq!(views, 8, "{:?}", rrd.blueprint_entities);
     assert!(rrd.blueprint_entities.contains("/viewport"));
     let names: Vec<&str> = rrd.views.keys().map(String::as_str).collect();
     assert_eq!(
         names,
         [
+            "Anytime cost (median, 95% band)",
+            "Anytime ratio J / J*(N)",
             "Best cost",
             "Controls u(t)",
             "Controls u(t) (static)",
