@@ -148,7 +148,23 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 )
             })
             .collect();
+        // The fixed horizons of its planners, compared with the references at that T.
+        let mut horizons: Vec<usize> = experiment_planners(def, exp)
+            .iter()
+            .filter_map(|n| planner_config(def, problem, n).ok())
+            .filter_map(|c| c.horizon_steps(problem.dt).ok().flatten())
+            .map(|n| n as usize)
+            .collect();
+        horizons.sort_unstable();
+        horizons.dedup();
+        let mut fixed_horizon_references = Vec::new();
+        if exp.starts == StartsSpec::X0 {
+            for n in horizons {
+                fixed_horizon_references.extend(showcase::fixed_horizon_references(problem, n)?);
+            }
+        }
         experiments.push(ExperimentResult {
+            fixed_horizon_references,
             name: exp_name.clone(),
             description: exp.description.clone(),
             starts: match exp.starts {

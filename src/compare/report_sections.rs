@@ -108,6 +108,25 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
                 uniq.join("; ")
             );
         }
+        if !e.fixed_horizon_references.is_empty() {
+            let _ = writeln!(
+                md,
+                "\nThe references at the fixed horizon, from x0 with the goal ball:\n"
+            );
+            let _ = writeln!(md, "| reference | N | T [s] | status | J* |");
+            let _ = writeln!(md, "|---|---:|---:|---|---:|");
+            for r in &e.fixed_horizon_references {
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {:.2} | {} | {} |",
+                    r.solver,
+                    r.steps,
+                    r.horizon,
+                    r.status,
+                    opt(r.cost, 6)
+                );
+            }
+        }
         let _ = writeln!(
             md,
             "\nCurves: `anytime_{0}.svg` (cost), `anytime_ratio_{0}.svg` (ratio), \

@@ -126,6 +126,8 @@ pub struct ExperimentResult {
     pub seed: u64,
     /// The paper's figures, when it reports some.
     pub paper: Option<ocp::spec::PaperFigures>,
+    /// From x0 with a fixed horizon: the references at that horizon (QP or SCP, Pontryagin).
+    pub fixed_horizon_references: Vec<ReferenceValue>,
     /// One entry per planner.
     pub planners: Vec<PlannerResult>,
 }

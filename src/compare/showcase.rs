@@ -33,7 +33,7 @@ pub struct ShowcaseReferences<const NX: usize, const NU: usize> {
     pub values: Vec<ReferenceValue>,
 }
 
-fn discrete_value<const NX: usize, const NU: usize>(
+pub fn discrete_value<const NX: usize, const NU: usize>(
     r: &DiscreteRef<NX, NU>,
     terminal: &str,
 ) -> ReferenceValue {
@@ -49,7 +49,7 @@ fn discrete_value<const NX: usize, const NU: usize>(
     }
 }
 
-fn pmp_value(p: &PmpSolution, steps: usize, terminal: &str) -> ReferenceValue {
+pub fn pmp_value(p: &PmpSolution, steps: usize, terminal: &str) -> ReferenceValue {
     ReferenceValue {
         solver: "pmp".into(),
         terminal: terminal.into(),
@@ -60,6 +60,24 @@ fn pmp_value(p: &PmpSolution, steps: usize, terminal: &str) -> ReferenceValue {
         max_abs_control: p.max_abs_control,
         solve_seconds: p.solve_time,
     }
+}
+
+/// The references at a fixed horizon of `n` steps from `problem.x0`, goal ball: the QP (or,
+/// for a nonlinear system, SCP from a naive start) and Pontryagin where the system has it.
+pub fn fixed_horizon_references<
+    const NX: usize,
+    const NU: usize,
+    S: PontryaginReference<NX, NU>,
+>(
+    problem: &Problem<NX, NU, S>,
+    n: usize,
+) -> anyhow::Result<Vec<ReferenceValue>> {
+    let ball = Terminal::goal_ball(problem.goal_tol);
+    let mut values = vec![discrete_value(&local_ref::own_naive(problem, n)?, "ball")];
+    if let Some(p) = S::pontryagin(problem, n as f64 * problem.dt, ball).transpose()? {
+        values.push(pmp_value(&p, n, "ball"));
+    }
+    Ok(values)
 }
 
 /// Solve the references from `start` at `n` steps (and the best horizon); `path` is the
