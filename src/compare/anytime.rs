@@ -28,6 +28,8 @@ pub struct Checkpoint {
     pub steps: Option<f64>,
     /// Median ratio J / J*_QP(N) at the path's own N (same rule).
     pub ratio: Option<f64>,
+    /// Median number of those paths' last steps driven by a goal connection (same rule).
+    pub connected_steps: Option<f64>,
     /// Smallest ratio among the trials with a path.
     pub ratio_min: Option<f64>,
     /// Largest ratio among the trials with a path.
@@ -83,6 +85,7 @@ pub fn checkpoint(rows: &[&TrialRow], k: u64) -> Checkpoint {
         cost: median_inf(&col(&|p| Some(p.cost))),
         steps: median_inf(&col(&|p| Some(p.steps as f64))),
         ratio: median_inf(&col(&|p| p.ratio_own)),
+        connected_steps: median_inf(&col(&|p| Some(p.connected_steps as f64))),
         ratio_min: ratios.iter().copied().reduce(f64::min),
         ratio_max: ratios.iter().copied().reduce(f64::max),
     }
@@ -241,6 +244,7 @@ mod tests {
                     seconds: iteration as f64 * 1e-3,
                     cost,
                     steps,
+                    connected_steps: 0,
                     qp_own: Some(cost / ratio),
                     ratio_own: Some(ratio),
                 })

@@ -132,6 +132,7 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                         seconds: h.seconds,
                         cost: h.cost,
                         steps: h.steps,
+                        connected_steps: h.connected_steps,
                         qp_own: qp,
                         ratio_own: qp.filter(|j| *j > ZERO_OPTIMUM).map(|j| h.cost / j),
                     }

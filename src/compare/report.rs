@@ -98,6 +98,7 @@ pub const ANYTIME_CSV_HEADER: &[&str] = &[
     "seconds",
     "cost",
     "steps",
+    "connected_steps",
     "qp_own_cost",
     "ratio_own",
 ];
@@ -117,6 +118,7 @@ pub fn anytime_csv(rows: &[TrialRow]) -> anyhow::Result<Vec<u8>> {
                 format!("{:.6}", p.seconds),
                 p.cost.to_string(),
                 p.steps.to_string(),
+                p.connected_steps.to_string(),
                 cell(p.qp_own),
                 cell(p.ratio_own),
             ])?;

@@ -7,6 +7,47 @@ use std::fmt::Write as _;
 use super::report::CompareSummary;
 use crate::cmd::opt;
 
+/// After an anytime table: for each planner with `goal_connection`, how much of its best
+/// paths the exact steering drove at each checkpoint.
+fn goal_connections(
+    md: &mut String,
+    s: &CompareSummary,
+    e: &super::results::ExperimentResult,
+    ks: &[u64],
+) {
+    for p in &e.planners {
+        let Some(m) = s
+            .spec
+            .planners
+            .get(&p.summary.planner)
+            .and_then(|spec| spec.goal_connection)
+        else {
+            continue;
+        };
+        let cells: Vec<String> = ks
+            .iter()
+            .filter_map(|k| p.checkpoints.iter().find(|c| c.iteration == *k))
+            .map(|c| {
+                format!(
+                    "{} of {} at {}",
+                    opt(c.connected_steps, 0),
+                    opt(c.steps, 0),
+                    c.iteration
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            md,
+            "\n`{}` uses goal connection: from each new node it tries the exact least-energy \
+             control sequence of at most {m} steps into the goal ball (a steering function of \
+             the linear dynamics, not random controls). Median steps of the best path driven by \
+             it, of its N: {}.",
+            p.summary.planner,
+            cells.join(", ")
+        );
+    }
+}
+
 /// `## Anytime` — per experiment with checkpoints: ratio / J (N) of each planner at each.
 pub fn anytime(md: &mut String, s: &CompareSummary) {
     let with: Vec<_> = s
@@ -108,6 +149,7 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
                 uniq.join("; ")
             );
         }
+        goal_connections(md, s, e, ks);
         if !e.fixed_horizon_references.is_empty() {
             let _ = writeln!(
                 md,

@@ -43,6 +43,9 @@ pub struct AnytimePoint {
     pub cost: f64,
     /// Its steps N.
     pub steps: usize,
+    /// How many of its last steps are a goal connection (exact steering, not random
+    /// controls); 0 without `goal_connection`.
+    pub connected_steps: usize,
     /// J*_QP(N) from the same start.
     pub qp_own: Option<f64>,
     /// cost / J*_QP(N).

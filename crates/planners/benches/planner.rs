@@ -211,6 +211,13 @@ fn anytime_planners(c: &mut Criterion) {
         ("paper", PlannerConfig::paper(1)),
         ("ao-rrt", ao(1)),
         ("sst", sst(1)),
+        (
+            "sst-connect",
+            PlannerConfig {
+                goal_connection: 8,
+                ..sst(1)
+            },
+        ),
         ("ao-rrt-T18", fixed(ao(1))),
         ("sst-T18", fixed(sst(1))),
     ];

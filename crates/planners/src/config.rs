@@ -30,6 +30,9 @@ pub struct PlannerConfig {
     pub fixed_horizon: Option<f64>,
     /// Weight w_t (per second) of time in the metric (x, w_t t) of a fixed horizon.
     pub time_weight: f64,
+    /// Goal connection: most steps of the exact minimum-energy connection into the goal
+    /// ball tried from each new node (linear systems; 0: off, the random controls alone).
+    pub goal_connection: u32,
     /// Parameters of `ao-rrt` (ignored by the other algorithms).
     pub ao_rrt: AoRrtParams,
     /// Parameters of `sst` (ignored by the other algorithms).
@@ -87,6 +90,9 @@ pub const DEFAULT_TIME_WEIGHT: f64 = 1.0;
 /// Most steps `sst.max_steps` may hold one control for.
 pub const MAX_SST_STEPS: u32 = 1000;
 
+/// Most steps a goal connection may take.
+pub const MAX_GOAL_CONNECTION: u32 = 1000;
+
 impl PlannerConfig {
     /// The paper's settings: Algorithm 1, p = 0.5, all `max_iter` iterations, k-d tree.
     pub fn paper(max_iter: usize) -> Self {
@@ -101,6 +107,7 @@ impl PlannerConfig {
             controls_per_extension: 1,
             fixed_horizon: None,
             time_weight: DEFAULT_TIME_WEIGHT,
+            goal_connection: 0,
             ao_rrt: AoRrtParams::default(),
             sst: SstParams::default(),
         }
@@ -150,6 +157,7 @@ impl PlannerConfig {
             controls_per_extension: spec.controls_per_extension,
             fixed_horizon: spec.fixed_horizon,
             time_weight: spec.time_weight.unwrap_or(DEFAULT_TIME_WEIGHT),
+            goal_connection: spec.goal_connection.unwrap_or(0),
             ao_rrt: {
                 let a = spec.ao_rrt_or_default();
                 AoRrtParams {
@@ -231,6 +239,15 @@ impl PlannerConfig {
                 ),
             ));
         }
+        if self.goal_connection > MAX_GOAL_CONNECTION {
+            return Err(invalid(
+                "goal_connection",
+                format!(
+                    "must be at most {MAX_GOAL_CONNECTION} steps (got {})",
+                    self.goal_connection
+                ),
+            ));
+        }
         self.schedule.validate()?;
         if self.max_iter == 0 {
             return Err(PlanError::InvalidConfig {
@@ -296,6 +313,7 @@ mod tests {
             controls_per_extension: 1,
             fixed_horizon: None,
             time_weight: None,
+            goal_connection: None,
             ao_rrt: None,
             sst: None,
         }

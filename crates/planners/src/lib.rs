@@ -36,6 +36,7 @@ pub mod result;
 pub mod sampler;
 pub mod search;
 pub mod seed;
+pub(crate) mod steer;
 pub mod tree;
 
 pub use config::{AoRrtParams, PlannerConfig, SstParams};

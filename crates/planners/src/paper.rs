@@ -148,7 +148,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
                 });
                 if problem.goal_reached(&x_new) && s_new < best_cost {
                     best_cost = s_new;
-                    incumbent.improve(&tree, new, iteration, observer);
+                    incumbent.improve(&tree, new, 0, iteration, observer);
                     if cfg.stop_at_first {
                         stop_reason = StopReason::FirstSolution;
                         break;

@@ -89,11 +89,17 @@ pub struct Improvement {
     pub cost: f64,
     /// Steps N of the new best path.
     pub steps: usize,
+    /// How many of its last steps are a goal connection (the exact minimum-energy steering
+    /// into the ball, not random controls); 0 without `goal_connection`.
+    pub connected_steps: usize,
 }
 
 impl PartialEq for Improvement {
     fn eq(&self, other: &Self) -> bool {
-        self.iteration == other.iteration && self.cost == other.cost && self.steps == other.steps
+        self.iteration == other.iteration
+            && self.cost == other.cost
+            && self.steps == other.steps
+            && self.connected_steps == other.connected_steps
     }
 }
 
@@ -118,12 +124,14 @@ impl<const NX: usize, const NU: usize> Incumbent<NX, NU> {
         }
     }
 
-    /// The path to tree node `node` becomes the best (found at `iteration`): record it as the
-    /// first if it is, add it to the history and tell the observer.
+    /// The path to tree node `node` becomes the best (found at `iteration`; its last
+    /// `connected_steps` steps a goal connection): record it as the first if it is, add it
+    /// to the history and tell the observer.
     pub(crate) fn improve<O: crate::observer::Observer<NX, NU>>(
         &mut self,
         tree: &Tree<NX, NU>,
         node: usize,
+        connected_steps: usize,
         iteration: usize,
         observer: &mut O,
     ) {
@@ -138,6 +146,7 @@ impl<const NX: usize, const NU: usize> Incumbent<NX, NU> {
             seconds: self.started.elapsed().as_secs_f64(),
             cost: solution.cost,
             steps: solution.steps,
+            connected_steps,
         });
         observer.observe(&crate::observer::PlannerEvent::SolutionImproved {
             iteration,

@@ -28,12 +28,20 @@
 //!    with a fixed horizon a child at depth N outside the goal ball is dropped, and so is an
 //!    exact duplicate of an indexed point;
 //! 5. add it; a goal node (at depth exactly N with a fixed horizon) cheaper than the best
-//!    becomes the best, and nodes that can no longer beat it leave the index.
+//!    becomes the best, and nodes that can no longer beat it leave the index;
+//! 6. goal connection (`goal_connection = M`, linear systems): from a new node that is not
+//!    a goal node, the exact least-energy control sequence into the goal ball over m steps
+//!    (m in 1..=M; with a fixed horizon only m = the steps left, if at most M) is computed
+//!    (see `steer.rs`); the cheapest that stays within the control bounds and beats
+//!    the best path is re-simulated with the propagator, and if it stays in the state box
+//!    and ends in the ball its nodes join the tree (never extended) and it becomes the
+//!    best. This is a steering function, not random controls: [`crate::Improvement`]
+//!    records how many of the best path's last steps it drove.
 //!
 //! Random numbers per iteration, in order: the goal coin (only if `goal_bias` > 0), NX for x
 //! (not for a goal sample), one for t (fixed horizon, not for a goal sample), one for c
 //! (`ao-rrt` once costs are sampled), then per control the sampler's draws and (`sst` with
-//! `max_steps` > 1) one for the number of steps.
+//! `max_steps` > 1) one for the number of steps. The goal connection draws none.
 
 use nalgebra::{SMatrix, SVector};
 use ocp::integrator::ZeroOrderHold;
@@ -48,6 +56,7 @@ use crate::kd::{KdIndex, dist2};
 use crate::observer::{Observer, PlannerEvent};
 use crate::result::{Incumbent, PlanResult, Solution, StopReason};
 use crate::sampler::MixedControlSampler;
+use crate::steer::{Connection, GoalSteer};
 use crate::tree::Tree;
 
 /// Largest state dimension the metric spaces are instantiated for.
@@ -76,6 +85,8 @@ pub(crate) struct Core<const NX: usize, const NU: usize, S: System<NX, NU>> {
     /// With a fixed horizon and a linear system: per number of steps to go k = 0..=N, the
     /// data of [`Core::cost_to_go`].
     to_go: Vec<ToGo<NX>>,
+    /// With `goal_connection`: the steering data (linear systems).
+    steer: Option<GoalSteer<NX, NU>>,
 }
 
 /// Lower bounds after k more steps of the exact zero-order hold: x_k = A_d^k x + sum G_j u_j.
@@ -159,6 +170,18 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                 .unwrap_or_else(|_| MixedControlSampler::continuous_only(problem.control_box))
         };
         let to_go = horizon.map_or_else(Vec::new, |n| to_go_table(problem, n));
+        let steer = match config.goal_connection {
+            0 => None,
+            m => Some(
+                GoalSteer::new(problem, m).ok_or_else(|| PlanError::InvalidConfig {
+                    field: "goal_connection",
+                    reason: format!(
+                        "needs a linear system with a control-energy cost; `{}` is not linear",
+                        problem.system.name()
+                    ),
+                })?,
+            ),
+        };
         let core = Self {
             problem: problem.clone(),
             propagator,
@@ -166,6 +189,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
             config: *config,
             horizon,
             to_go,
+            steer,
         };
         if core.uses_search() && !(1..=MAX_STATE_DIM).contains(&NX) {
             return Err(PlanError::UnsupportedDimension {
@@ -184,6 +208,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
             || c.goal_bias > 0.0
             || c.controls_per_extension != 1
             || self.horizon.is_some()
+            || c.goal_connection > 0
     }
 
     /// An admissible lower bound on the cost from `x` to the goal ball in exactly `k` more
@@ -330,6 +355,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
         let steps_cap = max_steps as usize;
         let mut cand: Vec<(SVector<f64, NX>, f64)> = Vec::with_capacity(steps_cap);
         let mut chain: Vec<(SVector<f64, NX>, f64)> = Vec::with_capacity(steps_cap);
+        let mut link: Vec<(SVector<f64, NX>, f64, SVector<f64, NU>)> =
+            Vec::with_capacity(cfg.goal_connection as usize);
 
         let mut best_cost = f64::INFINITY;
         let mut pinned = NONE;
@@ -564,10 +591,66 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                     }
                     reps[witness as usize] = new as u32;
                 }
-                if improves {
-                    best_cost = s_new;
+                // The node of a cheaper path into the goal, and how many of its last steps
+                // are a goal connection.
+                let mut goal_node = improves.then_some((new, 0));
+                // 6. Goal connection (linear systems): the least-energy steps into the ball.
+                if let Some(st) = &self.steer
+                    && !at_end
+                    && !goal
+                {
+                    let (m_lo, m_hi) = match self.horizon {
+                        Some(n) => (n - depth_new, (n - depth_new).min(st.max_steps())),
+                        None => (1, st.max_steps()),
+                    };
+                    let mut pick: Option<Connection<NX>> = None;
+                    for m in m_lo..=m_hi {
+                        let budget = pick.map_or(best_cost - s_new, |b| b.energy);
+                        if let Some(c) = st.connect(&x_new, m, budget) {
+                            pick = Some(c);
+                        }
+                    }
+                    if let Some(c) = pick {
+                        link.clear();
+                        let (mut x, mut s) = (x_new, s_new);
+                        for j in 0..c.steps {
+                            let u = st.control(&c, j);
+                            match self.propagator.step(&x, s, &u) {
+                                Ok((xn, sn)) if problem.state_box.contains(&xn) => {
+                                    (x, s) = (xn, sn);
+                                    link.push((x, s, u));
+                                }
+                                _ => break,
+                            }
+                        }
+                        if link.len() == c.steps as usize
+                            && problem.goal_reached(&x)
+                            && s < best_cost
+                        {
+                            let mut prev = new;
+                            for &(x, s, u) in &link {
+                                let i = tree.add_child(prev, x, s, u);
+                                status.push(INTERNAL);
+                                if is_sst {
+                                    children.push(0);
+                                    children[prev] += 1;
+                                }
+                                observer.observe(&PlannerEvent::NodeAdded {
+                                    iteration,
+                                    index: i,
+                                    node: tree.node(i),
+                                    parent: tree.node(prev),
+                                });
+                                prev = i;
+                            }
+                            goal_node = Some((prev, link.len()));
+                        }
+                    }
+                }
+                if let Some((new, connected_steps)) = goal_node {
+                    best_cost = tree.node(new).cost;
                     pinned = new as u32;
-                    incumbent.improve(&tree, new, iteration, observer);
+                    incumbent.improve(&tree, new, connected_steps, iteration, observer);
                     if cfg.stop_at_first {
                         stop_reason = StopReason::FirstSolution;
                         break;

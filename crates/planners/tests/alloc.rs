@@ -165,6 +165,10 @@ fn the_new_planners_allocate_nothing_per_iteration() {
                 goal_bias: 0.1,
                 ..c
             },
+            PlannerConfig {
+                goal_connection: 10,
+                ..c
+            },
         ]
     }) {
         let planner = Planner::new(&problem, &config).unwrap();

@@ -236,6 +236,10 @@ fn same_seed_same_result() {
         fixed(ao_rrt(3000), 1.8),
         fixed(sst(3000), 1.8),
         PlannerConfig {
+            goal_connection: 8,
+            ..sst(3000)
+        },
+        PlannerConfig {
             goal_bias: 0.1,
             controls_per_extension: 3,
             ..PlannerConfig::paper(3000)
@@ -386,4 +390,97 @@ fn fixed_horizon_ao_rrt_approaches_the_optimum() {
         "median {} > 1.05 J*",
         costs[2]
     );
+}
+
+/// Goal connection: the paths with an exact minimum-energy tail are feasible (every node one
+/// step of the propagator, inside the bounds, re-simulated by dopri5), their curves fall,
+/// the tails are at most `goal_connection` steps, and at least some improvements use one.
+#[test]
+fn goal_connection_paths_are_feasible() {
+    let p = problem();
+    for (name, config, m) in [
+        ("sst", sst(3000), 8),
+        ("ao-rrt", ao_rrt(3000), 8),
+        ("sst T = 1.8", fixed(sst(3000), 1.8), 18),
+        ("paper", PlannerConfig::paper(3000), 5),
+    ] {
+        let config = PlannerConfig {
+            goal_connection: m,
+            ..config
+        };
+        let planner = Planner::new(&p, &config).unwrap();
+        let (mut connected, mut improvements) = (0, 0);
+        for seed in 0..4 {
+            let r = planner.plan(seed, &mut NoObserver);
+            let what = format!("{name} + connection {m}, seed {seed}");
+            check_tree(&planner, &r, &what);
+            check_solution(&planner, &r, &what);
+            for h in &r.history {
+                assert!(
+                    h.connected_steps <= m as usize && h.connected_steps < h.steps,
+                    "{what}: {h:?}"
+                );
+                connected += usize::from(h.connected_steps > 0);
+                improvements += 1;
+            }
+        }
+        eprintln!("{name}: {connected} of {improvements} improvements by a connection");
+        assert!(connected > 0, "{name}: no improvement used a connection");
+    }
+}
+
+/// With a fixed horizon and connections as long as the horizon, every node is tried with
+/// the exact tail over its remaining steps: the cost never beats the QP optimum J*(18) and
+/// gets within 1% of it in 2000 iterations.
+#[test]
+fn goal_connection_at_a_fixed_horizon_approaches_the_optimum() {
+    let p = problem();
+    let config = PlannerConfig {
+        goal_connection: 18,
+        ..fixed(sst(2000), 1.8)
+    };
+    let planner = Planner::new(&p, &config).unwrap();
+    let mut costs: Vec<f64> = (0..5)
+        .map(|seed| planner.plan(seed, &mut NoObserver).best_cost())
+        .collect();
+    costs.sort_by(f64::total_cmp);
+    eprintln!("J at 2000 iterations with connections: {costs:?} (J* = {J_STAR_18})");
+    assert!(
+        costs[0] >= J_STAR_18 * (1.0 - 1e-7),
+        "below the optimum: {costs:?}"
+    );
+    assert!(
+        costs[2] <= 1.01 * J_STAR_18,
+        "median {} > 1.01 J*",
+        costs[2]
+    );
+}
+
+/// The connection is the exact steering of linear dynamics: a nonlinear system is an error.
+#[test]
+fn goal_connection_needs_a_linear_system() {
+    let lin = problem();
+    let p = Problem {
+        system: ocp::VanDerPol { mu: 1.0 },
+        cost: lin.cost,
+        x0: lin.x0,
+        goal: lin.goal,
+        goal_tol: lin.goal_tol,
+        state_box: lin.state_box,
+        control_box: lin.control_box,
+        dt: lin.dt,
+        t_max: lin.t_max,
+        integrator: IntegratorKind::Rk4 { steps: 1 },
+    };
+    let config = PlannerConfig {
+        goal_connection: 5,
+        ..sst(10)
+    };
+    assert!(matches!(
+        Planner::new(&p, &config),
+        Err(planners::PlanError::InvalidConfig {
+            field: "goal_connection",
+            ..
+        })
+    ));
 }

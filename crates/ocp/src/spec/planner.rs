@@ -92,6 +92,12 @@ pub struct PlannerSpec {
     /// horizon. Default 1.
     #[serde(default)]
     pub time_weight: Option<f64>,
+    /// Goal connection (linear systems only): after each new node, try the exact
+    /// minimum-energy control sequence of at most this many steps from it into the goal ball
+    /// (a steering function, not random controls); it is kept if it is within the control
+    /// and state bounds and beats the best path. Default: off.
+    #[serde(default)]
+    pub goal_connection: Option<u32>,
     /// Parameters of `ao-rrt` (`[planners.NAME.ao_rrt]`); only with `algorithm = "ao-rrt"`.
     #[serde(default)]
     pub ao_rrt: Option<AoRrtSpec>,

@@ -274,6 +274,21 @@ fn typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         }
     };
     validate_integrator(ctx, &spec.integrator, &system)?;
+    if system.linear_form().is_none()
+        && let Some(name) = spec
+            .planners
+            .iter()
+            .find_map(|(name, p)| p.goal_connection.map(|_| name))
+    {
+        return Err(ctx.err(
+            format!("planners.{name}.goal_connection"),
+            format!(
+                "needs a linear system (the connection is the exact minimum-energy control of \
+                 linear dynamics); `{}` is not linear",
+                system.name()
+            ),
+        ));
+    }
     Ok(Problem {
         system,
         cost,

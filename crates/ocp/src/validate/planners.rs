@@ -7,6 +7,9 @@ use crate::spec::{PlannerAlgorithm, PlannerSpec, ProblemFile};
 /// Most steps `sst.max_steps` may hold one control for.
 pub(crate) const MAX_SST_STEPS: u32 = 1000;
 
+/// Most steps a `goal_connection` may take.
+pub(crate) const MAX_GOAL_CONNECTION: u32 = 1000;
+
 pub(crate) fn validate_planners(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
     let p = &spec.problem;
     for (name, planner) in &spec.planners {
@@ -98,6 +101,14 @@ fn validate_options(
                 "applies only with fixed_horizon (time is part of the state only then)",
             ));
         }
+    }
+    if let Some(m) = planner.goal_connection
+        && !(1..=MAX_GOAL_CONNECTION).contains(&m)
+    {
+        return Err(ctx.err(
+            key("goal_connection"),
+            format!("must be in 1..={MAX_GOAL_CONNECTION} steps (got {m})"),
+        ));
     }
     let wrong = |table: &str, algorithm: &str| {
         ctx.err(
@@ -256,6 +267,11 @@ max_steps = 3
                 ">= 0",
             ),
             (
+                "algorithm = \"sst\"\ngoal_connection = 0",
+                "planners.p.goal_connection",
+                "1..=1000",
+            ),
+            (
                 "algorithm = \"paper\"\nsst = {}",
                 "planners.p.sst",
                 "\"sst\"",
@@ -307,5 +323,23 @@ max_steps = 3
         assert!(e.to_string().contains("radius"), "{e}");
         // 1.8 s of 0.1 s is 18 steps despite rounding.
         assert!(parse("[planners.p]\nalgorithm = \"paper\"\nfixed_horizon = 1.8").is_ok());
+    }
+
+    /// The goal connection is the exact steering of linear dynamics: on a nonlinear system
+    /// the key is named with the reason.
+    #[test]
+    fn goal_connection_needs_a_linear_system() {
+        assert!(parse("[planners.p]\nalgorithm = \"sst\"\ngoal_connection = 8").is_ok());
+        let vdp = BASE.replace(
+            "kind = \"oscillator\"\nomega = 1.0",
+            "kind = \"van-der-pol\"\nmu = 1.0",
+        );
+        let e = crate::parse_problem(
+            Path::new("t.toml"),
+            &format!("{vdp}\n[planners.p]\nalgorithm = \"sst\"\ngoal_connection = 8"),
+        )
+        .expect_err("nonlinear");
+        assert_eq!(e.key, "planners.p.goal_connection");
+        assert!(e.reason.contains("linear"), "{}", e.reason);
     }
 }
