@@ -111,6 +111,12 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
             }
             None => println!("success: no"),
         }
+        if let Some(last) = result.history.last().filter(|h| h.connected_steps > 0) {
+            println!(
+                "the best path's last {} of {} steps are a goal connection (exact steering)",
+                last.connected_steps, last.steps
+            );
+        }
         if let Some(p) = &rec.polished {
             match &p.rejected_because {
                 None => println!(

@@ -1,7 +1,7 @@
 //! Planner settings, built from a problem file's `[planners.NAME]` table or in code, and
 //! validated before planning starts.
 
-use ocp::spec::{NearestKind, PlannerAlgorithm, PlannerSpec};
+use ocp::spec::{NearestKind, PlannerAlgorithm, PlannerSpec, RankingHeuristic};
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
@@ -33,6 +33,8 @@ pub struct PlannerConfig {
     /// Goal connection: most steps of the exact minimum-energy connection into the goal
     /// ball tried from each new node (linear systems; 0: off, the random controls alone).
     pub goal_connection: u32,
+    /// How `ao-rrt` ranks nodes in its cost coordinate (free horizon, linear systems).
+    pub heuristic: RankingHeuristic,
     /// Parameters of `ao-rrt` (ignored by the other algorithms).
     pub ao_rrt: AoRrtParams,
     /// Parameters of `sst` (ignored by the other algorithms).
@@ -108,6 +110,7 @@ impl PlannerConfig {
             fixed_horizon: None,
             time_weight: DEFAULT_TIME_WEIGHT,
             goal_connection: 0,
+            heuristic: RankingHeuristic::None,
             ao_rrt: AoRrtParams::default(),
             sst: SstParams::default(),
         }
@@ -158,6 +161,7 @@ impl PlannerConfig {
             fixed_horizon: spec.fixed_horizon,
             time_weight: spec.time_weight.unwrap_or(DEFAULT_TIME_WEIGHT),
             goal_connection: spec.goal_connection.unwrap_or(0),
+            heuristic: spec.heuristic,
             ao_rrt: {
                 let a = spec.ao_rrt_or_default();
                 AoRrtParams {
@@ -248,6 +252,20 @@ impl PlannerConfig {
                 ),
             ));
         }
+        if self.heuristic != RankingHeuristic::None {
+            if self.algorithm != PlannerAlgorithm::AoRrt {
+                return Err(invalid(
+                    "heuristic",
+                    format!("applies to ao-rrt, not {}", self.algorithm.name()),
+                ));
+            }
+            if self.fixed_horizon.is_some() {
+                return Err(invalid(
+                    "heuristic",
+                    "applies to a free horizon (a fixed one ranks by its own bound)".into(),
+                ));
+            }
+        }
         self.schedule.validate()?;
         if self.max_iter == 0 {
             return Err(PlanError::InvalidConfig {
@@ -314,6 +332,7 @@ mod tests {
             fixed_horizon: None,
             time_weight: None,
             goal_connection: None,
+            heuristic: RankingHeuristic::None,
             ao_rrt: None,
             sst: None,
         }

@@ -43,6 +43,7 @@ pub use config::{AoRrtParams, PlannerConfig, SstParams};
 pub use error::PlanError;
 pub use nearest::{KdTreeIndex, LinearScan, NearestIndex};
 pub use observer::{NoObserver, Observer, PlannerEvent};
+pub use ocp::spec::RankingHeuristic;
 pub use paper::PaperPlanner;
 pub use planner::{AoRrtPlanner, Planner, SstPlanner};
 pub use result::{FirstSolution, Improvement, PlanResult, Solution, StopReason};

@@ -43,9 +43,11 @@
 //! (`ao-rrt` once costs are sampled), then per control the sampler's draws and (`sst` with
 //! `max_steps` > 1) one for the number of steps. The goal connection draws none.
 
+use std::cell::{Cell, RefCell};
+
 use nalgebra::{SMatrix, SVector};
 use ocp::integrator::ZeroOrderHold;
-use ocp::spec::PlannerAlgorithm;
+use ocp::spec::{PlannerAlgorithm, RankingHeuristic};
 use ocp::{Problem, Propagator, RunningCost, System};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -154,6 +156,30 @@ fn to_go_table<const NX: usize, const NU: usize, S: System<NX, NU>>(
     table
 }
 
+/// [`Core::cost_to_go`] from a `to_go` table (0 beyond its end).
+fn bound_in<const NX: usize>(
+    table: &[ToGo<NX>],
+    goal: &SVector<f64, NX>,
+    tol: f64,
+    x: &SVector<f64, NX>,
+    k: u32,
+) -> f64 {
+    let Some(t) = table.get(k as usize) else {
+        return 0.0;
+    };
+    let e = goal - t.ad_k * x;
+    // Distance from the needed displacement e to the box of reachable ones.
+    let outside = e.zip_map(&t.reach, |ei, ri| (ei.abs() - ri * (1.0 + 1e-9)).max(0.0));
+    if outside.norm() > tol + 1e-12 {
+        return f64::INFINITY;
+    }
+    let d = (e.norm() - tol).max(0.0);
+    if d == 0.0 {
+        return 0.0;
+    }
+    t.energy_per_d2 * d * d * (1.0 - 1e-9)
+}
+
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
     /// Validate `config` against `problem`; build the propagator and the sampler.
     pub(crate) fn new(
@@ -182,6 +208,18 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                 })?,
             ),
         };
+        if config.heuristic == RankingHeuristic::IncumbentHorizon
+            && to_go_table(problem, 1).is_empty()
+        {
+            return Err(PlanError::InvalidConfig {
+                field: "heuristic",
+                reason: format!(
+                    "\"incumbent-horizon\" needs a linear system with a control-energy cost; `{}` \
+                     is not linear",
+                    problem.system.name()
+                ),
+            });
+        }
         let core = Self {
             problem: problem.clone(),
             propagator,
@@ -220,21 +258,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
     /// that box of displacements is out of reach. 0 where no table applies. Both
     /// bounds are shrunk by 1e-9 relative so integrator rounding never prunes a real path.
     pub(crate) fn cost_to_go(&self, x: &SVector<f64, NX>, k: u32) -> f64 {
-        let Some(t) = self.to_go.get(k as usize) else {
-            return 0.0;
-        };
-        let e = self.problem.goal - t.ad_k * x;
-        let tol = self.problem.goal_tol;
-        // Distance from the needed displacement e to the box of reachable ones.
-        let outside = e.zip_map(&t.reach, |ei, ri| (ei.abs() - ri * (1.0 + 1e-9)).max(0.0));
-        if outside.norm() > tol + 1e-12 {
-            return f64::INFINITY;
-        }
-        let d = (e.norm() - tol).max(0.0);
-        if d == 0.0 {
-            return 0.0;
-        }
-        t.energy_per_d2 * d * d * (1.0 - 1e-9)
+        bound_in(&self.to_go, &self.problem.goal, self.problem.goal_tol, x, k)
     }
 
     /// Weight of the cost coordinate, if the metric has one.
@@ -309,21 +333,51 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
             }
             p
         };
-        // AO-RRT with a cost-to-go bound h (fixed horizon, linear system): the cost coordinate
-        // of a node is w_c (c + h), its estimated total, so cost samples in [0, c_best] pick
-        // nodes by what they promise rather than by what they spent (as in A*).
-        let f_metric = is_ao && !self.to_go.is_empty();
-        let node_point = |x: &SVector<f64, NX>, depth: f64, cost: f64, with_cost: bool| {
-            let h = if f_metric {
-                self.cost_to_go(x, n_fixed.saturating_sub(depth as u32))
+        // The incumbent-horizon heuristic (free horizon): the bound table up to the best
+        // path's N (grown at improvements), that N and that cost.
+        let incumbent_rank = cfg.heuristic == RankingHeuristic::IncumbentHorizon;
+        let rank_table: RefCell<Vec<ToGo<NX>>> = RefCell::new(Vec::new());
+        let n_best = Cell::new(u32::MAX);
+        let c_best = Cell::new(f64::INFINITY);
+        // What a node promises: cost so far plus the fixed horizon's cost-to-go bound, or
+        // with the incumbent-horizon heuristic the bound at the best path's N (a node that
+        // cannot reach the ball by then ranks as the best cost; one at depth >= N as its
+        // cost so far).
+        let rank = |x: &SVector<f64, NX>, depth: u32, cost: f64| -> f64 {
+            if !incumbent_rank {
+                return cost + self.cost_to_go(x, n_fixed.saturating_sub(depth));
+            }
+            if depth >= n_best.get() {
+                return cost;
+            }
+            let h = bound_in(
+                &rank_table.borrow(),
+                &problem.goal,
+                problem.goal_tol,
+                x,
+                n_best.get() - depth,
+            );
+            if h.is_finite() {
+                cost + h
             } else {
-                0.0
-            };
-            point(x, depth, cost + h, with_cost)
+                cost.max(c_best.get())
+            }
         };
-        // SST's best-near selection ranks nodes by cost so far plus the cost-to-go bound when
-        // there is one.
-        let sst_f = is_sst && !self.to_go.is_empty();
+        let ranked = !self.to_go.is_empty() || incumbent_rank;
+        // AO-RRT with a ranking: the cost coordinate of a node is w_c times what it promises,
+        // so cost samples in [0, c_best] pick nodes by that rather than by what they spent
+        // (as in A*).
+        let f_metric = is_ao && ranked;
+        let node_point = |x: &SVector<f64, NX>, depth: f64, cost: f64, with_cost: bool| {
+            let f = if f_metric {
+                rank(x, depth as u32, cost)
+            } else {
+                cost
+            };
+            point(x, depth, f, with_cost)
+        };
+        // SST's best-near selection ranks nodes the same way.
+        let sst_f = is_sst && ranked;
         let k_controls = cfg.controls_per_extension;
         let max_steps = if is_sst { cfg.sst.max_steps } else { 1 };
         let r2_select = cfg.sst.selection_radius * cfg.sst.selection_radius;
@@ -434,7 +488,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                     index.within(&q, r2_select, |i, _| {
                         let n = tree.node(i as usize);
                         let c = if sst_f {
-                            n.cost + self.cost_to_go(&n.x, n_fixed.saturating_sub(n.depth))
+                            rank(&n.x, n.depth, n.cost)
                         } else {
                             n.cost
                         };
@@ -650,7 +704,30 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                 if let Some((new, connected_steps)) = goal_node {
                     best_cost = tree.node(new).cost;
                     pinned = new as u32;
+                    if incumbent_rank {
+                        // The ranking now aims at the new best path's horizon (the table
+                        // grows here, with the new best path's allocations).
+                        let n = tree.node(new).depth;
+                        n_best.set(n);
+                        c_best.set(best_cost);
+                        let len = rank_table.borrow().len();
+                        if len <= n as usize {
+                            let upto = n.max(2 * len as u32);
+                            *rank_table.borrow_mut() = to_go_table(problem, upto);
+                        }
+                    }
                     incumbent.improve(&tree, new, connected_steps, iteration, observer);
+                    if incumbent_rank && f_metric {
+                        // Every indexed point moves with the ranking: re-index.
+                        index.clear();
+                        for (i, _) in status.iter().enumerate().filter(|(_, s)| **s == ACTIVE) {
+                            let n = tree.node(i);
+                            index.insert(
+                                i as u32,
+                                &node_point(&n.x, f64::from(n.depth), n.cost, true),
+                            );
+                        }
+                    }
                     if cfg.stop_at_first {
                         stop_reason = StopReason::FirstSolution;
                         break;

@@ -143,6 +143,10 @@ fn the_new_planners_allocate_nothing_per_iteration() {
     multi.sst.max_steps = 4;
     let base = [
         PlannerConfig::ao_rrt(iterations),
+        PlannerConfig {
+            heuristic: planners::RankingHeuristic::IncumbentHorizon,
+            ..PlannerConfig::ao_rrt(iterations)
+        },
         PlannerConfig::sst(iterations),
         multi,
         PlannerConfig {
@@ -163,6 +167,7 @@ fn the_new_planners_allocate_nothing_per_iteration() {
             PlannerConfig {
                 fixed_horizon: Some(2.0),
                 goal_bias: 0.1,
+                heuristic: planners::RankingHeuristic::None,
                 ..c
             },
             PlannerConfig {

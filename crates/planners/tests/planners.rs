@@ -176,6 +176,12 @@ fn ao_rrt_paths_are_feasible_and_improve_monotonically() {
     assert_eq!(run_checked(&p, c, 4, "ao-rrt c_max"), 4);
     // The paper's sampler and one control per extension, no goal bias.
     assert!(run_checked(&p, PlannerConfig::ao_rrt(4000), 4, "ao-rrt plain") >= 3);
+    // The incumbent-horizon heuristic re-ranks the index at each improvement.
+    let heuristic = PlannerConfig {
+        heuristic: planners::RankingHeuristic::IncumbentHorizon,
+        ..ao_rrt(4000)
+    };
+    assert_eq!(run_checked(&p, heuristic, 8, "ao-rrt incumbent-horizon"), 8);
 }
 
 #[test]
@@ -238,6 +244,10 @@ fn same_seed_same_result() {
         PlannerConfig {
             goal_connection: 8,
             ..sst(3000)
+        },
+        PlannerConfig {
+            heuristic: planners::RankingHeuristic::IncumbentHorizon,
+            ..ao_rrt(3000)
         },
         PlannerConfig {
             goal_bias: 0.1,
@@ -345,6 +355,20 @@ fn bad_options_are_errors() {
                 ..sst(10)
             },
             "controls_per_extension",
+        ),
+        (
+            PlannerConfig {
+                heuristic: planners::RankingHeuristic::IncumbentHorizon,
+                ..sst(10)
+            },
+            "heuristic",
+        ),
+        (
+            PlannerConfig {
+                heuristic: planners::RankingHeuristic::IncumbentHorizon,
+                ..fixed(ao_rrt(10), 1.8)
+            },
+            "heuristic",
         ),
     ] {
         assert!(
@@ -480,6 +504,17 @@ fn goal_connection_needs_a_linear_system() {
         Planner::new(&p, &config),
         Err(planners::PlanError::InvalidConfig {
             field: "goal_connection",
+            ..
+        })
+    ));
+    let heuristic = PlannerConfig {
+        heuristic: planners::RankingHeuristic::IncumbentHorizon,
+        ..ao_rrt(10)
+    };
+    assert!(matches!(
+        Planner::new(&p, &heuristic),
+        Err(planners::PlanError::InvalidConfig {
+            field: "heuristic",
             ..
         })
     ));

@@ -15,7 +15,9 @@ mod planner;
 pub use experiment::{
     CheckMetric, CheckSpec, ExperimentSpec, PaperFigures, PeerFigures, StartsSpec,
 };
-pub use planner::{AoRrtSpec, NearestKind, PlannerAlgorithm, PlannerSpec, ScheduleSpec, SstSpec};
+pub use planner::{
+    AoRrtSpec, NearestKind, PlannerAlgorithm, PlannerSpec, RankingHeuristic, ScheduleSpec, SstSpec,
+};
 
 /// A whole problem file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

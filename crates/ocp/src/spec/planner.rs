@@ -25,6 +25,32 @@ impl PlannerAlgorithm {
     }
 }
 
+/// How `ao-rrt` ranks nodes in its cost coordinate beyond their cost so far
+/// (`heuristic = ...`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RankingHeuristic {
+    /// Cost so far (with a fixed horizon on a linear system, plus its cost-to-go bound).
+    #[default]
+    None,
+    /// Free horizon, linear systems: cost so far plus the step Gramian's lower bound on the
+    /// cost into the goal ball at the best path's own horizon N_best (N_best - depth steps
+    /// on). A node that cannot reach the ball in those steps ranks as the best path's cost;
+    /// one at depth >= N_best as its cost so far. It ranks nodes and never prunes them: it
+    /// is not a bound for other horizons.
+    IncumbentHorizon,
+}
+
+impl RankingHeuristic {
+    /// The name in problem files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::IncumbentHorizon => "incumbent-horizon",
+        }
+    }
+}
+
 /// Nearest-neighbour index.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -98,6 +124,10 @@ pub struct PlannerSpec {
     /// and state bounds and beats the best path. Default: off.
     #[serde(default)]
     pub goal_connection: Option<u32>,
+    /// How `ao-rrt` ranks nodes: `"none"` (default) or `"incumbent-horizon"` (free horizon,
+    /// linear systems; see [`RankingHeuristic`]).
+    #[serde(default)]
+    pub heuristic: RankingHeuristic,
     /// Parameters of `ao-rrt` (`[planners.NAME.ao_rrt]`); only with `algorithm = "ao-rrt"`.
     #[serde(default)]
     pub ao_rrt: Option<AoRrtSpec>,

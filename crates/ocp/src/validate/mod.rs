@@ -274,20 +274,29 @@ fn typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         }
     };
     validate_integrator(ctx, &spec.integrator, &system)?;
-    if system.linear_form().is_none()
-        && let Some(name) = spec
-            .planners
-            .iter()
-            .find_map(|(name, p)| p.goal_connection.map(|_| name))
-    {
-        return Err(ctx.err(
-            format!("planners.{name}.goal_connection"),
-            format!(
-                "needs a linear system (the connection is the exact minimum-energy control of \
-                 linear dynamics); `{}` is not linear",
-                system.name()
-            ),
-        ));
+    if system.linear_form().is_none() {
+        for (name, p) in &spec.planners {
+            let (key, what) = if p.goal_connection.is_some() {
+                (
+                    "goal_connection",
+                    "the connection is the exact minimum-energy control",
+                )
+            } else if p.heuristic != crate::spec::RankingHeuristic::None {
+                (
+                    "heuristic",
+                    "the heuristic is the step Gramian's energy bound",
+                )
+            } else {
+                continue;
+            };
+            return Err(ctx.err(
+                format!("planners.{name}.{key}"),
+                format!(
+                    "needs a linear system ({what} of linear dynamics); `{}` is not linear",
+                    system.name()
+                ),
+            ));
+        }
     }
     Ok(Problem {
         system,

@@ -2,7 +2,7 @@
 
 use super::Ctx;
 use crate::error::SpecError;
-use crate::spec::{PlannerAlgorithm, PlannerSpec, ProblemFile};
+use crate::spec::{PlannerAlgorithm, PlannerSpec, ProblemFile, RankingHeuristic};
 
 /// Most steps `sst.max_steps` may hold one control for.
 pub(crate) const MAX_SST_STEPS: u32 = 1000;
@@ -109,6 +109,25 @@ fn validate_options(
             key("goal_connection"),
             format!("must be in 1..={MAX_GOAL_CONNECTION} steps (got {m})"),
         ));
+    }
+    if planner.heuristic != RankingHeuristic::None {
+        if planner.algorithm != PlannerAlgorithm::AoRrt {
+            return Err(ctx.err(
+                key("heuristic"),
+                format!(
+                    "applies to algorithm \"ao-rrt\" (its cost coordinate carries the ranking), \
+                     not \"{}\"",
+                    planner.algorithm.name()
+                ),
+            ));
+        }
+        if planner.fixed_horizon.is_some() {
+            return Err(ctx.err(
+                key("heuristic"),
+                "applies to a free horizon; with fixed_horizon the cost-to-go bound at T already \
+                 ranks nodes",
+            ));
+        }
     }
     let wrong = |table: &str, algorithm: &str| {
         ctx.err(
@@ -267,6 +286,16 @@ max_steps = 3
                 ">= 0",
             ),
             (
+                "algorithm = \"sst\"\nheuristic = \"incumbent-horizon\"",
+                "planners.p.heuristic",
+                "\"ao-rrt\"",
+            ),
+            (
+                "algorithm = \"ao-rrt\"\nfixed_horizon = 1.8\nheuristic = \"incumbent-horizon\"",
+                "planners.p.heuristic",
+                "free horizon",
+            ),
+            (
                 "algorithm = \"sst\"\ngoal_connection = 0",
                 "planners.p.goal_connection",
                 "1..=1000",
@@ -341,5 +370,13 @@ max_steps = 3
         .expect_err("nonlinear");
         assert_eq!(e.key, "planners.p.goal_connection");
         assert!(e.reason.contains("linear"), "{}", e.reason);
+        let e = crate::parse_problem(
+            Path::new("t.toml"),
+            &format!(
+                "{vdp}\n[planners.p]\nalgorithm = \"ao-rrt\"\nheuristic = \"incumbent-horizon\""
+            ),
+        )
+        .expect_err("nonlinear");
+        assert_eq!(e.key, "planners.p.heuristic");
     }
 }
