@@ -210,6 +210,13 @@ fn anytime_planners(c: &mut Criterion) {
     let configs = [
         ("paper", PlannerConfig::paper(1)),
         ("ao-rrt", ao(1)),
+        (
+            "ao-rrt-ih",
+            PlannerConfig {
+                heuristic: planners::RankingHeuristic::IncumbentHorizon,
+                ..ao(1)
+            },
+        ),
         ("sst", sst(1)),
         (
             "sst-connect",

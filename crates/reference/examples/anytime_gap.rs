@@ -65,6 +65,13 @@ prob_contr = 1.0
 controls_per_extension = 4
 ao_rrt = { cost_weight = 3.0 }
 
+[planners.ao-rrt-ih]
+algorithm = "ao-rrt"
+prob_contr = 1.0
+controls_per_extension = 4
+heuristic = "incumbent-horizon"
+ao_rrt = { cost_weight = 3.0 }
+
 [planners.ao-rrt-k16]
 algorithm = "ao-rrt"
 prob_contr = 1.0
@@ -77,6 +84,14 @@ prob_contr = 1.0
 goal_bias = 0.1
 controls_per_extension = 4
 sst = { selection_radius = 0.3, pruning_radius = 0.05 }
+
+[planners.sst-connect]
+algorithm = "sst"
+prob_contr = 1.0
+goal_bias = 0.1
+controls_per_extension = 8
+goal_connection = 8
+sst = { selection_radius = 1.0, pruning_radius = 0.1, cost_weight = 1.0 }
 
 [planners.sst-wide]
 algorithm = "sst"
