@@ -19,15 +19,20 @@
 //! |---|---|---|---|
 //! | paper | 1.84 / 1.53 / 14 | 1.87 / 1.28 / 14 | 1.53 / 1.22 / 14 |
 //! | ao-rrt | 1.36 / 0.97 / 15 | 1.39 / 0.43 / 46 | 1.58 / 0.28 / 93 |
+//! | ao-rrt-ih | 1.19 / 0.97 / 14 | 1.027 / 0.684 / 16 | 1.21 / 0.251 / 76 |
 //! | ao-rrt-k16 | 1.24 / 1.04 / 13 (7/10 solved) | 1.79 / 0.38 / 76 | 1.59 / 0.23 / 111 |
 //! | sst | 1.29 / 1.03 / 13 | 1.24 / 0.84 / 16 | 1.53 / 0.51 / 43 |
+//! | sst-connect | 1.06 / 0.76 / 14 | 1.034 / 0.718 / 15 | 1.92 / 0.62 / 43 |
 //! | sst-wide | 1.26 / 1.03 / 13 (9/10) | 1.12 / 0.74 / 16 | 1.37 / 0.47 / 43 |
 //! | ao-rrt-T18 | 1.28 / 0.82 / 18 (6/10) | 1.023 / 0.654 / 18 | 1.004 / 0.642 / 18 |
 //! | sst-T18 | 2.26 / 1.44 / 18 (7/10) | 1.10 / 0.70 / 18 | 1.025 / 0.656 / 18 |
 //!
 //! The ratio is against the optimum at the path's own N: with a free horizon the anytime
 //! planners trade it for cost, finding ever longer paths (J*_QP falls with N), so their
-//! ratio rises while J falls.
+//! ratio rises while J falls. `ao-rrt-ih` (the incumbent-horizon heuristic) keeps both low;
+//! over 30 seeds it is 1.029 / 0.681 at 10^4 and 1.216 / 0.249 at 10^5. `sst-connect`'s last
+//! (at most 8) steps are the exact least-energy connection into the ball, not random
+//! controls; over 30 seeds it is 1.052 at 10^4.
 
 use std::path::Path;
 use std::time::Instant;
