@@ -135,7 +135,9 @@ fn summary_agrees_with_trials_and_terminal_and_is_reproducible() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 7);
+    // single: paper, paper-c2f, paper-polished; anytime: ao-rrt, ao-rrt-ih, sst;
+    // random_starts: paper, paper-c2f.
+    assert_eq!(checked, 8);
 
     // Polished rows: never above the raw cost, and at the QP optimum of the path's own N.
     let polished: Vec<_> = rows
