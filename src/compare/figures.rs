@@ -10,6 +10,16 @@ use super::results::TrialRow;
 use super::showcase::{PlannerRun, ShowcaseReferences};
 use viz::Axes;
 
+/// A planner's colour in every figure: its position among the problem file's planners
+/// (`planners`, in file-key order) in [`plots::PALETTE`], so one planner keeps its colour
+/// across figures whatever subset each shows.
+pub fn planner_color(planners: &[&str], name: &str) -> Option<plots::Rgb> {
+    planners
+        .iter()
+        .position(|p| *p == name)
+        .map(|i| plots::PALETTE[i % plots::PALETTE.len()])
+}
+
 /// The paper's Fig. 2: tree, best path and references in the phase plane of `axes`.
 pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
@@ -157,6 +167,7 @@ pub fn controls_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
 pub fn ratios_svg(
     rows: &[TrialRow],
     groups: &[(String, String)],
+    planners: &[&str],
     best: bool,
 ) -> anyhow::Result<String> {
     let groups = groups
@@ -168,7 +179,7 @@ pub fn ratios_svg(
                 .filter(|r| &r.record.experiment == exp && &r.record.planner == planner)
                 .filter_map(|r| if best { r.ratio_best } else { r.ratio_own })
                 .collect(),
-            color: None,
+            color: planner_color(planners, planner),
         })
         .collect();
     let plot = RatioPlot {
@@ -184,8 +195,10 @@ pub fn ratios_svg(
     Ok(plots::ratio_distribution(&plot)?)
 }
 
-/// An anytime figure: one median curve with its 95% band per planner.
+/// An anytime figure: one median curve with its 95% band per planner (coloured by
+/// [`planner_color`] over `planners`).
 pub fn anytime_svg(
+    planners: &[&str],
     title: &str,
     x_label: &str,
     y_label: &str,
@@ -201,7 +214,7 @@ pub fn anytime_svg(
             median: c.median.clone(),
             lower: c.lower.clone(),
             upper: c.upper.clone(),
-            color: None,
+            color: planner_color(planners, &c.planner),
         })
         .collect();
     Ok(plots::anytime_curves(&plots::AnytimePlot {
@@ -214,4 +227,21 @@ pub fn anytime_svg(
         log_y,
         ..Default::default()
     })?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::planner_color;
+
+    /// A planner's colour depends on its place in the file, not on the figure's subset.
+    #[test]
+    fn planner_colours_follow_the_file_order() {
+        let all = ["ao-rrt", "paper", "sst"];
+        assert_eq!(planner_color(&all, "sst"), Some(plots::PALETTE[2]));
+        assert_eq!(planner_color(&all, "paper"), Some(plots::PALETTE[1]));
+        assert_eq!(planner_color(&all, "other"), None);
+        let many: Vec<String> = (0..12).map(|i| format!("p{i}")).collect();
+        let names: Vec<&str> = many.iter().map(String::as_str).collect();
+        assert_eq!(planner_color(&names, "p11"), Some(plots::PALETTE[1]));
+    }
 }

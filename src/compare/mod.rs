@@ -311,6 +311,7 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         showcase_desc = Some(desc);
         rrd_recording = rec;
     }
+    let planner_names: Vec<&str> = def.spec.planners.keys().map(String::as_str).collect();
     let groups: Vec<(String, String)> = experiments
         .iter()
         .flat_map(|e| {
@@ -321,13 +322,13 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         .collect();
     svgs.push((
         "ratios_own.svg".into(),
-        figures::ratios_svg(&rows, &groups, false)?,
+        figures::ratios_svg(&rows, &groups, &planner_names, false)?,
     ));
     // A best horizon exists only for linear systems (closed form of J*(N)).
     if local_ref::ReferenceKind::of(problem).is_lower_bound() {
         svgs.push((
             "ratios_best.svg".into(),
-            figures::ratios_svg(&rows, &groups, true)?,
+            figures::ratios_svg(&rows, &groups, &planner_names, true)?,
         ));
     }
     for f in &anytime_figures {
@@ -335,6 +336,7 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         svgs.push((
             format!("anytime_{e}.svg"),
             figures::anytime_svg(
+                &planner_names,
                 &format!("{e}: best cost against iterations (median, 95% band over trials)"),
                 "iterations",
                 "best cost J",
@@ -346,6 +348,7 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         svgs.push((
             format!("anytime_ratio_{e}.svg"),
             figures::anytime_svg(
+                &planner_names,
                 &format!("{e}: J / J*_QP(N) at the path's own N (median, 95% band)"),
                 "iterations",
                 "ratio to the optimum at the path's N",
@@ -357,6 +360,7 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         svgs.push((
             format!("anytime_time_{e}.svg"),
             figures::anytime_svg(
+                &planner_names,
                 &format!("{e}: best cost against wall time (median, 95% band)"),
                 "wall time (s)",
                 "best cost J",

@@ -10,7 +10,8 @@
 //! - [`paper`]: Algorithm 1 itself;
 //! - [`planner`]: AO-RRT and SST, and [`Planner`], any planner by its algorithm;
 //! - [`search`]: their loop (also the paper's with goal bias, best of k controls or a fixed
-//!   horizon), [`kd`]: its k-d tree in (x, t, c) space.
+//!   horizon), with the incumbent-horizon heuristic of `ao-rrt` and the goal connection
+//!   (`steer`, linear systems); [`kd`]: its k-d tree in (x, t, c) space.
 //!
 //! ```no_run
 //! # use std::path::Path;

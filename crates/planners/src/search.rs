@@ -1,5 +1,5 @@
 //! The shared search loop of `ao-rrt`, `sst` and the paper's planner with its options
-//! (goal bias, best of k controls, fixed horizon).
+//! (goal bias, best of k controls, fixed horizon, goal connection).
 //!
 //! Nodes are compared in a metric space of dimension D = NX + extra: the state x, then
 //! w_t t (t = depth dt) with a fixed horizon, then w_c c (the accumulated cost) for `ao-rrt`
@@ -14,8 +14,12 @@
 //!    nearest node on (x, t) alone as in the paper);
 //! 2. select: the nearest indexed node (`paper`, `ao-rrt`; with a fixed horizon on a linear
 //!    system AO-RRT's cost coordinate is the cost so far plus the cost-to-go bound of
-//!    [`Core::cost_to_go`]); for `sst` the cheapest active (by cost plus that bound)
-//!    node within `selection_radius` of the sample, else the nearest;
+//!    [`Core::cost_to_go`]; with `heuristic = "incumbent-horizon"`, under a free horizon,
+//!    it is the cost so far plus that bound at the best path's own N, N - depth steps on
+//!    (the best cost where the ball is out of reach by then, the cost so far at depth >= N;
+//!    the index is rebuilt at each improvement, and the heuristic never prunes); for `sst`
+//!    the cheapest active (by cost plus the fixed horizon's bound) node within
+//!    `selection_radius` of the sample, else the nearest;
 //! 3. extend: `controls_per_extension` random controls from the mixed sampler, each held for
 //!    one step (`sst`: 1..=`max_steps` steps), from the selected node; candidates leaving the
 //!    state box or failing to integrate are dropped, the one nearest to the sample is kept;
