@@ -439,6 +439,29 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                 }
             }};
         }
+        // Append the steps (x, s, u) below node `from` as internal nodes, telling the
+        // observer; the last node's index.
+        macro_rules! add_chain {
+            ($from:expr, $iteration:expr, $steps:expr) => {{
+                let mut prev: usize = $from;
+                for (x, s, u) in $steps {
+                    let i = tree.add_child(prev, x, s, u);
+                    status.push(INTERNAL);
+                    if is_sst {
+                        children.push(0);
+                        children[prev] += 1;
+                    }
+                    observer.observe(&PlannerEvent::NodeAdded {
+                        iteration: $iteration,
+                        index: i,
+                        node: tree.node(i),
+                        parent: tree.node(prev),
+                    });
+                    prev = i;
+                }
+                prev
+            }};
+        }
         // SST: remove `i` and its ancestors while they are inactive leaves.
         macro_rules! remove_dead_leaves {
             ($i:expr) => {{
@@ -617,23 +640,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                     }
                 }
                 // 5. Add.
-                let mut prev = near;
-                for &(x, s) in &chain {
-                    let i = tree.add_child(prev, x, s, u);
-                    status.push(INTERNAL);
-                    if is_sst {
-                        children.push(0);
-                        children[prev] += 1;
-                    }
-                    observer.observe(&PlannerEvent::NodeAdded {
-                        iteration,
-                        index: i,
-                        node: tree.node(i),
-                        parent: tree.node(prev),
-                    });
-                    prev = i;
-                }
-                let new = prev;
+                let new = add_chain!(near, iteration, chain.iter().map(|&(x, s)| (x, s, u)));
                 if !at_end {
                     status[new] = ACTIVE;
                     index.insert(new as u32, &p_new);
@@ -685,23 +692,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                             && problem.goal_reached(&x)
                             && s < best_cost
                         {
-                            let mut prev = new;
-                            for &(x, s, u) in &link {
-                                let i = tree.add_child(prev, x, s, u);
-                                status.push(INTERNAL);
-                                if is_sst {
-                                    children.push(0);
-                                    children[prev] += 1;
-                                }
-                                observer.observe(&PlannerEvent::NodeAdded {
-                                    iteration,
-                                    index: i,
-                                    node: tree.node(i),
-                                    parent: tree.node(prev),
-                                });
-                                prev = i;
-                            }
-                            goal_node = Some((prev, link.len()));
+                            let end = add_chain!(new, iteration, link.iter().copied());
+                            goal_node = Some((end, link.len()));
                         }
                     }
                 }
