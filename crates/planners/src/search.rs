@@ -805,22 +805,11 @@ fn compact<const NX: usize, const NU: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{Vector1, Vector2};
-    use ocp::{BoxBounds, IntegratorKind, Oscillator};
+    use nalgebra::Vector2;
+    use ocp::Oscillator;
 
     fn problem() -> Problem<2, 1, Oscillator> {
-        Problem {
-            system: Oscillator { omega: 1.0 },
-            cost: RunningCost::control_energy(),
-            x0: Vector2::zeros(),
-            goal: Vector2::new(1.0, 1.0),
-            goal_tol: 0.1,
-            state_box: BoxBounds::new(Vector2::repeat(-2.0), Vector2::repeat(2.0)),
-            control_box: BoxBounds::new(Vector1::new(-2.0), Vector1::new(2.0)),
-            dt: 0.1,
-            t_max: 100.0,
-            integrator: IntegratorKind::Exact,
-        }
+        crate::steer::tests::problem(2.0)
     }
 
     /// Along every path the paper's planner finds at a fixed horizon (no pruning by cost),

@@ -184,12 +184,14 @@ impl<const NX: usize, const NU: usize> GoalSteer<NX, NU> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use nalgebra::{DVector, Vector1, Vector2};
     use ocp::{BoxBounds, IntegratorKind, Oscillator};
 
-    fn problem(u_max: f64) -> Problem<2, 1, Oscillator> {
+    /// The oscillator of problems/oscillator_u2.toml with |u| <= `u_max` and the exact step
+    /// (shared by the unit tests of this crate).
+    pub(crate) fn problem(u_max: f64) -> Problem<2, 1, Oscillator> {
         Problem {
             system: Oscillator { omega: 1.0 },
             cost: RunningCost::control_energy(),

@@ -41,16 +41,6 @@ pub enum RankingHeuristic {
     IncumbentHorizon,
 }
 
-impl RankingHeuristic {
-    /// The name in problem files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::None => "none",
-            Self::IncumbentHorizon => "incumbent-horizon",
-        }
-    }
-}
-
 /// Nearest-neighbour index.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
