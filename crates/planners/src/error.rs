@@ -25,7 +25,7 @@ pub enum PlanError {
     /// The planner's nearest-neighbour metric needs more dimensions than it is built for.
     #[error(
         "the {algorithm} planner's metric has {dims} dimensions ({nx} states plus time/cost); \
-         supported are 1 to 6 states"
+         at most 8 are supported"
     )]
     UnsupportedDimension {
         /// The algorithm's name.

@@ -1,68 +1,71 @@
-//! The sampled-control RRT of Dmitrieva & Abbasov (Algorithm 1) and the pieces later
-//! variants reuse.
+//! The sampled-control RRT of Dmitrieva & Abbasov (Algorithm 1), AO-RRT and SST, behind one
+//! [`Planner`] trait and one [`Executor`].
 //!
-//! - [`sampler`]: the mixed continuous/integer control distribution and the schedule of its
-//!   probability p;
-//! - [`tree`]: nodes (x, s, u, parent) in insertion order;
-//! - [`nearest`]: the paper's linear scan and a k-d tree, answering identically;
-//! - [`observer`]: events a planner emits (it knows nothing of logging);
-//! - [`config`], [`result`], [`seed`]: settings, outcomes, per-trial seeds;
-//! - [`paper`]: Algorithm 1 itself;
-//! - [`planner`]: AO-RRT and SST, and [`Planner`], any planner by its algorithm;
-//! - [`search`]: their loop (also the paper's with goal bias, best of k controls or a fixed
-//!   horizon), with the incumbent-horizon heuristic of `ao-rrt` and the goal connection
-//!   (`steer`, linear systems); [`kd`]: its k-d tree in (x, t, c) space.
+//! - [`planner`]: the [`Planner`] trait (one iteration: sample, select, extend, admit) and
+//!   [`DynPlanner`], any planner behind a pointer;
+//! - [`executor`]: the one loop: termination ([`Termination`]: iterations, nodes, first
+//!   solution, wall time), the random stream, the incumbent, the observer;
+//! - one file per algorithm: [`paper`] (Algorithm 1), [`ao_rrt`], [`sst`], sharing
+//!   [`search`] (the search state and the pieces of an iteration), [`bounds`] (cost-to-go
+//!   lower bounds of linear systems), the goal connection (`steer`) and the indices
+//!   ([`kd`], [`nearest`]);
+//! - [`settings`]: the one settings type of the shipped planners, deserialised from a problem
+//!   file's `[planners.NAME]` table and validated once;
+//! - [`registry`]: planners by algorithm name, the shipped ones and a researcher's own
+//!   ([`PlannerPlugin`]);
+//! - [`sampler`], [`tree`], [`observer`], [`result`], [`seed`].
 //!
 //! ```no_run
 //! # use std::path::Path;
+//! use planners::{NoObserver, PaperPlanner, PlannerSettings, Termination};
 //! let def = ocp::load_problem(Path::new("problems/oscillator.toml")).unwrap();
 //! let ocp::AnyProblem::Oscillator(problem) = &def.problem else {
 //!     panic!("not an oscillator problem")
 //! };
-//! let config = planners::PlannerConfig::from_spec(&def.spec.planners["paper"], problem.max_iter());
-//! let result = planners::plan(problem, &config, 42, &mut planners::NoObserver).unwrap();
+//! let planner = PaperPlanner::new(problem, &PlannerSettings::default()).unwrap();
+//! let termination = Termination::iterations(problem.max_iter()).stop_at_first();
+//! let result = planner.plan(42, &termination, &mut NoObserver);
 //! if let Some(best) = &result.best {
 //!     println!("J = {:.3} in {} steps", best.cost, best.steps);
 //! }
 //! ```
 
-pub mod config;
+pub mod ao_rrt;
+pub mod bounds;
 pub mod error;
+pub mod executor;
+mod index;
 pub mod kd;
 pub mod nearest;
 pub mod observer;
 pub mod paper;
 pub mod planner;
+pub mod registry;
 pub mod result;
 pub mod sampler;
 pub mod search;
 pub mod seed;
+pub mod settings;
+pub mod shipped;
+pub mod sst;
 pub(crate) mod steer;
 pub mod tree;
 
-pub use config::{AoRrtParams, PlannerConfig, SstParams};
+pub use ao_rrt::AoRrtPlanner;
 pub use error::PlanError;
+pub use executor::{Executor, Iteration, Termination};
 pub use nearest::{KdTreeIndex, LinearScan, NearestIndex};
 pub use observer::{NoObserver, Observer, PlannerEvent};
-pub use ocp::spec::RankingHeuristic;
 pub use paper::PaperPlanner;
-pub use planner::{AoRrtPlanner, Planner, SstPlanner};
+pub use planner::{Counters, DynPlanner, Outcome, Planner, Step};
+pub use registry::{BuiltPlanner, PlannerEntry, PlannerPlugin, Registry, SettingsError};
 pub use result::{FirstSolution, Improvement, PlanResult, Solution, StopReason};
 pub use sampler::{DrawKind, MixedControlSampler, ProbSchedule};
 pub use seed::trial_seed;
+pub use settings::{
+    AoRrtParams, NearestKind, PlannerAlgorithm, PlannerSettings, RankingHeuristic,
+    ScheduleSettings, SstParams,
+};
+pub use shipped::ShippedPlanner;
+pub use sst::SstPlanner;
 pub use tree::{Node, Tree};
-
-use ocp::{Problem, System};
-
-/// Plan `problem` once with `config` from its start `x0`, seeded with `seed`.
-///
-/// Validates `config` and builds the planner `config.algorithm` names each call; to plan
-/// many trials, build a [`Planner`] once and call [`Planner::plan`] or [`Planner::plan_from`].
-pub fn plan<const NX: usize, const NU: usize, S: System<NX, NU>, O: Observer<NX, NU>>(
-    problem: &Problem<NX, NU, S>,
-    config: &PlannerConfig,
-    seed: u64,
-    observer: &mut O,
-) -> Result<PlanResult<NX, NU>, PlanError> {
-    Ok(Planner::new(problem, config)?.plan(seed, observer))
-}

@@ -8,44 +8,47 @@
 //! the pseudocode.
 //!
 //! Random numbers per iteration, in order: NX for x_rand, then the control's (see
-//! [`MixedControlSampler`]), from a `ChaCha8Rng` seeded with the run's seed. The stream does not depend on the nearest
-//! index, the integrator or whether the step succeeds.
+//! [`MixedControlSampler`](crate::MixedControlSampler)), from the executor's `ChaCha8Rng`
+//! seeded with the run's seed. The stream does not depend on the nearest index, the
+//! integrator or whether the step succeeds.
+//!
+//! With any of the options the paper does not have (`goal_bias`, more than one control per
+//! extension, a fixed horizon, a goal connection) the step is the shared search's of
+//! [`crate::search`] without pruning by cost: the nearest node on (x, t).
+
+use std::marker::PhantomData;
 
 use nalgebra::SVector;
-use ocp::spec::{NearestKind, PlannerAlgorithm};
 use ocp::{Problem, Propagator, System};
-use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::config::PlannerConfig;
 use crate::error::PlanError;
+use crate::executor::{Executor, Iteration, Termination};
 use crate::nearest::{KdTreeIndex, LinearScan, NearestIndex};
 use crate::observer::{Observer, PlannerEvent};
-use crate::result::{Incumbent, PlanResult, StopReason};
-use crate::search::Core;
+use crate::planner::{Counters, Outcome, Planner, Step};
+use crate::result::{PlanResult, Solution};
+use crate::sampler::ProbSchedule;
+use crate::search::{Core, SearchState, dispatch_dim};
+use crate::settings::{NearestKind, PlannerAlgorithm, PlannerSettings};
 use crate::tree::Tree;
 
-/// The paper's planner for one problem and configuration, validated up front; plan as many
+/// The paper's planner for one problem and settings, validated up front; plan as many
 /// seeds and starts with it as needed.
-///
-/// At the defaults of the options the paper does not have (`goal_bias` 0, one control per
-/// extension, free horizon) this is Algorithm 1 exactly; with any of them it runs the shared
-/// search loop of [`crate::search`] without pruning (the nearest node on (x, t)).
 #[derive(Debug, Clone)]
 pub struct PaperPlanner<const NX: usize, const NU: usize, S: System<NX, NU>> {
     core: Core<NX, NU, S>,
 }
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S> {
-    /// Validate `config` against `problem` and build the propagator.
-    pub fn new(problem: &Problem<NX, NU, S>, config: &PlannerConfig) -> Result<Self, PlanError> {
-        let config = PlannerConfig {
-            algorithm: PlannerAlgorithm::Paper,
-            ..*config
-        };
-        Ok(Self {
-            core: Core::new(problem, &config)?,
-        })
+    /// Validate `settings` against `problem` and build the propagator.
+    pub fn new(problem: &Problem<NX, NU, S>, settings: &PlannerSettings) -> Result<Self, PlanError> {
+        let core = Core::new(problem, settings, PlannerAlgorithm::Paper)?;
+        let planner = Self { core };
+        if planner.uses_search() {
+            planner.core.check_dim()?;
+        }
+        Ok(planner)
     }
 
     /// The problem being solved.
@@ -53,9 +56,9 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
         &self.core.problem
     }
 
-    /// The configuration.
-    pub fn config(&self) -> &PlannerConfig {
-        &self.core.config
+    /// The settings.
+    pub fn settings(&self) -> &PlannerSettings {
+        &self.core.settings
     }
 
     /// The propagator the tree is grown with.
@@ -68,112 +71,216 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
         self.core.horizon
     }
 
+    /// Whether an option beyond the paper is set, so the shared search runs.
+    fn uses_search(&self) -> bool {
+        let s = &self.core.settings;
+        s.goal_bias > 0.0
+            || s.controls_per_extension != 1
+            || self.core.horizon.is_some()
+            || s.goal_connection.is_some()
+    }
+
     /// Plan from the problem's start `x0`.
-    pub fn plan<O: Observer<NX, NU>>(&self, seed: u64, observer: &mut O) -> PlanResult<NX, NU> {
-        self.plan_from(&self.core.problem.x0, seed, observer)
+    pub fn plan<O: Observer<NX, NU> + ?Sized>(
+        &self,
+        seed: u64,
+        termination: &Termination,
+        observer: &mut O,
+    ) -> PlanResult<NX, NU> {
+        self.plan_from(&self.core.problem.x0, seed, termination, observer)
     }
 
     /// Plan from another start.
-    pub fn plan_from<O: Observer<NX, NU>>(
+    pub fn plan_from<O: Observer<NX, NU> + ?Sized>(
         &self,
         x0: &SVector<f64, NX>,
         seed: u64,
+        termination: &Termination,
         observer: &mut O,
     ) -> PlanResult<NX, NU> {
-        if self.core.uses_search() {
-            return self.core.run(x0, seed, observer);
+        if self.uses_search() {
+            let exec = Executor::new(*termination);
+            return dispatch_dim!(self.core.dim(), D => exec.run(
+                &PaperOptions::<NX, NU, S, D> { core: &self.core },
+                x0,
+                seed,
+                observer
+            ));
         }
-        match self.core.config.nearest {
-            NearestKind::Linear => self.plan_with::<LinearScan<NX>, O>(x0, seed, observer),
-            NearestKind::KdTree => self.plan_with::<KdTreeIndex<NX>, O>(x0, seed, observer),
+        match self.core.settings.nearest {
+            NearestKind::Linear => {
+                self.plan_with::<LinearScan<NX>, O>(x0, seed, termination, observer)
+            }
+            NearestKind::KdTree => {
+                self.plan_with::<KdTreeIndex<NX>, O>(x0, seed, termination, observer)
+            }
         }
     }
 
-    /// Plan with a nearest-neighbour index of the caller's choice (ignoring `config.nearest`),
-    /// e.g. a k-d tree with another bucket size. The loop is monomorphised per index type.
-    /// Only the paper's loop at its defaults uses `I` (the options run the shared search loop,
-    /// see [`PaperPlanner::plan_from`]).
-    pub fn plan_with<I: NearestIndex<NX>, O: Observer<NX, NU>>(
+    /// Plan with a nearest-neighbour index of the caller's choice (ignoring
+    /// `settings.nearest`), e.g. a k-d tree with another bucket size. The loop is
+    /// monomorphised per index type. Only Algorithm 1 at its defaults uses `I` (the options
+    /// run the shared search, see [`PaperPlanner::plan_from`]).
+    pub fn plan_with<I: NearestIndex<NX>, O: Observer<NX, NU> + ?Sized>(
         &self,
         x0: &SVector<f64, NX>,
         seed: u64,
+        termination: &Termination,
         observer: &mut O,
     ) -> PlanResult<NX, NU> {
-        if self.core.uses_search() {
-            return self.core.run(x0, seed, observer);
+        if self.uses_search() {
+            return self.plan_from(x0, seed, termination, observer);
         }
-        let cfg = &self.core.config;
-        let problem = &self.core.problem;
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let capacity = cfg.node_capacity();
-        let mut tree = Tree::with_root(*x0, capacity);
+        let algorithm = Algorithm1::<NX, NU, S, I> {
+            core: &self.core,
+            index: PhantomData,
+        };
+        Executor::new(*termination).run(&algorithm, x0, seed, observer)
+    }
+}
+
+/// Algorithm 1 at its defaults, with nearest-neighbour index `I`.
+struct Algorithm1<'a, const NX: usize, const NU: usize, S: System<NX, NU>, I> {
+    core: &'a Core<NX, NU, S>,
+    index: PhantomData<fn() -> I>,
+}
+
+/// One run of Algorithm 1.
+struct Algorithm1Search<const NX: usize, const NU: usize, I> {
+    tree: Tree<NX, NU>,
+    index: I,
+    schedule: ProbSchedule,
+    counters: Counters,
+}
+
+impl<const NX: usize, const NU: usize, S: System<NX, NU>, I: NearestIndex<NX>> Planner<NX, NU>
+    for Algorithm1<'_, NX, NU, S, I>
+{
+    type Search = Algorithm1Search<NX, NU, I>;
+
+    fn start(&self, x0: &SVector<f64, NX>, termination: &Termination) -> Self::Search {
+        let capacity = termination.node_capacity();
         let mut index = I::with_capacity(capacity);
         index.insert(0, x0);
-
-        let mut best_cost = f64::INFINITY;
-        let mut incumbent = Incumbent::new();
-        let mut rejected_out_of_bounds = 0;
-        let mut rejected_integration = 0;
-        let mut iterations = 0;
-        let mut stop_reason = StopReason::MaxIterations;
-
-        if cfg.max_nodes.is_some_and(|m| tree.len() >= m) {
-            stop_reason = StopReason::MaxNodes;
-        } else {
-            for iteration in 1..=cfg.max_iter {
-                iterations = iteration;
-                let x_rand = problem.state_box.sample(&mut rng);
-                let near = index.nearest(&x_rand);
-                let (u, _) = self
-                    .core
-                    .sampler
-                    .sample(cfg.schedule.p(tree.len()), &mut rng);
-                let z_near = tree.node(near);
-                let Ok((x_new, s_new)) = self.core.propagator.step(&z_near.x, z_near.cost, &u)
-                else {
-                    rejected_integration += 1;
-                    continue;
-                };
-                if !problem.state_box.contains(&x_new) {
-                    rejected_out_of_bounds += 1;
-                    continue;
-                }
-                let new = tree.add_child(near, x_new, s_new, u);
-                index.insert(new, &x_new);
-                observer.observe(&PlannerEvent::NodeAdded {
-                    iteration,
-                    index: new,
-                    node: tree.node(new),
-                    parent: tree.node(near),
-                });
-                if problem.goal_reached(&x_new) && s_new < best_cost {
-                    best_cost = s_new;
-                    incumbent.improve(&tree, new, 0, iteration, observer);
-                    if cfg.stop_at_first {
-                        stop_reason = StopReason::FirstSolution;
-                        break;
-                    }
-                }
-                if cfg.max_nodes.is_some_and(|m| tree.len() >= m) {
-                    stop_reason = StopReason::MaxNodes;
-                    break;
-                }
-            }
+        Algorithm1Search {
+            tree: Tree::with_root(*x0, capacity),
+            index,
+            schedule: self.core.settings.schedule(termination.max_iter),
+            counters: Counters::default(),
         }
-        observer.observe(&PlannerEvent::Finished {
-            iterations,
-            reason: stop_reason,
+    }
+
+    fn tree(search: &Self::Search) -> &Tree<NX, NU> {
+        &search.tree
+    }
+
+    #[inline]
+    fn step<O: Observer<NX, NU> + ?Sized>(
+        &self,
+        search: &mut Self::Search,
+        rng: &mut ChaCha8Rng,
+        it: Iteration,
+        observer: &mut O,
+    ) -> Step {
+        let core = self.core;
+        let problem = &core.problem;
+        let x_rand = problem.state_box.sample(rng);
+        let near = search.index.nearest(&x_rand);
+        let (u, _) = core.sampler.sample(search.schedule.p(search.tree.len()), rng);
+        let z_near = search.tree.node(near);
+        let Ok((x_new, s_new)) = core.propagator.step(&z_near.x, z_near.cost, &u) else {
+            search.counters.rejected_integration += 1;
+            return Step::Continue;
+        };
+        if !problem.state_box.contains(&x_new) {
+            search.counters.rejected_out_of_bounds += 1;
+            return Step::Continue;
+        }
+        let new = search.tree.add_child(near, x_new, s_new, u);
+        search.index.insert(new, &x_new);
+        observer.observe(&PlannerEvent::NodeAdded {
+            iteration: it.index,
+            index: new,
+            node: search.tree.node(new),
+            parent: search.tree.node(near),
         });
-        PlanResult {
-            tree,
-            best: incumbent.best,
-            first: incumbent.first,
-            history: incumbent.history,
-            iterations,
-            rejected_out_of_bounds,
-            rejected_integration,
-            pruned: 0,
-            stop_reason,
+        if problem.goal_reached(&x_new) && s_new < it.best_cost {
+            return Step::Improved {
+                node: new,
+                connected_steps: 0,
+            };
         }
+        Step::Continue
+    }
+
+    fn finish(&self, search: Self::Search, best: Option<Solution<NX, NU>>) -> Outcome<NX, NU> {
+        Outcome {
+            tree: search.tree,
+            best,
+            counters: search.counters,
+        }
+    }
+}
+
+/// The paper's planner with options, in a metric space of dimension `D`.
+struct PaperOptions<'a, const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> {
+    core: &'a Core<NX, NU, S>,
+}
+
+impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planner<NX, NU>
+    for PaperOptions<'_, NX, NU, S, D>
+{
+    type Search = SearchState<NX, NU, D>;
+
+    fn start(&self, x0: &SVector<f64, NX>, termination: &Termination) -> Self::Search {
+        let root = self.core.point(x0, 0.0, 0.0, true);
+        self.core.start_search(x0, termination, &root, false)
+    }
+
+    fn tree(search: &Self::Search) -> &Tree<NX, NU> {
+        &search.tree
+    }
+
+    #[inline]
+    fn step<O: Observer<NX, NU> + ?Sized>(
+        &self,
+        search: &mut Self::Search,
+        rng: &mut ChaCha8Rng,
+        it: Iteration,
+        observer: &mut O,
+    ) -> Step {
+        let core = self.core;
+        let (x_s, t_s) = core.sample_state(rng);
+        let q = core.point(&x_s, t_s, 0.0, true);
+        let Some((near, _)) = search.index.nearest(&q) else {
+            return Step::Exhausted;
+        };
+        let near = near as usize;
+        let place = |x: &SVector<f64, NX>, depth: f64, cost: f64| core.point(x, depth, cost, true);
+        let Some(u) = core.extend(search, near, &q, it.best_cost, rng, place) else {
+            return Step::Continue;
+        };
+        let parent_depth = search.tree.node(near).depth;
+        let Some(child) = core.admit(search, parent_depth, it.best_cost, false, place) else {
+            return Step::Continue;
+        };
+        let new = core.add(search, near, it.index, u, &child, observer);
+        if child.improves {
+            return Step::Improved {
+                node: new,
+                connected_steps: 0,
+            };
+        }
+        match core.connect(search, new, &child, it.best_cost, it.index, observer) {
+            Some((node, connected_steps)) => Step::Improved {
+                node,
+                connected_steps,
+            },
+            None => Step::Continue,
+        }
+    }
+
+    fn finish(&self, search: Self::Search, best: Option<Solution<NX, NU>>) -> Outcome<NX, NU> {
+        search.into_outcome(best)
     }
 }

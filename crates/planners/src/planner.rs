@@ -1,178 +1,119 @@
-//! The planners besides the paper's, and [`Planner`], any of them chosen by the algorithm.
+//! The [`Planner`] trait: one algorithm's iteration (sample, select, extend, admit), which
+//! the [`crate::Executor`] runs in its loop; and [`DynPlanner`], any planner behind a
+//! pointer, as the comparison runs them.
+//!
+//! A planner written outside this crate implements [`Planner`] for its own type and gets
+//! [`DynPlanner`] for free; see `examples/custom_planner.rs` of the workspace root.
 
 use nalgebra::SVector;
-use ocp::spec::PlannerAlgorithm;
-use ocp::{Problem, Propagator, System};
+use rand_chacha::ChaCha8Rng;
 
-use crate::config::PlannerConfig;
-use crate::error::PlanError;
+use crate::executor::{Executor, Iteration, Termination};
 use crate::observer::Observer;
-use crate::paper::PaperPlanner;
-use crate::result::PlanResult;
-use crate::search::Core;
+use crate::result::{PlanResult, Solution};
+use crate::tree::Tree;
 
-macro_rules! search_planner {
-    ($(#[$doc:meta])* $name:ident, $algorithm:expr) => {
-        $(#[$doc])*
-        #[derive(Debug, Clone)]
-        pub struct $name<const NX: usize, const NU: usize, S: System<NX, NU>> {
-            core: Core<NX, NU, S>,
-        }
-
-        impl<const NX: usize, const NU: usize, S: System<NX, NU>> $name<NX, NU, S> {
-            /// Validate `config` (its `algorithm` is ignored) against `problem` and build the
-            /// propagator.
-            pub fn new(
-                problem: &Problem<NX, NU, S>,
-                config: &PlannerConfig,
-            ) -> Result<Self, PlanError> {
-                let config = PlannerConfig {
-                    algorithm: $algorithm,
-                    ..*config
-                };
-                Ok(Self {
-                    core: Core::new(problem, &config)?,
-                })
-            }
-
-            /// The problem being solved.
-            pub fn problem(&self) -> &Problem<NX, NU, S> {
-                &self.core.problem
-            }
-
-            /// The configuration.
-            pub fn config(&self) -> &PlannerConfig {
-                &self.core.config
-            }
-
-            /// The propagator the tree is grown with.
-            pub fn propagator(&self) -> &Propagator<NX, NU, S> {
-                &self.core.propagator
-            }
-
-            /// N = T / dt of a fixed horizon.
-            pub fn horizon_steps(&self) -> Option<u32> {
-                self.core.horizon
-            }
-
-            /// Plan from the problem's start `x0`.
-            pub fn plan<O: Observer<NX, NU>>(
-                &self,
-                seed: u64,
-                observer: &mut O,
-            ) -> PlanResult<NX, NU> {
-                self.plan_from(&self.core.problem.x0, seed, observer)
-            }
-
-            /// Plan from another start.
-            pub fn plan_from<O: Observer<NX, NU>>(
-                &self,
-                x0: &SVector<f64, NX>,
-                seed: u64,
-                observer: &mut O,
-            ) -> PlanResult<NX, NU> {
-                self.core.run(x0, seed, observer)
-            }
-        }
-    };
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Step {
+    /// Nothing the executor has to act on (a node added or a sample rejected).
+    Continue,
+    /// Tree node `node` ends a path into the goal ball cheaper than the best so far; its
+    /// last `connected_steps` steps are a steering function's, not random controls.
+    Improved {
+        /// The path's last node.
+        node: usize,
+        /// Steps driven by a goal connection (0 for random controls only).
+        connected_steps: usize,
+    },
+    /// Nothing is left to extend: the run ends.
+    Exhausted,
 }
 
-search_planner!(
-    /// Hauser & Zhou's AO-RRT: an RRT in state-cost space (x, w_c c) that keeps growing after
-    /// the first solution, samples costs below the best and prunes what cannot beat it (see
-    /// [`crate::search`] for the loop, [`crate::config::AoRrtParams`] for the parameters).
-    ///
-    /// The planner's own k-d tree answers as a linear scan would (`config.nearest` is not
-    /// used). The tree it returns keeps every node, pruned ones included.
-    AoRrtPlanner,
-    PlannerAlgorithm::AoRrt
-);
+/// Counts a planner keeps of what it threw away.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Counters {
+    /// Children discarded because x left the state box.
+    pub rejected_out_of_bounds: usize,
+    /// Children discarded because the integration failed.
+    pub rejected_integration: usize,
+    /// Children discarded and nodes taken out of the search because they cannot lead to a
+    /// better path.
+    pub pruned: usize,
+}
 
-search_planner!(
-    /// Li, Littlefield & Bekris's Stable Sparse RRT: best-near selection, Monte-Carlo
-    /// propagation, witnesses that keep one node each, branch and bound (see
-    /// [`crate::search`], [`crate::config::SstParams`]).
-    ///
-    /// The returned tree holds the nodes that were not removed (renumbered in insertion
-    /// order); the indices of [`crate::PlannerEvent::NodeAdded`] refer to the tree during
-    /// the run, which also held the removed ones.
-    SstPlanner,
-    PlannerAlgorithm::Sst
-);
-
-/// Any planner, by `config.algorithm`: build once, plan many seeds and starts.
+/// What a finished search hands back: the tree (a planner that removed nodes renumbers it),
+/// the best path in that numbering, and the counters.
 #[derive(Debug, Clone)]
-pub enum Planner<const NX: usize, const NU: usize, S: System<NX, NU>> {
-    /// `paper`.
-    Paper(PaperPlanner<NX, NU, S>),
-    /// `ao-rrt`.
-    AoRrt(AoRrtPlanner<NX, NU, S>),
-    /// `sst`.
-    Sst(SstPlanner<NX, NU, S>),
+pub struct Outcome<const NX: usize, const NU: usize> {
+    /// The tree.
+    pub tree: Tree<NX, NU>,
+    /// The best path, its node index in `tree`.
+    pub best: Option<Solution<NX, NU>>,
+    /// What was discarded.
+    pub counters: Counters,
 }
 
-impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU, S> {
-    /// The planner `config.algorithm` names, validated against `problem`.
-    pub fn new(problem: &Problem<NX, NU, S>, config: &PlannerConfig) -> Result<Self, PlanError> {
-        Ok(match config.algorithm {
-            PlannerAlgorithm::Paper => Self::Paper(PaperPlanner::new(problem, config)?),
-            PlannerAlgorithm::AoRrt => Self::AoRrt(AoRrtPlanner::new(problem, config)?),
-            PlannerAlgorithm::Sst => Self::Sst(SstPlanner::new(problem, config)?),
-        })
+/// One sampling-based planning algorithm, as the [`Executor`] drives it.
+///
+/// The executor calls [`Planner::start`] once per run, then [`Planner::step`] once per
+/// iteration with the run's random stream; when a step reports [`Step::Improved`] it records
+/// the path and calls [`Planner::improved`] (unless the run stops at its first solution);
+/// at the end [`Planner::finish`] hands back the tree. A planner keeps everything about one
+/// run in its `Search` value, so one planner value serves many runs (and threads).
+pub trait Planner<const NX: usize, const NU: usize> {
+    /// Everything one run keeps: the tree, indices, scratch buffers, counters.
+    type Search;
+
+    /// A new search from `x0`: the tree holds the root only (reserve for
+    /// [`Termination::node_capacity`] nodes).
+    fn start(&self, x0: &SVector<f64, NX>, termination: &Termination) -> Self::Search;
+
+    /// The search's tree (as it is during the run).
+    fn tree(search: &Self::Search) -> &Tree<NX, NU>;
+
+    /// One iteration, drawing its random numbers from `rng`.
+    fn step<O: Observer<NX, NU> + ?Sized>(
+        &self,
+        search: &mut Self::Search,
+        rng: &mut ChaCha8Rng,
+        iteration: Iteration,
+        observer: &mut O,
+    ) -> Step;
+
+    /// The path to `node` became the best, at `best_cost` (prune, re-rank). Default: nothing.
+    fn improved(&self, search: &mut Self::Search, node: usize, best_cost: f64) {
+        let _ = (search, node, best_cost);
     }
 
-    /// The problem being solved.
-    pub fn problem(&self) -> &Problem<NX, NU, S> {
-        match self {
-            Self::Paper(p) => p.problem(),
-            Self::AoRrt(p) => p.problem(),
-            Self::Sst(p) => p.problem(),
-        }
-    }
+    /// The run is over: the tree, the best path (renumbered if nodes were removed) and the
+    /// counters.
+    fn finish(&self, search: Self::Search, best: Option<Solution<NX, NU>>) -> Outcome<NX, NU>;
+}
 
-    /// The configuration.
-    pub fn config(&self) -> &PlannerConfig {
-        match self {
-            Self::Paper(p) => p.config(),
-            Self::AoRrt(p) => p.config(),
-            Self::Sst(p) => p.config(),
-        }
-    }
-
-    /// The propagator the tree is grown with.
-    pub fn propagator(&self) -> &Propagator<NX, NU, S> {
-        match self {
-            Self::Paper(p) => p.propagator(),
-            Self::AoRrt(p) => p.propagator(),
-            Self::Sst(p) => p.propagator(),
-        }
-    }
-
-    /// N = T / dt of a fixed horizon.
-    pub fn horizon_steps(&self) -> Option<u32> {
-        match self {
-            Self::Paper(p) => p.horizon_steps(),
-            Self::AoRrt(p) => p.horizon_steps(),
-            Self::Sst(p) => p.horizon_steps(),
-        }
-    }
-
-    /// Plan from the problem's start `x0`.
-    pub fn plan<O: Observer<NX, NU>>(&self, seed: u64, observer: &mut O) -> PlanResult<NX, NU> {
-        self.plan_from(&self.problem().x0, seed, observer)
-    }
-
-    /// Plan from another start.
-    pub fn plan_from<O: Observer<NX, NU>>(
+/// Any planner behind a pointer: what the comparison registers and runs.
+pub trait DynPlanner<const NX: usize, const NU: usize>: Send + Sync {
+    /// Plan from `x0` until `termination`, seeded with `seed`.
+    fn plan_dyn(
         &self,
         x0: &SVector<f64, NX>,
         seed: u64,
-        observer: &mut O,
+        termination: &Termination,
+        observer: &mut dyn Observer<NX, NU>,
+    ) -> PlanResult<NX, NU>;
+}
+
+impl<const NX: usize, const NU: usize, P> DynPlanner<NX, NU> for P
+where
+    P: Planner<NX, NU> + Send + Sync,
+{
+    fn plan_dyn(
+        &self,
+        x0: &SVector<f64, NX>,
+        seed: u64,
+        termination: &Termination,
+        observer: &mut dyn Observer<NX, NU>,
     ) -> PlanResult<NX, NU> {
-        match self {
-            Self::Paper(p) => p.plan_from(x0, seed, observer),
-            Self::AoRrt(p) => p.plan_from(x0, seed, observer),
-            Self::Sst(p) => p.plan_from(x0, seed, observer),
-        }
+        Executor::new(*termination).run(self, x0, seed, observer)
     }
 }

@@ -15,6 +15,10 @@ pub enum StopReason {
     MaxIterations,
     /// The tree reached the configured `max_nodes`.
     MaxNodes,
+    /// The wall-clock `time_limit` ran out.
+    TimeLimit,
+    /// Nothing was left to extend.
+    Exhausted,
 }
 
 /// A path from the root into the goal ball, with the controls that drive it.
@@ -107,9 +111,9 @@ impl PartialEq for Improvement {
 /// keeps about its solutions, updated in one place.
 #[derive(Debug)]
 pub(crate) struct Incumbent<const NX: usize, const NU: usize> {
-    pub(crate) best: Option<Solution<NX, NU>>,
-    pub(crate) first: Option<FirstSolution>,
-    pub(crate) history: Vec<Improvement>,
+    best: Option<Solution<NX, NU>>,
+    first: Option<FirstSolution>,
+    history: Vec<Improvement>,
     started: std::time::Instant,
 }
 
@@ -127,7 +131,7 @@ impl<const NX: usize, const NU: usize> Incumbent<NX, NU> {
     /// The path to tree node `node` becomes the best (found at `iteration`; its last
     /// `connected_steps` steps a goal connection): record it as the first if it is, add it
     /// to the history and tell the observer.
-    pub(crate) fn improve<O: crate::observer::Observer<NX, NU>>(
+    pub(crate) fn improve<O: crate::observer::Observer<NX, NU> + ?Sized>(
         &mut self,
         tree: &Tree<NX, NU>,
         node: usize,
@@ -153,6 +157,22 @@ impl<const NX: usize, const NU: usize> Incumbent<NX, NU> {
             solution: &solution,
         });
         self.best = Some(solution);
+    }
+
+    /// The best cost so far (+inf before the first solution).
+    #[inline]
+    pub(crate) fn best_cost(&self) -> f64 {
+        self.best.as_ref().map_or(f64::INFINITY, |b| b.cost)
+    }
+
+    /// Wall time since the run started.
+    pub(crate) fn elapsed(&self) -> std::time::Duration {
+        self.started.elapsed()
+    }
+
+    /// The best path, the first solution and the history.
+    pub(crate) fn into_parts(self) -> (Option<Solution<NX, NU>>, Option<FirstSolution>, Vec<Improvement>) {
+        (self.best, self.first, self.history)
     }
 }
 

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use ocp::AnyProblem;
-use planners::{NoObserver, PlanResult, Planner, PlannerConfig, trial_seed};
+use planners::{NoObserver, PlanResult, PlannerEntry, Registry, trial_seed};
 
 /// Iteration budget of a fingerprint run (the files' budgets reach 10^5).
 const MAX_ITER: usize = 20_000;
@@ -78,19 +78,25 @@ fn fingerprints_of(file: &str) -> Vec<String> {
     let AnyProblem::Oscillator(problem) = &def.problem else {
         panic!("{file} is not an oscillator problem")
     };
+    let registry = Registry::shipped();
     let mut out = Vec::new();
-    for (name, spec) in &def.spec.planners {
-        let mut config = PlannerConfig::from_spec(spec, problem.max_iter());
-        config.max_iter = config.max_iter.min(MAX_ITER);
-        let planner = Planner::new(problem, &config).unwrap();
+    for (name, table) in &def.spec.planners {
+        let mut entry = PlannerEntry::parse(table, problem.max_iter()).unwrap();
+        entry.termination.max_iter = entry.termination.max_iter.min(MAX_ITER);
+        let t = entry.termination;
+        let planner = registry
+            .build(&entry, &def.problem)
+            .unwrap()
+            .downcast::<2, 1>()
+            .unwrap();
         for k in 0..SEEDS {
             let seed = trial_seed(1, k);
-            let r = planner.plan(seed, &mut NoObserver);
+            let r = planner.plan_dyn(&problem.x0, seed, &t, &mut NoObserver);
             out.push(format!("{file} {name} seed {k}: {}", fingerprint(&r)));
         }
         // One start away from the origin.
         let x0 = nalgebra::Vector2::new(0.7, -0.9);
-        let r = planner.plan_from(&x0, trial_seed(2, 0), &mut NoObserver);
+        let r = planner.plan_dyn(&x0, trial_seed(2, 0), &t, &mut NoObserver);
         out.push(format!(
             "{file} {name} start (0.7, -0.9): {}",
             fingerprint(&r)

@@ -10,13 +10,9 @@ use serde::{Deserialize, Serialize};
 use crate::integrator::IntegratorKind;
 
 mod experiment;
-mod planner;
 
 pub use experiment::{
     CheckMetric, CheckSpec, ExperimentSpec, PaperFigures, PeerFigures, StartsSpec,
-};
-pub use planner::{
-    AoRrtSpec, NearestKind, PlannerAlgorithm, PlannerSpec, RankingHeuristic, ScheduleSpec, SstSpec,
 };
 
 /// A whole problem file.
@@ -39,9 +35,11 @@ pub struct ProblemFile {
     /// The one-step integrator.
     #[serde(default)]
     pub integrator: IntegratorKind,
-    /// Planner configurations by name.
+    /// Planner tables by name, as written: the planners crate reads them (its registry
+    /// splits off `algorithm`, `polish` and the termination keys, and each algorithm
+    /// deserialises and validates its own settings).
     #[serde(default)]
-    pub planners: BTreeMap<String, PlannerSpec>,
+    pub planners: BTreeMap<String, toml::Table>,
     /// Experiment configurations by name.
     #[serde(default)]
     pub experiments: BTreeMap<String, ExperimentSpec>,

@@ -16,10 +16,8 @@ use crate::systems::{
 };
 
 mod experiments;
-mod planners;
 
 use experiments::{validate_checks, validate_experiments};
-use planners::validate_planners;
 
 /// The file being validated, for error messages.
 pub(crate) struct Ctx<'a> {
@@ -139,7 +137,6 @@ pub(crate) fn validate(
         }
     };
     let plane = validate_plot(&ctx, spec, &problem.state_names())?;
-    validate_planners(&ctx, spec)?;
     validate_experiments(&ctx, spec)?;
     validate_checks(&ctx, spec)?;
     Ok((problem, plane))
@@ -274,30 +271,6 @@ fn typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         }
     };
     validate_integrator(ctx, &spec.integrator, &system)?;
-    if system.linear_form().is_none() {
-        for (name, p) in &spec.planners {
-            let (key, what) = if p.goal_connection.is_some() {
-                (
-                    "goal_connection",
-                    "the connection is the exact minimum-energy control",
-                )
-            } else if p.heuristic != crate::spec::RankingHeuristic::None {
-                (
-                    "heuristic",
-                    "the heuristic is the step Gramian's energy bound",
-                )
-            } else {
-                continue;
-            };
-            return Err(ctx.err(
-                format!("planners.{name}.{key}"),
-                format!(
-                    "needs a linear system ({what} of linear dynamics); `{}` is not linear",
-                    system.name()
-                ),
-            ));
-        }
-    }
     Ok(Problem {
         system,
         cost,
