@@ -21,7 +21,10 @@ fn oscillator_file_is_the_papers_case() {
     assert_eq!(p.dt, 0.1);
     assert_eq!(p.goal_tol, 0.1);
     assert_eq!((p.control_box.min[0], p.control_box.max[0]), (-3.0, 3.0));
-    assert_eq!(def.spec.planners["paper"].prob_contr, 0.5);
+    // Planner tables are kept as written (the planners crate reads them).
+    let paper = &def.spec.planners["paper"];
+    assert_eq!(paper["algorithm"].as_str(), Some("paper"));
+    assert_eq!(paper["prob_contr"].as_float(), Some(0.5));
 }
 
 #[test]
