@@ -9,8 +9,8 @@
 //! ```
 //!
 //! FILE.toml holds `[planners.NAME]` tables as in a problem file (they replace the built-in
-//! ones); they are validated by the problem-file loader. Names must not contain dots unless
-//! quoted (`[planners."a.b"]`).
+//! ones); each is validated when the planner registry builds it (a bad table is printed with
+//! its key and skipped). Names must not contain dots unless quoted (`[planners."a.b"]`).
 //!
 //! Measured with the built-in tables (10 seeds, 10^5 iterations, 2 shared cores), median
 //! ratio / J / N:
@@ -37,8 +37,8 @@
 use std::path::Path;
 use std::time::Instant;
 
-use ocp::{AnyProblem, Oscillator};
-use planners::{NoObserver, PlanResult, Planner, PlannerConfig};
+use ocp::AnyProblem;
+use planners::{DynPlanner, NoObserver, PlanResult, PlannerEntry, Registry, Termination};
 use reference::{QpCache, QpOptions, Terminal};
 
 const PROBLEM: &str = r#"
@@ -175,20 +175,27 @@ fn main() {
         "oscillator, u in [-2, 2], {seeds} seeds, {iterations} iterations; median ratio J / J*_QP(N) \
          (ball) / J / N at each checkpoint; solved = seeds with a path"
     );
-    for (name, spec) in &def.spec.planners {
-        let config = PlannerConfig {
-            max_iter: iterations,
-            stop_at_first: false,
-            ..PlannerConfig::from_spec(spec, iterations)
-        };
-        let planner = match Planner::new(problem, &config) {
-            Ok(p) => p,
+    let registry = Registry::shipped();
+    for (name, table) in &def.spec.planners {
+        let built = PlannerEntry::parse(table, iterations).and_then(|entry| {
+            let planner = registry.build(&entry, &def.problem)?;
+            Ok((entry, planner))
+        });
+        let (entry, planner) = match built {
+            Ok(b) => b,
             Err(e) => {
                 println!("{name}: {e}");
                 continue;
             }
         };
-        let (results, seconds) = run_seeds(&planner, seeds);
+        let planner = planner.downcast::<2, 1>().expect("an oscillator planner");
+        // Every run gets the whole budget, whatever the table says about stopping.
+        let termination = Termination {
+            max_iter: iterations,
+            stop_at_first: false,
+            ..entry.termination
+        };
+        let (results, seconds) = run_seeds(planner.as_ref(), &problem.x0, &termination, seeds);
         let total_iterations: usize = results.iter().map(|r| r.iterations).sum();
         let mut line = format!("{name:>14}:");
         for &at in CHECKPOINTS.iter().filter(|&&c| c <= iterations) {
@@ -226,7 +233,12 @@ fn main() {
 }
 
 /// One run per seed, on every core; the CPU time of all runs.
-fn run_seeds(planner: &Planner<2, 1, Oscillator>, seeds: u64) -> (Vec<PlanResult<2, 1>>, f64) {
+fn run_seeds(
+    planner: &dyn DynPlanner<2, 1>,
+    x0: &nalgebra::Vector2<f64>,
+    termination: &Termination,
+    seeds: u64,
+) -> (Vec<PlanResult<2, 1>>, f64) {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut results: Vec<(u64, PlanResult<2, 1>, f64)> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads as u64)
@@ -236,7 +248,7 @@ fn run_seeds(planner: &Planner<2, 1, Oscillator>, seeds: u64) -> (Vec<PlanResult
                         .step_by(threads)
                         .map(|seed| {
                             let t0 = Instant::now();
-                            let r = planner.plan(seed, &mut NoObserver);
+                            let r = planner.plan_dyn(x0, seed, termination, &mut NoObserver);
                             (seed, r, t0.elapsed().as_secs_f64())
                         })
                         .collect::<Vec<_>>()

@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use ocp::AnyProblem;
-use planners::{NoObserver, Planner, PlannerConfig};
+use planners::{NoObserver, PlannerEntry, Registry};
 use reference::{QpCache, QpOptions, Terminal};
 
 fn ratios_at(name: &str, iterations: usize, seeds: u64) -> Vec<f64> {
@@ -15,15 +15,22 @@ fn ratios_at(name: &str, iterations: usize, seeds: u64) -> Vec<f64> {
     let AnyProblem::Oscillator(p) = &def.problem else {
         panic!("oscillator_u2 is the oscillator")
     };
-    let config = PlannerConfig {
-        max_iter: iterations,
-        ..PlannerConfig::from_spec(&def.spec.planners[name], p.max_iter())
-    };
-    let planner = Planner::new(p, &config).unwrap();
+    let mut entry = PlannerEntry::parse(&def.spec.planners[name], p.max_iter()).unwrap();
+    entry.termination.max_iter = iterations;
+    let planner = Registry::shipped()
+        .build(&entry, &def.problem)
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
+        .downcast::<2, 1>()
+        .unwrap();
     let mut qp = QpCache::new(p, Terminal::goal_ball(p.goal_tol), QpOptions::default());
     let mut last = Vec::new();
     for k in 0..seeds {
-        let r = planner.plan(planners::trial_seed(1, k), &mut NoObserver);
+        let r = planner.plan_dyn(
+            &p.x0,
+            planners::trial_seed(1, k),
+            &entry.termination,
+            &mut NoObserver,
+        );
         for h in &r.history {
             let j = qp
                 .get(h.steps)

@@ -23,8 +23,16 @@ fn check_invariant(
     )
     .unwrap()
     .spec;
-    let config =
-        planners::PlannerConfig::from_spec(&def_spec.planners["paper"], problem.max_iter());
+    let entry = planners::PlannerEntry::parse(&def_spec.planners["paper"], problem.max_iter())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let settings: planners::PlannerSettings =
+        planners::registry::deserialize_settings(&entry.settings).unwrap();
+    let planner = planners::ShippedPlanner::new(
+        planners::PlannerAlgorithm::from_name(&entry.algorithm).unwrap(),
+        problem,
+        &settings,
+    )
+    .unwrap();
     let terminal = Terminal::goal_ball(problem.goal_tol);
     let mut caches = std::collections::HashMap::new();
     let (mut runs, mut found, mut rated) = (0, 0, 0);
@@ -35,7 +43,7 @@ fn check_invariant(
         runs += 1;
         let x0 = starts(seed);
         let p = problem.with_start(x0);
-        let result = planners::plan(&p, &config, seed, &mut planners::NoObserver).unwrap();
+        let result = planner.plan_from(&x0, seed, &entry.termination, &mut planners::NoObserver);
         let Some(best) = result.best else { continue };
         found += 1;
         let cache = caches

@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 
 use ocp::{Problem, System, with_problem};
-use planners::{NoObserver, PlannerConfig};
+use planners::{DynPlanner, NoObserver, PlannerEntry, Registry, Termination};
 use reference::{ScpOptions, Terminal, WarmStart};
 
 fn problem_files() -> Vec<PathBuf> {
@@ -24,13 +24,14 @@ fn problem_files() -> Vec<PathBuf> {
 fn check<const NX: usize, const NU: usize, S: System<NX, NU>>(
     name: &str,
     problem: &Problem<NX, NU, S>,
-    config: &PlannerConfig,
+    planner: &dyn DynPlanner<NX, NU>,
+    termination: &Termination,
 ) {
     // The first of a few seeds that reaches the goal (every file's success rate is >= 90%).
     let path = (1..=5)
         .find_map(|seed| {
-            planners::plan(problem, config, seed, &mut NoObserver)
-                .expect("plan")
+            planner
+                .plan_dyn(&problem.x0, seed, termination, &mut NoObserver)
                 .best
         })
         .unwrap_or_else(|| panic!("{name}: no path in 5 seeds"));
@@ -142,12 +143,19 @@ fn check<const NX: usize, const NU: usize, S: System<NX, NU>>(
 fn scp_converges_from_the_planners_path_on_every_shipped_problem() {
     let files = problem_files();
     assert!(files.len() >= 7, "{files:?}");
+    let registry = Registry::shipped();
     for file in files {
         let def = ocp::load_problem(&file).unwrap_or_else(|e| panic!("{e}"));
-        let spec = &def.spec.planners["paper"];
+        let table = &def.spec.planners["paper"];
         with_problem!(&def.problem, p => {
-            let config = PlannerConfig::from_spec(spec, p.max_iter());
-            check(&def.name, p, &config)
+            let entry = PlannerEntry::parse(table, p.max_iter())
+                .unwrap_or_else(|e| panic!("{}: {e}", def.name));
+            let planner = registry
+                .build(&entry, &def.problem)
+                .unwrap_or_else(|e| panic!("{}: {e}", def.name))
+                .downcast()
+                .expect("built for the file's problem");
+            check(&def.name, p, planner.as_ref(), &entry.termination)
         });
     }
 }
