@@ -124,11 +124,11 @@ pub(crate) fn validate_checks(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecE
         if matches!(
             check.metric,
             crate::spec::CheckMetric::MaxPolishGap | crate::spec::CheckMetric::MedianPolishedCost
-        ) && !spec
+        ) && spec
             .planners
             .get(&check.planner)
             .and_then(|p| p.get("polish"))
-            .is_some_and(|v| v.as_bool() == Some(true))
+            .is_none_or(|v| v.as_bool() != Some(true))
         {
             return Err(ctx.err(
                 key("metric"),
