@@ -1,0 +1,272 @@
+//! No heap allocation per iteration of the planner loop (own file: the counting allocator
+//! is global to this test binary).
+//!
+//! An observer reads this thread's allocation counter at every event, so the allocations of
+//! the iterations between two events (including rejected ones) are charged to the later event.
+//!
+//! The executor tells the planner about a new best path (`Planner::improved`: prune, re-rank)
+//! after the `SolutionImproved` event, so what that costs lands before the next node event.
+//! The probe keeps the node event after each improvement apart: it may allocate only for the
+//! incumbent-horizon ranking, whose bound table grows (by doubling) with the best path's N.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::time::Duration;
+
+use ocp::IntegratorKind;
+use planners::{
+    NearestKind, Observer, PaperPlanner, PlannerAlgorithm, PlannerEvent, PlannerSettings,
+    RankingHeuristic, ShippedPlanner, SstParams, Termination,
+};
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(Cell::get)
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations charged to node-added events (tree growth and the loop), to the first node
+/// event after an improvement (the planner's `improved` and that iteration) and to solution
+/// improvements (building the new best path), recorded without allocating.
+struct AllocationProbe {
+    last: u64,
+    node_events: usize,
+    allocating_node_events: Vec<(usize, u64)>,
+    after_improvement: bool,
+    allocating_after_improvement: Vec<(usize, u64)>,
+    improvements: usize,
+}
+
+impl AllocationProbe {
+    fn new() -> Self {
+        Self {
+            last: 0,
+            node_events: 0,
+            allocating_node_events: Vec::with_capacity(10_000),
+            after_improvement: false,
+            allocating_after_improvement: Vec::with_capacity(10_000),
+            improvements: 0,
+        }
+    }
+}
+
+impl Observer<2, 1> for AllocationProbe {
+    fn observe(&mut self, event: &PlannerEvent<'_, 2, 1>) {
+        let now = allocations();
+        let delta = now - self.last;
+        match event {
+            PlannerEvent::NodeAdded { iteration, .. } => {
+                self.node_events += 1;
+                if self.after_improvement {
+                    self.after_improvement = false;
+                    if delta > 0 {
+                        self.allocating_after_improvement.push((*iteration, delta));
+                    }
+                } else if delta > 0 && self.node_events > 1 {
+                    self.allocating_node_events.push((*iteration, delta));
+                }
+            }
+            PlannerEvent::SolutionImproved { .. } => {
+                self.improvements += 1;
+                self.after_improvement = true;
+            }
+            PlannerEvent::Finished { .. } => {}
+        }
+        self.last = allocations();
+    }
+}
+
+fn run(nearest: NearestKind, termination: &Termination) -> (AllocationProbe, u64, usize) {
+    let problem = common::oscillator_with(IntegratorKind::Exact);
+    let settings = PlannerSettings::default().with_nearest(nearest);
+    let planner = PaperPlanner::new(&problem, &settings).unwrap();
+    let mut probe = AllocationProbe::new();
+    let before = allocations();
+    probe.last = before;
+    let result = planner.plan(5, termination, &mut probe);
+    let total = allocations() - before;
+    (probe, total, result.tree.len())
+}
+
+#[test]
+fn the_loop_allocates_nothing_per_iteration() {
+    // Linear scan: the tree and the index are reserved up front, nothing else allocates;
+    // reading the clock for a time limit (one that does not stop the run) allocates nothing
+    // either.
+    for (iterations, time_limit) in [(1000, None), (20_000, None), (20_000, Some(3600))] {
+        let mut termination = Termination::iterations(iterations);
+        if let Some(s) = time_limit {
+            termination = termination.with_time_limit(Duration::from_secs(s));
+        }
+        let (probe, total, nodes) = run(NearestKind::Linear, &termination);
+        eprintln!(
+            "linear, {iterations} iterations, time limit {time_limit:?} s: {nodes} nodes, {} \
+             improvements, {total} allocations in all",
+            probe.improvements
+        );
+        assert!(probe.node_events > iterations / 2);
+        assert_eq!(
+            probe.allocating_node_events,
+            vec![],
+            "(iteration, allocations) of iterations that allocated"
+        );
+        assert_eq!(probe.allocating_after_improvement, vec![]);
+        // Setup (tree, index) plus at most 4 vectors per improvement (path, states, costs,
+        // controls): independent of the iteration count.
+        assert!(
+            total <= 8 + 4 * probe.improvements as u64,
+            "{total} allocations"
+        );
+    }
+    // k-d tree: kiddo's stem vector starts at log2(capacity) entries and grows by doubling,
+    // the only growth that cannot be reserved through kiddo's API: O(log n) events in all.
+    for iterations in [1000, 20_000] {
+        let (probe, total, nodes) = run(NearestKind::KdTree, &Termination::iterations(iterations));
+        eprintln!(
+            "kd-tree, {iterations} iterations: {nodes} nodes, {} improvements, {total} allocations, \
+             allocating iterations {:?}",
+            probe.improvements, probe.allocating_node_events
+        );
+        let max_growth = (2.0 * (nodes as f64).log2()).ceil() as usize;
+        assert!(
+            probe.allocating_node_events.len() <= max_growth,
+            "{} allocating iterations of {nodes}",
+            probe.allocating_node_events.len()
+        );
+        assert!(probe.allocating_node_events.iter().all(|&(_, n)| n == 1));
+        assert_eq!(probe.allocating_after_improvement, vec![]);
+    }
+}
+
+/// AO-RRT and SST (free and fixed horizon, best of k, goal bias, multi-step): the tree, the
+/// status vectors and the k-d leaves are reserved for max_iter nodes, SST's witnesses for a
+/// quarter of them (then they double). Allocations happen only at improvements (the new best
+/// path) and at O(log n) growth events; pruning sweeps allocate nothing.
+#[test]
+fn the_new_planners_allocate_nothing_per_iteration() {
+    let problem = common::oscillator_with(IntegratorKind::Exact);
+    let termination = Termination::iterations(20_000);
+    let multi = PlannerSettings {
+        sst: Some(SstParams {
+            max_steps: 4,
+            ..SstParams::default()
+        }),
+        ..PlannerSettings::default()
+    };
+    let base = [
+        (PlannerAlgorithm::AoRrt, PlannerSettings::default()),
+        (
+            PlannerAlgorithm::AoRrt,
+            PlannerSettings {
+                heuristic: RankingHeuristic::IncumbentHorizon,
+                ..PlannerSettings::default()
+            },
+        ),
+        (PlannerAlgorithm::Sst, PlannerSettings::default()),
+        (PlannerAlgorithm::Sst, multi),
+        (
+            PlannerAlgorithm::Paper,
+            PlannerSettings {
+                goal_bias: 0.1,
+                controls_per_extension: 4,
+                fixed_horizon: Some(1.8),
+                ..PlannerSettings::default()
+            },
+        ),
+    ];
+    for (algorithm, settings) in base.into_iter().flat_map(|(a, s)| {
+        [
+            (a, s),
+            (
+                a,
+                PlannerSettings {
+                    goal_bias: 0.1,
+                    controls_per_extension: 8,
+                    ..s
+                },
+            ),
+            (
+                a,
+                PlannerSettings {
+                    fixed_horizon: Some(2.0),
+                    goal_bias: 0.1,
+                    heuristic: RankingHeuristic::None,
+                    ..s
+                },
+            ),
+            (
+                a,
+                PlannerSettings {
+                    goal_connection: Some(10),
+                    ..s
+                },
+            ),
+        ]
+    }) {
+        let planner = ShippedPlanner::new(algorithm, &problem, &settings).unwrap();
+        let mut probe = AllocationProbe::new();
+        let before = allocations();
+        probe.last = before;
+        let result = planner.plan(5, &termination, &mut probe);
+        let nodes = result.tree.len();
+        eprintln!(
+            "{algorithm:?} k={} bias={} T={:?} connection={:?} heuristic={:?}: {nodes} nodes, {} \
+             improvements, allocating node events {:?}, after improvements {:?}",
+            settings.controls_per_extension,
+            settings.goal_bias,
+            settings.fixed_horizon,
+            settings.goal_connection,
+            settings.heuristic,
+            probe.improvements,
+            probe.allocating_node_events,
+            probe.allocating_after_improvement
+        );
+        assert!(probe.node_events > 100, "{} node events", probe.node_events);
+        let max_growth = (2.0 * (probe.node_events as f64).log2()).ceil() as usize;
+        assert!(
+            probe.allocating_node_events.len() <= max_growth,
+            "{algorithm:?} {settings:?}: {} allocating node events",
+            probe.allocating_node_events.len()
+        );
+        assert!(probe.allocating_node_events.iter().all(|&(_, n)| n <= 2));
+        // Pruning at an improvement allocates nothing; re-ranking only when the bound table
+        // grows: it doubles, so at most log2(N) + 1 times for a best path of N <= nodes steps.
+        if settings.heuristic == RankingHeuristic::IncumbentHorizon {
+            let max_tables = (probe.node_events as f64).log2().ceil() as usize + 1;
+            assert!(
+                probe.allocating_after_improvement.len() <= max_tables,
+                "{settings:?}: {:?}",
+                probe.allocating_after_improvement
+            );
+        } else {
+            assert_eq!(
+                probe.allocating_after_improvement,
+                vec![],
+                "{algorithm:?} {settings:?}: the node events after improvements allocated"
+            );
+        }
+    }
+}
