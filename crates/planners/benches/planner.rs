@@ -1,7 +1,11 @@
 //! Planner benchmarks: the paper's 1000-iteration plan per integrator and nearest index,
-//! growing a tree to 10^5 nodes (iterations per second printed), and the anytime planners
-//! (ao-rrt, sst, free and fixed horizon) at 10^3, 10^4 and 10^5 iterations
+//! growing a tree to 10^5 nodes (iterations per second printed), the paper's planner at 10^6
+//! iterations on one core (`cargo bench -p planners --bench planner -- paper_1e6`), and the
+//! anytime planners (ao-rrt, sst, free and fixed horizon) at 10^3, 10^4 and 10^5 iterations
 //! (`cargo bench -p planners --bench planner -- anytime`).
+//!
+//! Every row names its integrator and sets it on the problem (the problem file's integrator
+//! is `exact`; the `dopri5` rows run dopri5 at rtol 1e-8, atol 1e-10).
 //!
 //! `cargo bench -p planners` (add `-- --quick` for a shorter run).
 
@@ -9,10 +13,20 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use ocp::spec::NearestKind;
+use criterion::{
+    BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
+};
 use ocp::{IntegratorKind, Oscillator, Problem};
-use planners::{NoObserver, PaperPlanner, Planner, PlannerConfig};
+use planners::{
+    AoRrtParams, NearestKind, NoObserver, PaperPlanner, PlannerAlgorithm, PlannerSettings,
+    RankingHeuristic, ShippedPlanner, SstParams, Termination,
+};
+
+/// dopri5 as the problem files used to state it (rtol 1e-8, atol 1e-10).
+const DOPRI5: IntegratorKind = IntegratorKind::Dopri5 {
+    rtol: 1e-8,
+    atol: 1e-10,
+};
 
 fn oscillator() -> Problem<2, 1, Oscillator> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator.toml");
@@ -23,9 +37,17 @@ fn oscillator() -> Problem<2, 1, Oscillator> {
     p
 }
 
-fn integrators(file: IntegratorKind) -> [(&'static str, IntegratorKind); 3] {
+/// The paper's problem with `integrator`.
+fn oscillator_with(integrator: IntegratorKind) -> Problem<2, 1, Oscillator> {
+    Problem {
+        integrator,
+        ..oscillator()
+    }
+}
+
+fn integrators() -> [(&'static str, IntegratorKind); 3] {
     [
-        ("dopri5", file),
+        ("dopri5", DOPRI5),
         ("rk4", IntegratorKind::Rk4 { steps: 1 }),
         ("exact", IntegratorKind::Exact),
     ]
@@ -41,23 +63,26 @@ fn nearest_name(n: NearestKind) -> &'static str {
 /// The paper's configuration (p = 0.5, max_iter = floor(100 / 0.1) = 1000) without stopping
 /// at the first solution: all 1000 iterations.
 fn paper_1000(c: &mut Criterion) {
-    let base = oscillator();
     let mut group = c.benchmark_group("paper_1000_iterations");
     group.throughput(Throughput::Elements(1000));
-    for (name, integrator) in integrators(base.integrator) {
-        let problem = Problem {
-            integrator,
-            ..base.clone()
-        };
+    for (name, integrator) in integrators() {
+        let problem = oscillator_with(integrator);
+        let termination = Termination::iterations(problem.max_iter());
         for nearest in [NearestKind::Linear, NearestKind::KdTree] {
-            let config = PlannerConfig::paper(problem.max_iter()).with_nearest(nearest);
-            let planner = PaperPlanner::new(&problem, &config).expect("valid");
-            report_paper(&format!("{name} + {}", nearest_name(nearest)), &planner, 5);
+            let settings = PlannerSettings::default().with_nearest(nearest);
+            let planner = PaperPlanner::new(&problem, &settings).expect("valid");
+            assert_eq!(planner.problem().integrator, integrator);
+            report_paper(
+                &format!("{name} + {}", nearest_name(nearest)),
+                &planner,
+                &termination,
+                5,
+            );
             let mut seed = 0;
             group.bench_function(BenchmarkId::new(name, nearest_name(nearest)), |b| {
                 b.iter(|| {
                     seed += 1;
-                    black_box(planner.plan(seed % 64, &mut NoObserver))
+                    black_box(planner.plan(seed % 64, &termination, &mut NoObserver))
                 })
             });
         }
@@ -72,17 +97,13 @@ fn growth_planner(
     integrator: IntegratorKind,
     nearest: NearestKind,
 ) -> PaperPlanner<2, 1, Oscillator> {
-    let problem = Problem {
-        integrator,
-        ..oscillator()
-    };
-    let config = PlannerConfig {
-        max_iter: 100 * NODES,
-        max_nodes: Some(NODES),
-        ..PlannerConfig::paper(0)
-    }
-    .with_nearest(nearest);
-    PaperPlanner::new(&problem, &config).expect("valid")
+    let settings = PlannerSettings::default().with_nearest(nearest);
+    PaperPlanner::new(&oscillator_with(integrator), &settings).expect("valid")
+}
+
+/// Until the tree has [`NODES`] nodes (the iteration budget is never reached).
+fn growth() -> Termination {
+    Termination::iterations(100 * NODES).with_max_nodes(NODES)
 }
 
 /// Time this thread has spent on a CPU (Linux: /proc/thread-self/schedstat), so figures
@@ -116,11 +137,11 @@ fn per_second(n: usize, d: Option<Duration>) -> String {
 
 /// Growing the tree, printed as iterations per second (wall and on-CPU).
 fn report_growth(label: &str, planner: &PaperPlanner<2, 1, Oscillator>, runs: usize) -> usize {
-    let r = planner.plan(GROWTH_SEED, &mut NoObserver);
+    let r = planner.plan(GROWTH_SEED, &growth(), &mut NoObserver);
     assert_eq!(r.tree.len(), NODES);
     let iterations = r.iterations;
     let (wall, cpu) = best_of(runs, || {
-        black_box(planner.plan(GROWTH_SEED, &mut NoObserver));
+        black_box(planner.plan(GROWTH_SEED, &growth(), &mut NoObserver));
     });
     println!(
         "grow to {NODES} nodes, {label}: {iterations} iterations, best of {runs}: wall {:.1} ms \
@@ -134,10 +155,15 @@ fn report_growth(label: &str, planner: &PaperPlanner<2, 1, Oscillator>, runs: us
 }
 
 /// The 1000-iteration plan timed by hand: mean over 64 seeds, best of `runs` rounds.
-fn report_paper(label: &str, planner: &PaperPlanner<2, 1, Oscillator>, runs: usize) {
+fn report_paper(
+    label: &str,
+    planner: &PaperPlanner<2, 1, Oscillator>,
+    termination: &Termination,
+    runs: usize,
+) {
     let (wall, cpu) = best_of(runs, || {
         for seed in 0..64 {
-            black_box(planner.plan(seed, &mut NoObserver));
+            black_box(planner.plan(seed, termination, &mut NoObserver));
         }
     });
     println!(
@@ -150,17 +176,17 @@ fn report_paper(label: &str, planner: &PaperPlanner<2, 1, Oscillator>, runs: usi
 /// Growing the tree to 10^5 nodes: exact and dopri5 with the k-d tree (criterion), and the
 /// paper's linear scan timed by hand (a few runs: it is quadratic).
 fn grow_1e5(c: &mut Criterion) {
-    let file = oscillator().integrator;
     let mut group = c.benchmark_group("grow_to_1e5_nodes");
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(8));
-    for (name, integrator) in [("exact", IntegratorKind::Exact), ("dopri5", file)] {
+    for (name, integrator) in [("exact", IntegratorKind::Exact), ("dopri5", DOPRI5)] {
         let planner = growth_planner(integrator, NearestKind::KdTree);
+        assert_eq!(planner.problem().integrator, integrator);
         let iterations = report_growth(&format!("{name} + kd-tree"), &planner, 3);
         group.throughput(Throughput::Elements(iterations as u64));
         group.bench_function(BenchmarkId::new(name, "kd-tree"), |b| {
-            b.iter(|| black_box(planner.plan(GROWTH_SEED, &mut NoObserver)))
+            b.iter(|| black_box(planner.plan(GROWTH_SEED, &growth(), &mut NoObserver)))
         });
     }
     group.finish();
@@ -171,62 +197,99 @@ fn grow_1e5(c: &mut Criterion) {
     );
 }
 
+/// Iterations of the long paper run (issue 11: under 1 s on one core is the goal).
+const LONG_RUN: usize = 1_000_000;
+
+/// The paper's planner (p = 0.5, k-d tree, `exact` step) on problems/oscillator.toml for all
+/// 10^6 iterations (no stop at the first solution), one run on one thread: criterion in flat
+/// sampling (10 runs), and the best of 3 timed by hand, wall and on-CPU.
+fn paper_1e6(c: &mut Criterion) {
+    let problem = oscillator_with(IntegratorKind::Exact);
+    let planner = PaperPlanner::new(&problem, &PlannerSettings::default()).expect("valid");
+    let termination = Termination::iterations(LONG_RUN);
+    let r = planner.plan(GROWTH_SEED, &termination, &mut NoObserver);
+    assert_eq!(r.iterations, LONG_RUN);
+    let (wall, cpu) = best_of(3, || {
+        black_box(planner.plan(GROWTH_SEED, &termination, &mut NoObserver));
+    });
+    println!(
+        "paper {LONG_RUN} iterations, exact + kd-tree: {} nodes, best J {:.4}; best of 3: wall \
+         {:.3} s = {} it/s; on-CPU {:.3} s = {} it/s",
+        r.tree.len(),
+        r.best_cost(),
+        wall.as_secs_f64(),
+        per_second(LONG_RUN, Some(wall)),
+        cpu.map_or(f64::NAN, |c| c.as_secs_f64()),
+        per_second(LONG_RUN, cpu),
+    );
+    let mut group = c.benchmark_group("paper_1e6_iterations");
+    group
+        .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .measurement_time(Duration::from_secs(15))
+        .throughput(Throughput::Elements(LONG_RUN as u64));
+    group.bench_function(BenchmarkId::new("exact", "kd-tree"), |b| {
+        b.iter(|| black_box(planner.plan(GROWTH_SEED, &termination, &mut NoObserver)))
+    });
+    group.finish();
+}
+
 /// The anytime planners on the oscillator with u in [-2, 2] and the exact integrator (the
 /// tuning problem of crates/reference/examples/anytime_gap.rs), with the parameter sets of
 /// BENCHMARKS.md, at 10^3, 10^4 and 10^5 iterations (seed 1).
 fn anytime_planners(c: &mut Criterion) {
-    let mut problem = Problem {
-        integrator: IntegratorKind::Exact,
-        ..oscillator()
-    };
+    use PlannerAlgorithm::{AoRrt, Paper, Sst};
+    let mut problem = oscillator_with(IntegratorKind::Exact);
     problem.control_box.min[0] = -2.0;
     problem.control_box.max[0] = 2.0;
-    let ao = |n| {
-        let mut c = PlannerConfig {
-            schedule: planners::ProbSchedule::Constant(1.0),
-            controls_per_extension: 4,
-            ..PlannerConfig::ao_rrt(n)
-        };
-        c.ao_rrt.cost_weight = 3.0;
-        c
+    let ao = PlannerSettings {
+        prob_contr: 1.0,
+        controls_per_extension: 4,
+        ao_rrt: Some(AoRrtParams {
+            cost_weight: 3.0,
+            ..AoRrtParams::default()
+        }),
+        ..PlannerSettings::default()
     };
-    let sst = |n| {
-        let mut c = PlannerConfig {
-            schedule: planners::ProbSchedule::Constant(1.0),
-            controls_per_extension: 4,
-            goal_bias: 0.1,
-            ..PlannerConfig::sst(n)
-        };
-        c.sst.selection_radius = 0.3;
-        c.sst.pruning_radius = 0.05;
-        c
-    };
-    let fixed = |c: PlannerConfig| PlannerConfig {
-        fixed_horizon: Some(1.8),
-        time_weight: 20.0,
+    let sst = PlannerSettings {
+        prob_contr: 1.0,
+        controls_per_extension: 4,
         goal_bias: 0.1,
-        ..c
+        sst: Some(SstParams {
+            selection_radius: 0.3,
+            pruning_radius: 0.05,
+            ..SstParams::default()
+        }),
+        ..PlannerSettings::default()
+    };
+    let fixed = |s: PlannerSettings| PlannerSettings {
+        fixed_horizon: Some(1.8),
+        time_weight: Some(20.0),
+        goal_bias: 0.1,
+        ..s
     };
     let configs = [
-        ("paper", PlannerConfig::paper(1)),
-        ("ao-rrt", ao(1)),
+        ("paper", Paper, PlannerSettings::default()),
+        ("ao-rrt", AoRrt, ao),
         (
             "ao-rrt-ih",
-            PlannerConfig {
-                heuristic: planners::RankingHeuristic::IncumbentHorizon,
-                ..ao(1)
+            AoRrt,
+            PlannerSettings {
+                heuristic: RankingHeuristic::IncumbentHorizon,
+                ..ao
             },
         ),
-        ("sst", sst(1)),
+        ("sst", Sst, sst),
         (
             "sst-connect",
-            PlannerConfig {
-                goal_connection: 8,
-                ..sst(1)
+            Sst,
+            PlannerSettings {
+                goal_connection: Some(8),
+                ..sst
             },
         ),
-        ("ao-rrt-T18", fixed(ao(1))),
-        ("sst-T18", fixed(sst(1))),
+        ("ao-rrt-T18", AoRrt, fixed(ao)),
+        ("sst-T18", Sst, fixed(sst)),
     ];
     for iterations in [1_000, 10_000, 100_000] {
         let mut group = c.benchmark_group(format!("anytime_{iterations}_iterations"));
@@ -242,13 +305,10 @@ fn anytime_planners(c: &mut Criterion) {
                 .sample_size(10)
                 .measurement_time(Duration::from_secs(10)),
         };
-        for (name, config) in &configs {
-            let config = PlannerConfig {
-                max_iter: iterations,
-                ..*config
-            };
-            let planner = Planner::new(&problem, &config).expect("valid");
-            let r = planner.plan(1, &mut NoObserver);
+        let termination = Termination::iterations(iterations);
+        for (name, algorithm, settings) in &configs {
+            let planner = ShippedPlanner::new(*algorithm, &problem, settings).expect("valid");
+            let r = planner.plan(1, &termination, &mut NoObserver);
             println!(
                 "{name}, {iterations} iterations: {} nodes, best J {:.4} ({} steps), {} pruned",
                 r.tree.len(),
@@ -257,12 +317,12 @@ fn anytime_planners(c: &mut Criterion) {
                 r.pruned
             );
             group.bench_function(BenchmarkId::new(*name, iterations), |b| {
-                b.iter(|| black_box(planner.plan(1, &mut NoObserver)))
+                b.iter(|| black_box(planner.plan(1, &termination, &mut NoObserver)))
             });
         }
         group.finish();
     }
 }
 
-criterion_group!(benches, paper_1000, grow_1e5, anytime_planners);
+criterion_group!(benches, paper_1000, grow_1e5, paper_1e6, anytime_planners);
 criterion_main!(benches);
