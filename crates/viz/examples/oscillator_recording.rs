@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use planners::PlannerConfig;
+use planners::{PaperPlanner, PlannerSettings, Termination};
 use reference::{Terminal, solve_pmp, solve_qp};
 use viz::{Axes, ComparisonRecording, TreeRecorder, problem::scene_of, references, scene};
 
@@ -24,16 +24,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let s = rec.stream();
     scene::log_scene(s, &scene_of(problem, Axes::default()))?;
 
-    let config = PlannerConfig::paper(problem.max_iter());
+    // The paper's planner (p = 0.5, k-d tree) for all max_iter iterations.
+    let planner = PaperPlanner::new(problem, &PlannerSettings::default())?;
+    let termination = Termination::iterations(problem.max_iter());
     let qp_cost = |steps: usize| {
         solve_qp(problem, steps, ball, Default::default())
             .ok()?
             .cost
     };
-    let mut recorder = TreeRecorder::new(s, "paper", config.max_iter)
+    let mut recorder = TreeRecorder::new(s, "paper", termination.max_iter)
         .with_dt(problem.dt)
         .with_reference_cost(qp_cost);
-    let result = planners::plan(problem, &config, 1, &mut recorder)?;
+    let result = planner.plan(1, &termination, &mut recorder);
     let summary = recorder.finish()?;
 
     let mut text = format!(

@@ -7,7 +7,9 @@ use std::path::Path;
 
 use common::{Rrd, read, scratch_dir};
 use ocp::{AnyProblem, Problem, systems::Oscillator};
-use planners::{NoObserver, Observer, PlanResult, PlannerConfig, PlannerEvent};
+use planners::{
+    NoObserver, Observer, PaperPlanner, PlanResult, PlannerEvent, PlannerSettings, Termination,
+};
 use viz::control_plane::strip_of;
 use viz::observer::DEFAULT_MAX_BATCHES;
 use viz::series::{Interpolation, zoh_samples};
@@ -22,9 +24,17 @@ fn oscillator() -> Problem<2, 1, Oscillator> {
     problem
 }
 
-/// All `max_iter` iterations (no stop at the first solution), so paths improve.
-fn config(problem: &Problem<2, 1, Oscillator>) -> PlannerConfig {
-    PlannerConfig::paper(problem.max_iter())
+/// The paper's planner (p = 0.5, k-d tree) for `max_iter` iterations (no stop at the first
+/// solution, so paths improve), seeded with `seed`.
+fn plan<O: Observer<2, 1> + ?Sized>(
+    problem: &Problem<2, 1, Oscillator>,
+    max_iter: usize,
+    seed: u64,
+    observer: &mut O,
+) -> PlanResult<2, 1> {
+    PaperPlanner::new(problem, &PlannerSettings::default())
+        .expect("valid settings")
+        .plan(seed, &Termination::iterations(max_iter), observer)
 }
 
 /// The first seed whose run improves its path at least twice (searched once per binary).
@@ -37,7 +47,7 @@ fn find_seed(problem: &Problem<2, 1, Oscillator>) -> u64 {
     (0..100)
         .find(|&seed| {
             let mut count = ImprovementCount(0);
-            planners::plan(problem, &config(problem), seed, &mut count).expect("plan");
+            plan(problem, problem.max_iter(), seed, &mut count);
             count.0 >= 2
         })
         .expect("some seed improves twice")
@@ -84,23 +94,19 @@ struct Run {
 /// iterations (default: the problem's budget) and the recorder's batching (default: its own).
 fn record(name: &str, iterations_per_batch: Option<usize>, max_iter: Option<usize>) -> Run {
     let problem = oscillator();
-    let mut config = config(&problem);
-    if let Some(m) = max_iter {
-        config.max_iter = m;
-    }
+    let max_iter = max_iter.unwrap_or(problem.max_iter());
     let seed = seed_with_improvements(&problem);
     let dir = scratch_dir(name);
     let target = dir.join("osc.rrd");
     let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
-    let mut recorder = viz::TreeRecorder::new(rec.stream(), "paper", config.max_iter)
+    let mut recorder = viz::TreeRecorder::new(rec.stream(), "paper", max_iter)
         .with_dt(problem.dt)
         .with_reference_cost(|_steps| Some(2.0));
     if let Some(k) = iterations_per_batch {
         recorder = recorder.with_iterations_per_batch(k);
     }
     let mut events = EventLog::default();
-    let result =
-        planners::plan(&problem, &config, seed, &mut (&mut recorder, &mut events)).expect("plan");
+    let result = plan(&problem, max_iter, seed, &mut (&mut recorder, &mut events));
     let summary = recorder.finish().expect("recorder");
     rec.finish().expect("finish");
     Run {
@@ -277,16 +283,16 @@ fn axes_outside_the_state_are_reported_and_log_nothing() {
     let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
     let mut recorder =
         viz::TreeRecorder::new(rec.stream(), "paper", 100).with_axes(Axes::new(0, 2));
-    planners::plan(&problem, &PlannerConfig::paper(100), 1, &mut recorder).expect("plan");
+    plan(&problem, 100, 1, &mut recorder);
     let err = recorder.finish().expect_err("axis 2 of a 2-D state");
     assert!(matches!(err, VizError::InvalidInput { .. }), "{err}");
     rec.finish().expect("finish");
     let rrd = read(&target);
     assert!(!rrd.entities().iter().any(|e| e.starts_with("/phase/tree")));
     // NoObserver and the recorder see the same run: recording changes nothing.
-    let a = planners::plan(&problem, &PlannerConfig::paper(100), 1, &mut NoObserver).expect("a");
+    let a = plan(&problem, 100, 1, &mut NoObserver);
     let disabled = viz::rerun::RecordingStream::disabled();
     let mut quiet = viz::TreeRecorder::new(&disabled, "paper", 100);
-    let b = planners::plan(&problem, &PlannerConfig::paper(100), 1, &mut quiet).expect("b");
+    let b = plan(&problem, 100, 1, &mut quiet);
     assert_eq!(a, b);
 }
