@@ -48,7 +48,10 @@ pub struct AoRrtPlanner<const NX: usize, const NU: usize, S: System<NX, NU>> {
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> AoRrtPlanner<NX, NU, S> {
     /// Validate `settings` against `problem` and build the propagator.
-    pub fn new(problem: &Problem<NX, NU, S>, settings: &PlannerSettings) -> Result<Self, PlanError> {
+    pub fn new(
+        problem: &Problem<NX, NU, S>,
+        settings: &PlannerSettings,
+    ) -> Result<Self, PlanError> {
         let core = Core::new(problem, settings, PlannerAlgorithm::AoRrt)?;
         core.check_dim()?;
         Ok(Self { core })
@@ -125,7 +128,9 @@ struct AoSearch<const NX: usize, const NU: usize, const D: usize> {
     best_cost: f64,
 }
 
-impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> AoRrtIn<'_, NX, NU, S, D> {
+impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize>
+    AoRrtIn<'_, NX, NU, S, D>
+{
     /// Whether nodes are ranked by more than their cost so far.
     fn ranked(&self) -> bool {
         !self.core.to_go.is_empty() || self.incumbent_rank()
@@ -152,7 +157,13 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> AoRrtI
             return cost;
         }
         let p = &self.core.problem;
-        let h = bound_in(&ranking.table, &p.goal, p.goal_tol, x, ranking.n_best - depth);
+        let h = bound_in(
+            &ranking.table,
+            &p.goal,
+            p.goal_tol,
+            x,
+            ranking.n_best - depth,
+        );
         if h.is_finite() {
             cost + h
         } else {
@@ -206,14 +217,18 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> AoRrtI
     /// Rebuild the index with every active node at its current point.
     fn reindex(&self, search: &mut AoSearch<NX, NU, D>) {
         let state = &mut search.state;
-        state.index.clear();
-        for (i, status) in state.status.iter().enumerate() {
-            if *status == NodeStatus::Active {
-                let n = state.tree.node(i);
-                let p = self.node_point(&search.ranking, &n.x, f64::from(n.depth), n.cost, true);
-                state.index.insert(i as u32, &p);
-            }
-        }
+        let (tree, ranking) = (&state.tree, &search.ranking);
+        let points = state
+            .status
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| **s == NodeStatus::Active)
+            .map(|(i, _)| {
+                let n = tree.node(i);
+                let p = self.node_point(ranking, &n.x, f64::from(n.depth), n.cost, true);
+                (i as u32, p)
+            });
+        state.index.build_from(points);
     }
 }
 
@@ -294,9 +309,13 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planne
         };
         // 4. Admit.
         let parent_depth = search.state.tree.node(near).depth;
-        let child = core.admit(&mut search.state, parent_depth, it.best_cost, true, |x, d, s| {
-            self.node_point(ranking, x, d, s, true)
-        });
+        let child = core.admit(
+            &mut search.state,
+            parent_depth,
+            it.best_cost,
+            true,
+            |x, d, s| self.node_point(ranking, x, d, s, true),
+        );
         let Some(child) = child else {
             return Step::Continue;
         };
@@ -313,7 +332,14 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planne
             };
         }
         // 6. Goal connection.
-        match core.connect(&mut search.state, new, &child, it.best_cost, it.index, observer) {
+        match core.connect(
+            &mut search.state,
+            new,
+            &child,
+            it.best_cost,
+            it.index,
+            observer,
+        ) {
             Some((node, connected_steps)) => Step::Improved {
                 node,
                 connected_steps,
@@ -344,7 +370,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planne
         // The nodes that could not beat the best path but were never met: pruned too.
         let state = &mut search.state;
         for i in 0..state.tree.len() {
-            if state.status[i] == NodeStatus::Active && self.beaten(&state.tree, i, search.best_cost)
+            if state.status[i] == NodeStatus::Active
+                && self.beaten(&state.tree, i, search.best_cost)
             {
                 state.status[i] = NodeStatus::Inactive;
                 state.counters.pruned += 1;

@@ -94,4 +94,3 @@ pub(crate) fn bound_in<const NX: usize>(
     }
     t.energy_per_d2 * d * d * (1.0 - 1e-9)
 }
-

@@ -73,8 +73,9 @@ impl Termination {
     /// Check the ranges: 1..=[`MAX_ITERATIONS`] iterations, at least one node, a time limit
     /// above zero.
     pub fn validate(&self) -> Result<(), crate::PlanError> {
-        let invalid =
-            |field: &'static str, reason: String| Err(crate::PlanError::InvalidConfig { field, reason });
+        let invalid = |field: &'static str, reason: String| {
+            Err(crate::PlanError::InvalidConfig { field, reason })
+        };
         if !(1..=MAX_ITERATIONS).contains(&self.max_iter) {
             return invalid(
                 "max_iter",
@@ -144,10 +145,8 @@ impl Executor {
         let mut incumbent = Incumbent::new();
         let mut iterations = 0;
         let mut stop_reason = StopReason::MaxIterations;
-        let nodes_full = |search: &P::Search| {
-            t.max_nodes
-                .is_some_and(|m| P::tree(search).len() >= m)
-        };
+        let nodes_full =
+            |search: &P::Search| t.max_nodes.is_some_and(|m| P::tree(search).len() >= m);
         if nodes_full(&search) {
             stop_reason = StopReason::MaxNodes;
         } else {

@@ -91,6 +91,17 @@ impl<const D: usize> MetricIndex<D> {
         }
     }
 
+    /// Replace the contents with `points`.
+    pub(crate) fn build_from(&mut self, points: impl IntoIterator<Item = (u32, [f64; D])>) {
+        match self {
+            Self::Kd(kd) => kd.build_from(points),
+            Self::Linear(v) => {
+                v.clear();
+                v.extend(points);
+            }
+        }
+    }
+
     /// Remove every point (keeps the storage).
     pub(crate) fn clear(&mut self) {
         match self {
@@ -120,7 +131,10 @@ mod tests {
             points.push(p);
             if item % 3 == 0 {
                 let k = rng.random_range(0..points.len());
-                assert_eq!(kd.remove(k as u32, &points[k]), lin.remove(k as u32, &points[k]));
+                assert_eq!(
+                    kd.remove(k as u32, &points[k]),
+                    lin.remove(k as u32, &points[k])
+                );
             }
             let q = [0, 1, 2].map(|_| rng.random::<f64>() * 3.0);
             assert_eq!(kd.nearest(&q), lin.nearest(&q));

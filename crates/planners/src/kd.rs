@@ -14,15 +14,72 @@
 const BUCKET: usize = 16;
 /// Marks a reference to a leaf (else a stem).
 const LEAF: u32 = 1 << 31;
+/// Slack of the rebuild rule (an index this small is never rebuilt for balance).
+const REBUILD_MIN: usize = 64;
+
+/// A box holding every point ever inserted below a node (removals do not shrink it, so it
+/// stays a superset of the live points).
+#[derive(Debug, Clone, Copy)]
+struct Bounds<const D: usize> {
+    lo: [f64; D],
+    hi: [f64; D],
+}
+
+impl<const D: usize> Bounds<D> {
+    /// No point: every distance to it is infinite.
+    fn empty() -> Self {
+        Self {
+            lo: [f64::INFINITY; D],
+            hi: [f64::NEG_INFINITY; D],
+        }
+    }
+
+    #[inline]
+    fn include(&mut self, p: &[f64; D]) {
+        for i in 0..D {
+            self.lo[i] = self.lo[i].min(p[i]);
+            self.hi[i] = self.hi[i].max(p[i]);
+        }
+    }
+
+    fn union(&self, other: &Self) -> Self {
+        let mut b = *self;
+        for i in 0..D {
+            b.lo[i] = b.lo[i].min(other.lo[i]);
+            b.hi[i] = b.hi[i].max(other.hi[i]);
+        }
+        b
+    }
+
+    /// A lower bound on `dist2(q, p)` for every point p in the box; rounding is monotone,
+    /// so it never exceeds the computed distance of such a point.
+    #[inline]
+    fn dist2(&self, q: &[f64; D]) -> f64 {
+        let mut s = 0.0;
+        for i in 0..D {
+            let d = if q[i] < self.lo[i] {
+                self.lo[i] - q[i]
+            } else if q[i] > self.hi[i] {
+                q[i] - self.hi[i]
+            } else {
+                0.0
+            };
+            s += d * d;
+        }
+        s
+    }
+}
 
 #[derive(Debug, Clone, Copy)]
-struct Stem {
+struct Stem<const D: usize> {
     dim: u32,
     split: f64,
     /// Points with `p[dim] < split`.
     left: u32,
     /// Points with `p[dim] >= split`.
     right: u32,
+    /// Every point inserted below it.
+    bounds: Bounds<D>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -30,6 +87,8 @@ struct Leaf<const D: usize> {
     len: u32,
     items: [u32; BUCKET],
     points: [[f64; D]; BUCKET],
+    /// Every point inserted into it.
+    bounds: Bounds<D>,
 }
 
 impl<const D: usize> Leaf<D> {
@@ -38,6 +97,7 @@ impl<const D: usize> Leaf<D> {
             len: 0,
             items: [0; BUCKET],
             points: [[0.0; D]; BUCKET],
+            bounds: Bounds::empty(),
         }
     }
 }
@@ -56,11 +116,18 @@ pub fn dist2<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
 /// A k-d tree of `(item, point)` pairs (see the module docs).
 #[derive(Debug, Clone)]
 pub struct KdIndex<const D: usize> {
-    stems: Vec<Stem>,
+    stems: Vec<Stem<D>>,
     leaves: Vec<Leaf<D>>,
     root: u32,
     len: usize,
     overflow: Vec<(u32, [f64; D])>,
+    /// Points at the last bulk build, and removals since: a rebuild follows when the index
+    /// has doubled or lost half of them (amortised, so its boxes stay tight and its depth
+    /// logarithmic).
+    built_len: usize,
+    removed: usize,
+    /// The points of a bulk build (kept, so rebuilding allocates only when it grows).
+    scratch: Vec<(u32, [f64; D])>,
 }
 
 impl<const D: usize> KdIndex<D> {
@@ -75,6 +142,9 @@ impl<const D: usize> KdIndex<D> {
             root: LEAF,
             len: 0,
             overflow: Vec::with_capacity(16),
+            built_len: 0,
+            removed: 0,
+            scratch: Vec::new(),
         }
     }
 
@@ -96,6 +166,8 @@ impl<const D: usize> KdIndex<D> {
         self.root = LEAF;
         self.len = 0;
         self.overflow.clear();
+        self.built_len = 0;
+        self.removed = 0;
     }
 
     /// Where `p` lives: the leaf and a setter for the reference to it.
@@ -114,9 +186,27 @@ impl<const D: usize> KdIndex<D> {
 
     /// Add `item` at `p` (coordinates must not be NaN).
     pub fn insert(&mut self, item: u32, p: &[f64; D]) {
+        self.insert_one(item, p);
+        if self.len >= 2 * self.built_len + REBUILD_MIN {
+            self.rebuild();
+        }
+    }
+
+    fn insert_one(&mut self, item: u32, p: &[f64; D]) {
         self.len += 1;
-        let (leaf, parent) = self.leaf_of(p);
+        // Descend to the leaf of `p`, growing the boxes on the way.
+        let mut r = self.root;
+        let mut parent = None;
+        while r & LEAF == 0 {
+            let s = &mut self.stems[r as usize];
+            s.bounds.include(p);
+            let right = p[s.dim as usize] >= s.split;
+            parent = Some((r as usize, right));
+            r = if right { s.right } else { s.left };
+        }
+        let leaf = r & !LEAF;
         let l = &mut self.leaves[leaf as usize];
+        l.bounds.include(p);
         if (l.len as usize) < BUCKET {
             l.items[l.len as usize] = item;
             l.points[l.len as usize] = *p;
@@ -167,9 +257,11 @@ impl<const D: usize> KdIndex<D> {
             };
             side.items[side.len as usize] = it;
             side.points[side.len as usize] = *q;
+            side.bounds.include(q);
             side.len += 1;
         }
         debug_assert!(left.len > 0 && right.len > 0);
+        let bounds = left.bounds.union(&right.bounds);
         self.leaves[leaf as usize] = left;
         let right_index = self.leaves.len() as u32;
         assert!(right_index < LEAF, "k-d index full");
@@ -180,6 +272,7 @@ impl<const D: usize> KdIndex<D> {
             split,
             left: leaf | LEAF,
             right: right_index | LEAF,
+            bounds,
         });
         match parent {
             None => self.root = stem,
@@ -206,22 +299,123 @@ impl<const D: usize> KdIndex<D> {
             l.items[k] = l.items[n - 1];
             l.points[k] = l.points[n - 1];
             l.len -= 1;
-            self.len -= 1;
+            self.removed_one();
             return true;
         }
         if let Some(k) = self.overflow.iter().position(|&(i, _)| i == item) {
             self.overflow.swap_remove(k);
-            self.len -= 1;
+            self.removed_one();
             return true;
         }
         false
     }
 
+    fn removed_one(&mut self) {
+        self.len -= 1;
+        self.removed += 1;
+        if self.removed >= self.built_len / 2 + REBUILD_MIN {
+            self.rebuild();
+        }
+    }
+
+    /// Replace the contents with `points` in one balanced build.
+    pub fn build_from(&mut self, points: impl IntoIterator<Item = (u32, [f64; D])>) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.clear();
+        scratch.extend(points);
+        self.build_with(&mut scratch);
+        self.scratch = scratch;
+    }
+
+    /// Rebuild from the points stored (balanced, tight boxes).
+    fn rebuild(&mut self) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.clear();
+        for l in &self.leaves {
+            let n = l.len as usize;
+            scratch.extend(l.items[..n].iter().copied().zip(l.points[..n].iter().copied()));
+        }
+        scratch.extend(self.overflow.iter().copied());
+        self.build_with(&mut scratch);
+        self.scratch = scratch;
+    }
+
+    fn build_with(&mut self, points: &mut [(u32, [f64; D])]) {
+        self.stems.clear();
+        self.leaves.clear();
+        self.overflow.clear();
+        self.len = points.len();
+        self.built_len = points.len();
+        self.removed = 0;
+        self.root = self.build_node(points);
+    }
+
+    /// A subtree holding `points`: a leaf of at most [`BUCKET`], else a stem splitting
+    /// on the widest axis at the median (points with `p[dim] < split` left), as
+    /// [`Self::insert`] splits a full bucket.
+    fn build_node(&mut self, points: &mut [(u32, [f64; D])]) -> u32 {
+        let mut bounds = Bounds::empty();
+        for (_, p) in points.iter() {
+            bounds.include(p);
+        }
+        let (dim, spread) = (0..D)
+            .map(|d| (d, bounds.hi[d] - bounds.lo[d]))
+            .fold((0, 0.0), |b, c| if c.1 > b.1 { c } else { b });
+        if points.len() <= BUCKET || spread <= 0.0 {
+            // Few enough, or every point identical (the rest go to the overflow list).
+            let mut leaf = Leaf::empty();
+            for (item, p) in points.iter() {
+                if (leaf.len as usize) < BUCKET {
+                    leaf.items[leaf.len as usize] = *item;
+                    leaf.points[leaf.len as usize] = *p;
+                    leaf.bounds.include(p);
+                    leaf.len += 1;
+                } else {
+                    self.overflow.push((*item, *p));
+                }
+            }
+            let index = self.leaves.len() as u32;
+            assert!(index < LEAF, "k-d index full");
+            self.leaves.push(leaf);
+            return index | LEAF;
+        }
+        let mid = points.len() / 2;
+        points.select_nth_unstable_by(mid, |a, b| a.1[dim].total_cmp(&b.1[dim]));
+        let mut split = points[mid].1[dim];
+        if split <= bounds.lo[dim] {
+            // The median is the minimum: split just above it.
+            split = points
+                .iter()
+                .map(|(_, p)| p[dim])
+                .filter(|&v| v > bounds.lo[dim])
+                .fold(f64::INFINITY, f64::min);
+        }
+        let mut k = 0;
+        for j in 0..points.len() {
+            if points[j].1[dim] < split {
+                points.swap(j, k);
+                k += 1;
+            }
+        }
+        let (left, right) = points.split_at_mut(k);
+        let left = self.build_node(left);
+        let right = self.build_node(right);
+        let stem = self.stems.len() as u32;
+        self.stems.push(Stem {
+            dim: dim as u32,
+            split,
+            left,
+            right,
+            bounds,
+        });
+        stem
+    }
+
     /// The lowest item among the points nearest to `q`, with its squared distance.
     pub fn nearest(&self, q: &[f64; D]) -> Option<(u32, f64)> {
         let mut best = (u32::MAX, f64::INFINITY);
-        let mut off = [0.0; D];
-        self.nearest_in(self.root, q, 0.0, &mut off, &mut best);
+        let root = self.bounds_of(self.root).dist2(q);
+        self.nearest_in(self.root, q, root, &mut best);
         for (i, p) in &self.overflow {
             let d = dist2(q, p);
             if d < best.1 || (d == best.1 && *i < best.0) {
@@ -231,9 +425,23 @@ impl<const D: usize> KdIndex<D> {
         (best.0 != u32::MAX).then_some(best)
     }
 
-    /// `rd`: a lower bound on the squared distance from `q` to the cell of `r`, the sum of
-    /// the squares of `off` (per axis, the distance from `q` to the cell's slab).
-    fn nearest_in(&self, r: u32, q: &[f64; D], rd: f64, off: &mut [f64; D], best: &mut (u32, f64)) {
+    /// The box of node `r` (a stem or a leaf).
+    #[inline]
+    fn bounds_of(&self, r: u32) -> &Bounds<D> {
+        if r & LEAF != 0 {
+            &self.leaves[(r & !LEAF) as usize].bounds
+        } else {
+            &self.stems[r as usize].bounds
+        }
+    }
+
+    /// Search below node `r`, whose box lies at squared distance `bound` from `q`: the
+    /// child with the nearer box first, and a child only while its box is no farther than
+    /// the best so far (ties are visited: the lowest item wins them).
+    fn nearest_in(&self, r: u32, q: &[f64; D], bound: f64, best: &mut (u32, f64)) {
+        if bound > best.1 {
+            return;
+        }
         if r & LEAF != 0 {
             let l = &self.leaves[(r & !LEAF) as usize];
             for k in 0..l.len as usize {
@@ -245,20 +453,14 @@ impl<const D: usize> KdIndex<D> {
             return;
         }
         let s = &self.stems[r as usize];
-        let dim = s.dim as usize;
-        let diff = q[dim] - s.split;
-        let (near, far) = if diff >= 0.0 {
-            (s.right, s.left)
+        let dl = self.bounds_of(s.left).dist2(q);
+        let dr = self.bounds_of(s.right).dist2(q);
+        if dl <= dr {
+            self.nearest_in(s.left, q, dl, best);
+            self.nearest_in(s.right, q, dr, best);
         } else {
-            (s.left, s.right)
-        };
-        self.nearest_in(near, q, rd, off, best);
-        let old = off[dim];
-        let rd_far = rd - old * old + diff * diff;
-        if rd_far <= best.1 {
-            off[dim] = diff.abs();
-            self.nearest_in(far, q, rd_far, off, best);
-            off[dim] = old;
+            self.nearest_in(s.right, q, dr, best);
+            self.nearest_in(s.left, q, dl, best);
         }
     }
 
@@ -285,6 +487,9 @@ impl<const D: usize> KdIndex<D> {
     ) {
         if r & LEAF != 0 {
             let l = &self.leaves[(r & !LEAF) as usize];
+            if l.bounds.dist2(q) > r2 {
+                return;
+            }
             for k in 0..l.len as usize {
                 let d = dist2(q, &l.points[k]);
                 if d <= r2 {
@@ -294,6 +499,9 @@ impl<const D: usize> KdIndex<D> {
             return;
         }
         let s = &self.stems[r as usize];
+        if s.bounds.dist2(q) > r2 {
+            return;
+        }
         let dim = s.dim as usize;
         let diff = q[dim] - s.split;
         let (near, far) = if diff >= 0.0 {

@@ -69,3 +69,8 @@ pub use settings::{
 pub use shipped::ShippedPlanner;
 pub use sst::SstPlanner;
 pub use tree::{Node, Tree};
+
+/// The random stream a [`Planner`] step draws from (re-exported so a planner written
+/// elsewhere names the same types).
+pub use rand;
+pub use rand_chacha::ChaCha8Rng;

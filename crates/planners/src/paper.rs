@@ -42,7 +42,10 @@ pub struct PaperPlanner<const NX: usize, const NU: usize, S: System<NX, NU>> {
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S> {
     /// Validate `settings` against `problem` and build the propagator.
-    pub fn new(problem: &Problem<NX, NU, S>, settings: &PlannerSettings) -> Result<Self, PlanError> {
+    pub fn new(
+        problem: &Problem<NX, NU, S>,
+        settings: &PlannerSettings,
+    ) -> Result<Self, PlanError> {
         let core = Core::new(problem, settings, PlannerAlgorithm::Paper)?;
         let planner = Self { core };
         if planner.uses_search() {
@@ -186,7 +189,9 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, I: NearestIndex<NX>> P
         let problem = &core.problem;
         let x_rand = problem.state_box.sample(rng);
         let near = search.index.nearest(&x_rand);
-        let (u, _) = core.sampler.sample(search.schedule.p(search.tree.len()), rng);
+        let (u, _) = core
+            .sampler
+            .sample(search.schedule.p(search.tree.len()), rng);
         let z_near = search.tree.node(near);
         let Ok((x_new, s_new)) = core.propagator.step(&z_near.x, z_near.cost, &u) else {
             search.counters.rejected_integration += 1;

@@ -89,6 +89,12 @@ pub trait Planner<const NX: usize, const NU: usize> {
     /// The run is over: the tree, the best path (renumbered if nodes were removed) and the
     /// counters.
     fn finish(&self, search: Self::Search, best: Option<Solution<NX, NU>>) -> Outcome<NX, NU>;
+
+    /// N of a fixed horizon: every path has exactly N steps (the comparison then also shows
+    /// the references at that N). Default: a free horizon.
+    fn horizon_steps(&self) -> Option<u32> {
+        None
+    }
 }
 
 /// Any planner behind a pointer: what the comparison registers and runs.
@@ -101,6 +107,9 @@ pub trait DynPlanner<const NX: usize, const NU: usize>: Send + Sync {
         termination: &Termination,
         observer: &mut dyn Observer<NX, NU>,
     ) -> PlanResult<NX, NU>;
+
+    /// N of a fixed horizon (`None`: free horizon).
+    fn horizon_steps(&self) -> Option<u32>;
 }
 
 impl<const NX: usize, const NU: usize, P> DynPlanner<NX, NU> for P
@@ -115,5 +124,9 @@ where
         observer: &mut dyn Observer<NX, NU>,
     ) -> PlanResult<NX, NU> {
         Executor::new(*termination).run(self, x0, seed, observer)
+    }
+
+    fn horizon_steps(&self) -> Option<u32> {
+        Planner::horizon_steps(self)
     }
 }

@@ -103,7 +103,9 @@ impl PlannerEntry {
                     _ => {
                         return Err(SettingsError::at(
                             "time_limit",
-                            format!("must be a number of seconds in (0, {MAX_TIME_LIMIT}] (got {v})"),
+                            format!(
+                                "must be a number of seconds in (0, {MAX_TIME_LIMIT}] (got {v})"
+                            ),
                         ));
                     }
                 }
@@ -143,9 +145,7 @@ fn take_count(
 ) -> Result<Option<usize>, SettingsError> {
     match table.remove(key) {
         None => Ok(None),
-        Some(toml::Value::Integer(i)) if i >= 1 && (i as u64) <= max as u64 => {
-            Ok(Some(i as usize))
-        }
+        Some(toml::Value::Integer(i)) if i >= 1 && (i as u64) <= max as u64 => Ok(Some(i as usize)),
         Some(v) => Err(SettingsError::at(
             key,
             format!("must be a whole number in 1..={max} (got {v})"),
@@ -352,10 +352,22 @@ mod tests {
         let key = |text: &str| PlannerEntry::parse(&table(text), 10).unwrap_err().key;
         assert_eq!(key("polish = true"), Some("algorithm".into()));
         assert_eq!(key("algorithm = 3"), Some("algorithm".into()));
-        assert_eq!(key("algorithm = \"paper\"\nmax_iter = 0"), Some("max_iter".into()));
-        assert_eq!(key("algorithm = \"paper\"\nmax_iter = -5"), Some("max_iter".into()));
-        assert_eq!(key("algorithm = \"paper\"\npolish = 1"), Some("polish".into()));
-        assert_eq!(key("algorithm = \"paper\"\ntime_limit = 0"), Some("time_limit".into()));
+        assert_eq!(
+            key("algorithm = \"paper\"\nmax_iter = 0"),
+            Some("max_iter".into())
+        );
+        assert_eq!(
+            key("algorithm = \"paper\"\nmax_iter = -5"),
+            Some("max_iter".into())
+        );
+        assert_eq!(
+            key("algorithm = \"paper\"\npolish = 1"),
+            Some("polish".into())
+        );
+        assert_eq!(
+            key("algorithm = \"paper\"\ntime_limit = 0"),
+            Some("time_limit".into())
+        );
         let e: SettingsError =
             deserialize_settings::<PlannerSettings>(&table("sst = { max_stepz = 3 }")).unwrap_err();
         assert_eq!(e.key.as_deref(), Some("sst.max_stepz"));
@@ -373,12 +385,16 @@ mod tests {
         let problem = AnyProblem::Oscillator(crate::steer::tests::problem(2.0));
         let e = r.build(&entry, &problem).unwrap_err();
         assert!(e.reason.contains("known: paper, ao-rrt, sst"), "{e}");
-        let entry = PlannerEntry::parse(&table("algorithm = \"sst\"\ngoal_connection = 5"), 10)
-            .unwrap();
+        let entry =
+            PlannerEntry::parse(&table("algorithm = \"sst\"\ngoal_connection = 5"), 10).unwrap();
         let built = r.build(&entry, &problem).unwrap();
         assert!(built.downcast::<3, 1>().is_none());
         let entry = PlannerEntry::parse(&table("algorithm = \"sst\""), 10).unwrap();
-        let planner = r.build(&entry, &problem).unwrap().downcast::<2, 1>().unwrap();
+        let planner = r
+            .build(&entry, &problem)
+            .unwrap()
+            .downcast::<2, 1>()
+            .unwrap();
         let x0 = nalgebra::Vector2::zeros();
         let result = planner.plan_dyn(&x0, 1, &entry.termination, &mut crate::NoObserver);
         assert_eq!(result.iterations, 10);

@@ -171,7 +171,13 @@ impl<const NX: usize, const NU: usize> Incumbent<NX, NU> {
     }
 
     /// The best path, the first solution and the history.
-    pub(crate) fn into_parts(self) -> (Option<Solution<NX, NU>>, Option<FirstSolution>, Vec<Improvement>) {
+    pub(crate) fn into_parts(
+        self,
+    ) -> (
+        Option<Solution<NX, NU>>,
+        Option<FirstSolution>,
+        Vec<Improvement>,
+    ) {
         (self.best, self.first, self.history)
     }
 }

@@ -215,10 +215,7 @@ impl<const NX: usize, const NU: usize, const D: usize> SearchState<NX, NU, D> {
         };
         while i != 0
             && i as u32 != pinned
-            && matches!(
-                self.status[i],
-                NodeStatus::Inactive | NodeStatus::Internal
-            )
+            && matches!(self.status[i], NodeStatus::Inactive | NodeStatus::Internal)
             && children[i] == 0
         {
             self.status[i] = NodeStatus::Dead;
@@ -660,13 +657,12 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                 _ => break,
             }
         }
-        let added = (link.len() == c.steps as usize
-            && self.problem.goal_reached(&x)
-            && s < best_cost)
-            .then(|| {
-                let end = search.add_chain(new, iteration, link.iter().copied(), observer);
-                (end, link.len())
-            });
+        let added =
+            (link.len() == c.steps as usize && self.problem.goal_reached(&x) && s < best_cost)
+                .then(|| {
+                    let end = search.add_chain(new, iteration, link.iter().copied(), observer);
+                    (end, link.len())
+                });
         search.link = link;
         added
     }

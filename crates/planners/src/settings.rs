@@ -481,7 +481,10 @@ mod tests {
             field(with(|s| s.fixed_horizon = Some(0.0)), Paper),
             "fixed_horizon"
         );
-        assert_eq!(field(with(|s| s.time_weight = Some(1.0)), Paper), "time_weight");
+        assert_eq!(
+            field(with(|s| s.time_weight = Some(1.0)), Paper),
+            "time_weight"
+        );
         assert_eq!(
             field(
                 with(|s| {
@@ -511,12 +514,12 @@ mod tests {
         let sst = |f: fn(&mut SstParams)| {
             let mut p = SstParams::default();
             f(&mut p);
-            PlannerSettings {
-                sst: Some(p),
-                ..ok
-            }
+            PlannerSettings { sst: Some(p), ..ok }
         };
-        assert_eq!(field(sst(|p| p.pruning_radius = -1.0), Sst), "sst.pruning_radius");
+        assert_eq!(
+            field(sst(|p| p.pruning_radius = -1.0), Sst),
+            "sst.pruning_radius"
+        );
         assert_eq!(field(sst(|p| p.max_steps = 0), Sst), "sst.max_steps");
         let ao = PlannerSettings {
             ao_rrt: Some(AoRrtParams {

@@ -111,4 +111,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> DynPlanner<NX, NU>
     ) -> PlanResult<NX, NU> {
         self.plan_from(x0, seed, termination, observer)
     }
+
+    fn horizon_steps(&self) -> Option<u32> {
+        ShippedPlanner::horizon_steps(self)
+    }
 }

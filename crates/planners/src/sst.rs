@@ -41,7 +41,10 @@ pub struct SstPlanner<const NX: usize, const NU: usize, S: System<NX, NU>> {
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> SstPlanner<NX, NU, S> {
     /// Validate `settings` against `problem` and build the propagator.
-    pub fn new(problem: &Problem<NX, NU, S>, settings: &PlannerSettings) -> Result<Self, PlanError> {
+    pub fn new(
+        problem: &Problem<NX, NU, S>,
+        settings: &PlannerSettings,
+    ) -> Result<Self, PlanError> {
         let core = Core::new(problem, settings, PlannerAlgorithm::Sst)?;
         core.check_dim()?;
         Ok(Self { core })
@@ -153,9 +156,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> SstIn<
             }
         };
         let rep = search.reps[witness as usize];
-        if rep != NONE
-            && search.state.tree.node(rep as usize).cost <= child.cost
-            && !child.improves
+        if rep != NONE && search.state.tree.node(rep as usize).cost <= child.cost && !child.improves
         {
             return None;
         }
@@ -242,7 +243,14 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planne
             };
         }
         // 6. Goal connection.
-        match core.connect(&mut search.state, new, &child, it.best_cost, it.index, observer) {
+        match core.connect(
+            &mut search.state,
+            new,
+            &child,
+            it.best_cost,
+            it.index,
+            observer,
+        ) {
             Some((node, connected_steps)) => Step::Improved {
                 node,
                 connected_steps,
