@@ -6,17 +6,18 @@
 
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use nalgebra::SVector;
 use ocp::spec::{ExperimentSpec, StartsSpec};
 use ocp::{Problem, ProblemDefinition, System};
-use planners::{NoObserver, Observer, PlanError, PlanResult, PlannerConfig};
+use planners::{DynPlanner, NoObserver, Observer, PlanResult, Termination};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::progress::Progress;
+use crate::roster::RosterEntry;
 use crate::stats::{Proportion, Summary};
 
 /// Separates the start-state stream from the planner stream.
@@ -104,27 +105,6 @@ pub fn trial_setups<const NX: usize, const NU: usize, S: System<NX, NU>>(
         .collect()
 }
 
-/// The planner configuration `name` of the problem file.
-pub fn planner_config<const NX: usize, const NU: usize, S: System<NX, NU>>(
-    def: &ProblemDefinition,
-    problem: &Problem<NX, NU, S>,
-    name: &str,
-) -> Result<PlannerConfig> {
-    let spec = def.spec.planners.get(name).with_context(|| {
-        let known: Vec<&str> = def.spec.planners.keys().map(String::as_str).collect();
-        format!(
-            "{}: no planner `{name}` in [planners] (known: {})",
-            def.file.display(),
-            known.join(", ")
-        )
-    })?;
-    let config = PlannerConfig::from_spec(spec, problem.max_iter());
-    config
-        .validate()
-        .with_context(|| format!("{}: planner `{name}`", def.file.display()))?;
-    Ok(config)
-}
-
 /// The planner names an experiment runs.
 pub fn experiment_planners(def: &ProblemDefinition, exp: &ExperimentSpec) -> Vec<String> {
     exp.planners
@@ -151,30 +131,26 @@ pub fn experiment<'a>(def: &'a ProblemDefinition, name: &str) -> Result<&'a Expe
     }
 }
 
-/// Run one trial with an observer; returns the result and the wall time of the plan (s).
-pub fn run_trial_observed<const NX: usize, const NU: usize, S, O>(
-    problem: &Problem<NX, NU, S>,
-    config: &PlannerConfig,
+/// Run one trial of `planner` until `termination`, with an observer; returns the result and
+/// the wall time of the plan (s).
+pub fn run_trial_observed<const NX: usize, const NU: usize>(
+    planner: &dyn DynPlanner<NX, NU>,
+    termination: &Termination,
     setup: &TrialSetup<NX>,
-    observer: &mut O,
-) -> Result<(PlanResult<NX, NU>, f64), PlanError>
-where
-    S: System<NX, NU>,
-    O: Observer<NX, NU>,
-{
-    let p = problem.with_start(setup.start);
+    observer: &mut dyn Observer<NX, NU>,
+) -> (PlanResult<NX, NU>, f64) {
     let t0 = Instant::now();
-    let result = planners::plan(&p, config, setup.seed, observer)?;
-    Ok((result, t0.elapsed().as_secs_f64()))
+    let result = planner.plan_dyn(&setup.start, setup.seed, termination, observer);
+    (result, t0.elapsed().as_secs_f64())
 }
 
 /// Run one trial; returns the result and the wall time of the plan (s).
-pub fn run_trial<const NX: usize, const NU: usize, S: System<NX, NU>>(
-    problem: &Problem<NX, NU, S>,
-    config: &PlannerConfig,
+pub fn run_trial<const NX: usize, const NU: usize>(
+    planner: &dyn DynPlanner<NX, NU>,
+    termination: &Termination,
     setup: &TrialSetup<NX>,
-) -> Result<(PlanResult<NX, NU>, f64), PlanError> {
-    run_trial_observed(problem, config, setup, &mut NoObserver)
+) -> (PlanResult<NX, NU>, f64) {
+    run_trial_observed(planner, termination, setup, &mut NoObserver)
 }
 
 /// A trial's record from its result.
@@ -243,32 +219,26 @@ pub fn record_polished<const NX: usize, const NU: usize, S: System<NX, NU>>(
     r
 }
 
-/// Whether the problem file's planner `name` polishes its best path.
-pub fn planner_polishes(def: &ProblemDefinition, name: &str) -> bool {
-    def.spec.planners.get(name).is_some_and(|p| p.polish)
-}
-
 /// Run every trial of one planner in parallel; `post` maps each result to a record (it may
 /// compute more, e.g. gaps) and runs on the worker thread.
-pub fn run_planner_trials<const NX: usize, const NU: usize, S, R, F>(
-    problem: &Problem<NX, NU, S>,
-    config: &PlannerConfig,
+pub fn run_planner_trials<const NX: usize, const NU: usize, R, F>(
+    planner: &RosterEntry<NX, NU>,
     setups: &[TrialSetup<NX>],
     progress: &Progress,
     post: F,
-) -> Result<Vec<R>, PlanError>
+) -> Vec<R>
 where
-    S: System<NX, NU>,
     R: Send,
     F: Fn(&TrialSetup<NX>, &PlanResult<NX, NU>, f64) -> R + Sync,
 {
     setups
         .par_iter()
         .map(|setup| {
-            let (result, seconds) = run_trial(problem, config, setup)?;
+            let (result, seconds) =
+                run_trial(planner.planner.as_ref(), &planner.entry.termination, setup);
             let r = post(setup, &result, seconds);
             progress.tick();
-            Ok(r)
+            r
         })
         .collect()
 }

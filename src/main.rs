@@ -2,13 +2,6 @@
 //! against optimal-control references.
 
 mod cmd;
-mod compare;
-mod experiment;
-mod output;
-mod polish;
-mod problem_path;
-mod progress;
-mod stats;
 
 use std::process::ExitCode;
 
@@ -35,7 +28,7 @@ enum Command {
     Reference(cmd::reference::ReferenceArgs),
     /// The comparison: every experiment and planner against the references, with gaps,
     /// checks, report files and a Rerun recording under reports/<problem>/.
-    Compare(compare::CompareArgs),
+    Compare(cmd::compare::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -57,7 +50,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cmd::run::run(args),
         Command::Experiment(args) => cmd::experiment::run(args),
         Command::Reference(args) => cmd::reference::run(args),
-        Command::Compare(args) => compare::run(args),
+        Command::Compare(args) => cmd::compare::run(args),
     };
     match outcome {
         Ok(code) => code,

@@ -10,11 +10,13 @@ use ocp::{Problem, ProblemDefinition, System, with_problem};
 use serde::Serialize;
 
 use super::opt;
-use crate::experiment::{
-    PlannerSummary, TrialRecord, experiment, experiment_planners, planner_config, record,
-    run_planner_trials, trial_setups,
+use planners::Registry;
+use rrt_control::experiment::{
+    PlannerSummary, TrialRecord, experiment, experiment_planners, record, run_planner_trials,
+    trial_setups,
 };
-use crate::progress::Progress;
+use rrt_control::progress::Progress;
+use rrt_control::roster::Roster;
 
 /// Arguments of `experiment`.
 #[derive(Debug, Args)]
@@ -66,18 +68,19 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
     } else {
         args.planners.clone()
     };
-    let configs = names
+    let roster = Roster::build(def, problem, &Registry::shipped())?;
+    let planners = names
         .iter()
-        .map(|n| planner_config(def, problem, n))
+        .map(|n| roster.get(n))
         .collect::<Result<Vec<_>>>()?;
     let setups = trial_setups(problem, exp, u64::from(trials));
     let mut records = Vec::new();
     let mut summaries = Vec::new();
-    for (name, config) in names.iter().zip(&configs) {
+    for (name, planner) in names.iter().zip(planners) {
         let progress = Progress::new(name, setups.len() as u64, args.json);
-        let recs = run_planner_trials(problem, config, &setups, &progress, |s, r, t| {
+        let recs = run_planner_trials(planner, &setups, &progress, |s, r, t| {
             record(&args.name, name, s, r, t)
-        })?;
+        });
         progress.finish();
         summaries.push(PlannerSummary::of(&args.name, name, &recs));
         records.extend(recs);

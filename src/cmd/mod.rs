@@ -1,21 +1,18 @@
 //! The subcommands.
 
+pub mod compare;
 pub mod experiment;
 pub mod reference;
 pub mod run;
 
 use anyhow::Result;
 use ocp::ProblemDefinition;
+use planners::Registry;
 
-use crate::problem_path::resolve_problem;
+pub use rrt_control::fmt::opt;
 
-/// Resolve and load the problem named by a `<problem>` argument.
+/// Resolve and load the problem named by a `<problem>` argument, its planners checked
+/// against the shipped ones.
 pub fn load(arg: &str) -> Result<ProblemDefinition> {
-    let path = resolve_problem(arg)?;
-    Ok(ocp::load_problem(&path)?)
-}
-
-/// Format an optional number with `digits` decimals, or a dash.
-pub fn opt(v: Option<f64>, digits: usize) -> String {
-    v.map_or_else(|| "-".to_string(), |v| format!("{v:.digits$}"))
+    rrt_control::load(arg, &Registry::shipped())
 }

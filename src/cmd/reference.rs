@@ -9,7 +9,7 @@ use reference::{QpOptions, Terminal};
 use serde::Serialize;
 
 use super::opt;
-use crate::compare::PontryaginReference;
+use rrt_control::compare::PontryaginReference;
 
 /// Which terminal condition.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -7,7 +7,9 @@ use clap::Args;
 use ocp::{Problem, ProblemDefinition, System, with_problem};
 use serde::Serialize;
 
-use crate::experiment::{TrialSetup, planner_config, run_trial};
+use planners::Registry;
+use rrt_control::experiment::{TrialSetup, record_polished, run_trial};
+use rrt_control::roster::Roster;
 
 /// Arguments of `run`.
 #[derive(Debug, Args)]
@@ -29,7 +31,7 @@ pub struct RunArgs {
 struct RunOutput<'a> {
     problem: &'a str,
     #[serde(flatten)]
-    record: crate::experiment::TrialRecord,
+    record: rrt_control::experiment::TrialRecord,
     stop_reason: String,
     path_states: Vec<Vec<f64>>,
     path_controls: Vec<Vec<f64>>,
@@ -52,16 +54,16 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
             anyhow::anyhow!("{}: the file defines no [planners]", def.file.display())
         })?,
     };
-    let config = planner_config(def, problem, &name)?;
+    let roster = Roster::build(def, problem, &Registry::shipped())?;
+    let planner = roster.get(&name)?;
     let setup = TrialSetup {
         trial: 0,
         seed: args.seed,
         start: problem.x0,
     };
-    let (result, seconds) = run_trial(problem, &config, &setup)?;
-    let polish = crate::experiment::planner_polishes(def, &name);
-    let rec =
-        crate::experiment::record_polished(problem, "run", &name, polish, &setup, &result, seconds);
+    let (result, seconds) = run_trial(planner.planner.as_ref(), &planner.entry.termination, &setup);
+    let polish = planner.entry.polish;
+    let rec = record_polished(problem, "run", &name, polish, &setup, &result, seconds);
     if args.json {
         let out = RunOutput {
             problem: &def.name,

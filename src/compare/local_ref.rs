@@ -9,7 +9,8 @@ use ocp::{Problem, System};
 use reference::{QpOptions, ScpOptions, Terminal, WarmStart};
 
 /// Which solver gives the own-horizon reference of a problem.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum ReferenceKind {
     /// The QP on the exact zero-order hold (linear systems): a global optimum.
     Qp,
@@ -34,6 +35,14 @@ impl ReferenceKind {
         match self {
             Self::Qp => "qp",
             Self::Scp => "scp",
+        }
+    }
+
+    /// `QP` or `SCP`, for titles.
+    pub fn title(self) -> &'static str {
+        match self {
+            Self::Qp => "QP",
+            Self::Scp => "SCP",
         }
     }
 
@@ -141,5 +150,11 @@ pub fn own_naive<const NX: usize, const NU: usize, S: System<NX, NU>>(
     match ReferenceKind::of(problem) {
         ReferenceKind::Qp => qp(problem, n, ball),
         ReferenceKind::Scp => scp(problem, n, ball, None),
+    }
+}
+
+impl std::fmt::Display for ReferenceKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }

@@ -1,12 +1,23 @@
-//! `rrt-control compare`: every experiment of a problem file for every planner it lists, the
-//! references at each successful trial's own horizon and at the best horizon, the gaps, the
-//! gap checks, and the report files and Rerun recording under `reports/<problem>/`.
+//! The comparison as a library: every experiment of a problem file for every planner it
+//! lists (shipped or registered by a researcher, see [`planners::Registry`]), the references
+//! at each successful trial's own horizon and at the best horizon, the gaps, the gap checks,
+//! and the report files and Rerun recording under the output folder.
+//!
+//! ```no_run
+//! use rrt_control::compare::{CompareOptions, compare};
+//! let registry = planners::Registry::shipped();
+//! let def = rrt_control::load("oscillator", &registry)?;
+//! let outcome = compare(&def, &registry, &CompareOptions::new("reports/oscillator"))?;
+//! println!("{} checks failed", outcome.failed_checks().len());
+//! # anyhow::Ok(())
+//! ```
 
 mod anytime;
 mod checks;
 mod figures;
 mod gaps;
 mod local_ref;
+mod pipeline;
 mod pmp;
 mod recording;
 mod report;
@@ -15,427 +26,86 @@ mod results;
 mod showcase;
 
 use std::path::PathBuf;
-use std::process::ExitCode;
-use std::time::Instant;
 
-use anyhow::{Context, Result};
-use clap::Args;
-use ocp::spec::StartsSpec;
-use ocp::{Problem, ProblemDefinition, with_problem};
+use anyhow::Result;
+use ocp::{ProblemDefinition, with_problem};
+use planners::Registry;
 
+pub use self::checks::CheckOutcome;
+pub use self::local_ref::ReferenceKind;
 pub use self::pmp::PontryaginReference;
-use self::report::{CompareSummary, Versions};
-use self::results::{ExperimentResult, GapSummary, PlannerResult, StageTime, TrialRow};
-use crate::experiment::{
-    PlannerSummary, experiment_planners, planner_config, planner_polishes, record_polished,
-    run_planner_trials, trial_setups,
-};
-use crate::output::write_atomic;
-use crate::progress::Progress;
+pub use self::report::{CompareSummary, Versions};
+pub use self::results::{ExperimentResult, GapSummary, PlannerResult, TrialRow};
 use crate::stats::Summary;
+use crate::experiment::PlannerSummary;
 
-/// Arguments of `compare`.
-#[derive(Debug, Args)]
-pub struct CompareArgs {
-    /// Problem file, or a name in problems/ (e.g. `oscillator`).
-    pub problem: String,
-    /// Output directory (default: reports/<problem>/).
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
+/// How a comparison runs and where it writes.
+#[derive(Debug, Clone)]
+pub struct CompareOptions {
+    /// Output directory.
+    pub out_dir: PathBuf,
     /// Trials per planner in every experiment (default: each experiment's `trials`).
-    #[arg(long)]
     pub trials: Option<u32>,
-    /// Exit non-zero, naming each failure, when a gap check of the problem file fails.
-    #[arg(long)]
-    pub check: bool,
-    /// Do not write the Rerun recording.
-    #[arg(long)]
-    pub no_rrd: bool,
-    /// No progress output.
-    #[arg(long, short)]
-    pub quiet: bool,
+    /// Write the Rerun recording.
+    pub rrd: bool,
+    /// Show progress bars.
+    pub progress: bool,
+    /// The command that reproduces the run, quoted in the report.
+    pub command: String,
 }
 
-/// Run `compare`.
-pub fn run(args: &CompareArgs) -> Result<ExitCode> {
-    let def = crate::cmd::load(&args.problem)?;
-    with_problem!(&def.problem, p => compare(&def, p, args))
-}
-
-struct Stages(Vec<StageTime>, Instant);
-
-impl Stages {
-    fn lap(&mut self, stage: &str) {
-        let now = Instant::now();
-        self.0.push(StageTime {
-            stage: stage.into(),
-            seconds: (now - self.1).as_secs_f64(),
-        });
-        self.1 = now;
+impl CompareOptions {
+    /// Write into `out_dir`, every experiment at its own trial count, with a recording and
+    /// progress bars.
+    pub fn new(out_dir: impl Into<PathBuf>) -> Self {
+        Self {
+            out_dir: out_dir.into(),
+            trials: None,
+            rrd: true,
+            progress: true,
+            command: "rrt-control compare".into(),
+        }
     }
 }
 
-fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
+/// What a comparison produced.
+#[derive(Debug, Clone)]
+pub struct CompareOutcome {
+    /// Everything summary.json holds.
+    pub summary: CompareSummary,
+    /// Where the files are.
+    pub out_dir: PathBuf,
+}
+
+impl CompareOutcome {
+    /// The gap checks that fell short.
+    pub fn failed_checks(&self) -> Vec<&CheckOutcome> {
+        self.summary.checks.iter().filter(|c| !c.passed).collect()
+    }
+}
+
+/// Run the comparison of `def` with the planners of `registry`, writing the report files.
+pub fn compare(
     def: &ProblemDefinition,
-    problem: &Problem<NX, NU, S>,
-    args: &CompareArgs,
-) -> Result<ExitCode> {
-    let started = Instant::now();
-    let mut stages = Stages(Vec::new(), started);
-    let angles = problem.system.angle_coordinates();
-    let axes = viz::Axes::new(def.plane[0], def.plane[1])
-        .with_wrap([angles[def.plane[0]], angles[def.plane[1]]]);
-    let out_dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("reports").join(&def.name));
-    if let Some(0) = args.trials {
+    registry: &Registry,
+    options: &CompareOptions,
+) -> Result<CompareOutcome> {
+    if let Some(0) = options.trials {
         anyhow::bail!("--trials must be at least 1");
     }
-
-    // 1. Trials of every planner in every experiment.
-    let mut rows_by_exp = Vec::new();
-    for (exp_name, exp) in &def.spec.experiments {
-        let trials = args.trials.unwrap_or(exp.trials);
-        let setups = trial_setups(problem, exp, u64::from(trials));
-        let mut records = Vec::new();
-        for name in experiment_planners(def, exp) {
-            let config = planner_config(def, problem, &name)?;
-            let polish = planner_polishes(def, &name);
-            let progress = Progress::new(
-                &format!("{exp_name}/{name}"),
-                setups.len() as u64,
-                args.quiet,
-            );
-            records.extend(run_planner_trials(
-                problem,
-                &config,
-                &setups,
-                &progress,
-                |s, r, t| record_polished(problem, exp_name, &name, polish, s, r, t),
-            )?);
-            progress.finish();
-        }
-        rows_by_exp.push((exp_name.clone(), exp, trials, setups, records));
-    }
-    stages.lap("planner trials");
-
-    // 2. Gaps to the QP at each trial's own horizon and at the best horizon.
-    let mut rows: Vec<TrialRow> = Vec::new();
-    let mut experiments = Vec::new();
-    for (exp_name, exp, trials, _, records) in &rows_by_exp {
-        let exp_rows = gaps::with_gaps(problem, records.clone())
-            .with_context(|| format!("references for experiment `{exp_name}`"))?;
-        let mut iterations: Vec<u64> = exp.checkpoints.clone();
-        iterations.extend(
-            def.spec
-                .checks
-                .iter()
-                .filter(|c| &c.experiment == exp_name)
-                .filter_map(|c| c.at_iteration),
-        );
-        iterations.sort_unstable();
-        iterations.dedup();
-        let planners = experiment_planners(def, exp)
-            .iter()
-            .map(|name| {
-                planner_result(
-                    exp_name,
-                    name,
-                    &exp_rows,
-                    &iterations,
-                    local_ref::ReferenceKind::of(problem).name(),
-                )
-            })
-            .collect();
-        // The fixed horizons of its planners, compared with the references at that T.
-        let mut horizons: Vec<usize> = experiment_planners(def, exp)
-            .iter()
-            .filter_map(|n| planner_config(def, problem, n).ok())
-            .filter_map(|c| c.horizon_steps(problem.dt).ok().flatten())
-            .map(|n| n as usize)
-            .collect();
-        horizons.sort_unstable();
-        horizons.dedup();
-        let mut fixed_horizon_references = Vec::new();
-        if exp.starts == StartsSpec::X0 {
-            for n in horizons {
-                fixed_horizon_references.extend(showcase::fixed_horizon_references(problem, n)?);
-            }
-        }
-        experiments.push(ExperimentResult {
-            fixed_horizon_references,
-            name: exp_name.clone(),
-            description: exp.description.clone(),
-            starts: match exp.starts {
-                StartsSpec::X0 => "x0".into(),
-                StartsSpec::Uniform => "uniform".into(),
-            },
-            trials: *trials,
-            seed: exp.seed,
-            paper: exp.paper.clone(),
-            planners,
-        });
-        rows.extend(exp_rows);
-    }
-    stages.lap("references and gaps");
-
-    // 2b. Anytime curves of the experiments that have checkpoints.
-    let anytime_figures: Vec<AnytimeFigures> = experiments
-        .iter()
-        .filter(|e| !def.spec.experiments[&e.name].checkpoints.is_empty())
-        .map(|e| {
-            let planners: Vec<(String, Vec<&TrialRow>)> = e
-                .planners
-                .iter()
-                .map(|p| {
-                    let name = p.summary.planner.clone();
-                    let mine = rows
-                        .iter()
-                        .filter(|r| r.record.experiment == e.name && r.record.planner == name)
-                        .collect();
-                    (name, mine)
-                })
-                .collect();
-            AnytimeFigures {
-                experiment: e.name.clone(),
-                cost: anytime::iteration_curves(&planners, false),
-                ratio: anytime::iteration_curves(&planners, true),
-                cost_time: anytime::time_curves(&planners),
-            }
-        })
-        .collect();
-
-    // 3. Checks.
-    let checks = checks::evaluate(&def.spec.checks, |e, p| {
-        experiments
-            .iter()
-            .find(|x| x.name == e)
-            .and_then(|x| x.planners.iter().find(|r| r.summary.planner == p))
-    });
-
-    // 4. The showcase run: figures and the recording.
-    let mut files = vec![
-        "report.md".to_string(),
-        "trials.csv".into(),
-        "anytime.csv".into(),
-        "summary.json".into(),
-    ];
-    let showcase_pick = rows_by_exp
-        .iter()
-        .find(|(_, e, ..)| e.showcase)
-        .or_else(|| {
-            rows_by_exp
-                .iter()
-                .find(|(_, e, ..)| e.starts == StartsSpec::X0)
-        })
-        .or(rows_by_exp.first())
-        .and_then(|(name, exp, _, setups, records)| {
-            let planners = experiment_planners(def, exp);
-            let first = planners.first()?;
-            let k = records
-                .iter()
-                .find(|r| &r.planner == first && r.success)
-                .map(|r| r.trial)?;
-            Some((name.clone(), planners, setups[k as usize]))
-        });
-    let mut svgs: Vec<(String, String)> = Vec::new();
-    let mut showcase_desc = None;
-    let rrd_name = format!("{}.rrd", def.name);
-    let mut rrd_recording = None;
-    if let Some((exp_name, planner_names, setup)) = &showcase_pick {
-        let configs = planner_names
-            .iter()
-            .map(|n| Ok((n.clone(), planner_config(def, problem, n)?)))
-            .collect::<Result<Vec<_>>>()?;
-        let p = problem.with_start(setup.start);
-        let rec = if args.no_rrd {
-            None
-        } else {
-            Some(viz::ComparisonRecording::create(
-                &format!("rrt-control/{}", def.name),
-                out_dir.join(&rrd_name),
-            )?)
-        };
-        let runs = showcase::run_planners(
-            problem,
-            &configs,
-            setup,
-            |name| {
-                let max_iter = configs
-                    .iter()
-                    .find(|(n, _)| n == name)
-                    .map_or(problem.max_iter(), |(_, c)| c.max_iter);
-                recording::MaybeRecorder(
-                    rec.as_ref()
-                        .map(|r| recording::recorder(r.stream(), &p, name, max_iter, axes)),
-                )
-            },
-            |observer| {
-                if let Some(r) = observer.0 {
-                    r.finish()?;
-                }
-                Ok(())
-            },
-        )?;
-        let n = runs
-            .first()
-            .and_then(|r| r.result.best.as_ref())
-            .map(|b| b.steps)
-            .context("the showcase trial has no path")?;
-        let path = runs[0]
-            .result
-            .best
-            .as_ref()
-            .map(|b| b.controls.clone())
-            .unwrap_or_default();
-        let refs = showcase::references(problem, setup.start, n, &path)?;
-        let desc = showcase::describe(exp_name, setup, &runs, &refs);
-        if let Some(rec) = &rec {
-            recording::log_static(
-                rec.stream(),
-                &p,
-                &refs,
-                &showcase_markdown(def, &desc),
-                axes,
-            )?;
-        }
-        svgs.push((
-            "phase.svg".into(),
-            figures::phase_svg(&p, axes, &runs[0], &refs)?,
-        ));
-        svgs.push((
-            "controls.svg".into(),
-            figures::controls_svg(&p, &runs, &refs)?,
-        ));
-        showcase_desc = Some(desc);
-        rrd_recording = rec;
-    }
-    let planner_names: Vec<&str> = def.spec.planners.keys().map(String::as_str).collect();
-    let groups: Vec<(String, String)> = experiments
-        .iter()
-        .flat_map(|e| {
-            e.planners
-                .iter()
-                .map(|p| (e.name.clone(), p.summary.planner.clone()))
-        })
-        .collect();
-    svgs.push((
-        "ratios_own.svg".into(),
-        figures::ratios_svg(&rows, &groups, &planner_names, false)?,
-    ));
-    // A best horizon exists only for linear systems (closed form of J*(N)).
-    if local_ref::ReferenceKind::of(problem).is_lower_bound() {
-        svgs.push((
-            "ratios_best.svg".into(),
-            figures::ratios_svg(&rows, &groups, &planner_names, true)?,
-        ));
-    }
-    for f in &anytime_figures {
-        let e = &f.experiment;
-        svgs.push((
-            format!("anytime_{e}.svg"),
-            figures::anytime_svg(
-                &planner_names,
-                &format!("{e}: best cost against iterations (median, 95% band over trials)"),
-                "iterations",
-                "best cost J",
-                &f.cost,
-                None,
-                true,
-            )?,
-        ));
-        svgs.push((
-            format!("anytime_ratio_{e}.svg"),
-            figures::anytime_svg(
-                &planner_names,
-                &format!("{e}: J / J*_QP(N) at the path's own N (median, 95% band)"),
-                "iterations",
-                "ratio to the optimum at the path's N",
-                &f.ratio,
-                Some(("optimum (ratio 1)".into(), 1.0)),
-                true,
-            )?,
-        ));
-        svgs.push((
-            format!("anytime_time_{e}.svg"),
-            figures::anytime_svg(
-                &planner_names,
-                &format!("{e}: best cost against wall time (median, 95% band)"),
-                "wall time (s)",
-                "best cost J",
-                &f.cost_time,
-                None,
-                true,
-            )?,
-        ));
-        if let Some(rec) = &rrd_recording {
-            recording::log_anytime(rec.stream(), f)?;
-        }
-    }
-    files.extend(svgs.iter().map(|(n, _)| n.clone()));
-    if rrd_recording.is_some() {
-        files.push(rrd_name.clone());
-    }
-    stages.lap("showcase, figures and recording");
-
-    // 5. Files, each whole.
-    for (name, svg) in &svgs {
-        write_atomic(&out_dir.join(name), svg.as_bytes())?;
-    }
-    if let Some(rec) = rrd_recording {
-        rec.finish()?;
-    }
-    write_atomic(&out_dir.join("trials.csv"), &report::trials_csv(&rows)?)?;
-    write_atomic(&out_dir.join("anytime.csv"), &report::anytime_csv(&rows)?)?;
-    stages.lap("writing files");
-    stages.0.push(StageTime {
-        stage: "total".into(),
-        seconds: started.elapsed().as_secs_f64(),
-    });
-    let summary = CompareSummary {
-        problem: def.name.clone(),
-        file: def.file.display().to_string(),
-        spec: def.spec.clone(),
-        versions: Versions::current(),
-        experiments,
-        showcase: showcase_desc,
-        checks,
-        timings: stages.0,
-        files,
-    };
-    write_atomic(
-        &out_dir.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-    )?;
-    let command = format!("rrt-control compare {}", args.problem);
-    write_atomic(
-        &out_dir.join("report.md"),
-        report::report_markdown(&summary, &command).as_bytes(),
-    )?;
-
-    print!("{}", terminal_table(&summary));
-    println!(
-        "wrote {}/ ({})",
-        out_dir.display(),
-        summary.files.join(", ")
-    );
-    let failed: Vec<_> = summary.checks.iter().filter(|c| !c.passed).collect();
-    if args.check && !failed.is_empty() {
-        for c in &failed {
-            eprintln!("check failed: {}", c.describe());
-        }
-        return Ok(ExitCode::FAILURE);
-    }
-    Ok(ExitCode::SUCCESS)
+    let summary = with_problem!(&def.problem, p => pipeline::run(def, p, registry, options))?;
+    Ok(CompareOutcome {
+        summary,
+        out_dir: options.out_dir.clone(),
+    })
 }
 
-fn planner_result(
+pub(crate) fn planner_result(
     exp: &str,
     planner: &str,
     rows: &[TrialRow],
     checkpoints: &[u64],
-    reference_name: &str,
+    reference: ReferenceKind,
 ) -> PlannerResult {
     let mine: Vec<&TrialRow> = rows
         .iter()
@@ -467,7 +137,7 @@ fn planner_result(
                 .iter()
                 .filter(|r| r.record.success && r.qp_own.is_none())
                 .count(),
-            best_unresolved: if reference_name == "qp" {
+            best_unresolved: if reference == ReferenceKind::Qp {
                 mine.iter()
                     .filter(|r| r.record.success && r.qp_best.is_none())
                     .count()
@@ -478,7 +148,7 @@ fn planner_result(
                 .iter()
                 .filter(|r| r.qp_own.is_some_and(|j| j <= gaps::ZERO_OPTIMUM))
                 .count(),
-            reference: reference_name.to_string(),
+            reference,
             scp_same_optimum: scp_cmp(|a, b| (a - b).abs() <= 1e-6 * a.abs().max(b.abs())),
             scp_path_lower: scp_cmp(|naive, path| path < naive * (1.0 - 1e-6)),
             scp_naive_lower: scp_cmp(|naive, path| naive < path * (1.0 - 1e-6)),
@@ -502,7 +172,7 @@ pub struct AnytimeFigures {
     pub cost_time: Vec<anytime::Curve>,
 }
 
-fn polish_summary(rows: &[&TrialRow]) -> Option<results::PolishSummary> {
+pub(crate) fn polish_summary(rows: &[&TrialRow]) -> Option<results::PolishSummary> {
     let polished: Vec<(&TrialRow, &crate::polish::Polished)> = rows
         .iter()
         .filter_map(|r| r.record.polished.as_ref().map(|p| (*r, p)))
@@ -542,7 +212,7 @@ fn polish_summary(rows: &[&TrialRow]) -> Option<results::PolishSummary> {
     })
 }
 
-fn showcase_markdown(def: &ProblemDefinition, s: &results::ShowcaseRun) -> String {
+pub(crate) fn showcase_markdown(def: &ProblemDefinition, s: &results::ShowcaseRun) -> String {
     let mut md = format!(
         "# {}\n\nShowcase: experiment `{}`, trial {}, seed {}.\n\n| planner | steps | J |\n|---|---:|---:|\n",
         def.name, s.experiment, s.trial, s.seed
@@ -552,7 +222,7 @@ fn showcase_markdown(def: &ProblemDefinition, s: &results::ShowcaseRun) -> Strin
             "| {} | {} | {} |\n",
             p.planner,
             p.steps.map_or("-".into(), |v| v.to_string()),
-            crate::cmd::opt(p.cost, 4)
+            crate::fmt::opt(p.cost, 4)
         ));
     }
     md.push_str("\n| reference | terminal | N | J* |\n|---|---|---:|---:|\n");
@@ -562,15 +232,15 @@ fn showcase_markdown(def: &ProblemDefinition, s: &results::ShowcaseRun) -> Strin
             r.solver,
             r.terminal,
             r.steps,
-            crate::cmd::opt(r.cost, 6)
+            crate::fmt::opt(r.cost, 6)
         ));
     }
     md
 }
 
 /// The terminal summary: per experiment and planner, success, cost and gaps; then checks.
-fn terminal_table(s: &CompareSummary) -> String {
-    use crate::cmd::opt;
+pub fn terminal_table(s: &CompareSummary) -> String {
+    use crate::fmt::opt;
     let mut out = String::new();
     for e in &s.experiments {
         out.push_str(&format!(

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::checks::CheckOutcome;
 use super::results::{ExperimentResult, ShowcaseRun, StageTime, TrialRow};
-use crate::cmd::opt;
+use crate::fmt::opt;
 use crate::stats::Summary;
 
 /// Everything summary.json holds (and report.md shows).
@@ -251,7 +251,7 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
         .experiments
         .iter()
         .flat_map(|e| &e.planners)
-        .any(|p| p.gaps.reference == "scp");
+        .any(|p| p.gaps.reference == super::ReferenceKind::Scp);
     if scp {
         let _ = writeln!(md, "\n## Gaps to the SCP local optimum\n");
         let _ = writeln!(
@@ -473,7 +473,11 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
         s.spec.integrator.name()
     );
     for (name, planner) in &s.spec.planners {
-        let _ = writeln!(md, "- planner `{name}`: {planner:?}");
+        let _ = writeln!(
+            md,
+            "- planner `{name}`: {}",
+            crate::roster::table_line(planner)
+        );
     }
     for e in &s.experiments {
         let _ = writeln!(

@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 
 use super::report::CompareSummary;
-use crate::cmd::opt;
+use crate::fmt::opt;
 
 /// After an anytime table: for each planner with `goal_connection`, how much of its best
 /// paths the exact steering drove at each checkpoint.
@@ -20,7 +20,8 @@ fn goal_connections(
             .spec
             .planners
             .get(&p.summary.planner)
-            .and_then(|spec| spec.goal_connection)
+            .and_then(crate::roster::shipped_settings)
+            .and_then(|(_, _, settings)| settings.goal_connection)
         else {
             continue;
         };
@@ -231,11 +232,16 @@ pub fn polish(md: &mut String, s: &CompareSummary) {
 /// `## Coarse-to-fine against constant p` — the experiment the paper proposes: every pair of
 /// `paper` planners in one experiment of which one has a schedule and the other does not.
 pub fn coarse_to_fine(md: &mut String, s: &CompareSummary) {
-    use ocp::spec::PlannerAlgorithm;
+    use planners::PlannerAlgorithm;
     let is_paper = |name: &str| {
-        s.spec.planners.get(name).filter(|p| {
-            p.algorithm == PlannerAlgorithm::Paper && p.fixed_horizon.is_none() && !p.polish
-        })
+        s.spec
+            .planners
+            .get(name)
+            .and_then(crate::roster::shipped_settings)
+            .filter(|(a, e, p)| {
+                *a == PlannerAlgorithm::Paper && p.fixed_horizon.is_none() && !e.polish
+            })
+            .map(|(_, _, p)| p)
     };
     let mut lines = Vec::new();
     for e in &s.experiments {
@@ -254,7 +260,9 @@ pub fn coarse_to_fine(md: &mut String, s: &CompareSummary) {
         }
         for p in constant.iter().chain(&scheduled) {
             let m = &p.summary;
-            let spec = &s.spec.planners[&m.planner];
+            let Some(spec) = is_paper(&m.planner) else {
+                continue;
+            };
             let p_desc = match &spec.schedule {
                 Some(sc) => format!(
                     "{} → {} over {} nodes",

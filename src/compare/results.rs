@@ -71,7 +71,7 @@ pub struct GapSummary {
     pub best_zero_optimum: usize,
     /// The own-horizon reference solver: `qp` (a global optimum, a lower bound) or `scp`
     /// (the better of two local optima: from a naive start and from the path).
-    pub reference: String,
+    pub reference: super::ReferenceKind,
     /// SCP only: trials where both warm starts solved and reached the same optimum (within
     /// 1e-6 relative), where the path's was lower, and where the naive one was lower.
     pub scp_same_optimum: usize,

@@ -2,8 +2,8 @@
 //! with the references at its horizon — the data behind the figures and the recording.
 
 use nalgebra::SVector;
-use ocp::{Problem, System};
-use planners::{Observer, PlanResult, PlannerConfig};
+use ocp::Problem;
+use planners::{Observer, PlanResult};
 use reference::{PmpSolution, QpOptions, Terminal};
 
 use super::local_ref::{self, DiscreteRef, ReferenceKind};
@@ -11,6 +11,7 @@ use super::local_ref::{self, DiscreteRef, ReferenceKind};
 use super::pmp::PontryaginReference;
 use super::results::{ReferenceValue, ShowcasePath, ShowcaseRun};
 use crate::experiment::{TrialSetup, run_trial_observed};
+use crate::roster::RosterEntry;
 
 /// One planner's showcase run.
 pub struct PlannerRun<const NX: usize, const NU: usize> {
@@ -141,24 +142,27 @@ pub fn references<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
 }
 
 /// Re-run `setup` for each planner with `make_observer(planner)` attached.
-pub fn run_planners<const NX: usize, const NU: usize, S, O>(
-    problem: &Problem<NX, NU, S>,
-    planners: &[(String, PlannerConfig)],
+pub fn run_planners<const NX: usize, const NU: usize, O>(
+    planners: &[&RosterEntry<NX, NU>],
     setup: &TrialSetup<NX>,
-    mut make_observer: impl FnMut(&str) -> O,
+    mut make_observer: impl FnMut(&RosterEntry<NX, NU>) -> O,
     mut finish_observer: impl FnMut(O) -> anyhow::Result<()>,
 ) -> anyhow::Result<Vec<PlannerRun<NX, NU>>>
 where
-    S: System<NX, NU>,
     O: Observer<NX, NU>,
 {
     let mut runs = Vec::new();
-    for (name, config) in planners {
-        let mut observer = make_observer(name);
-        let (result, _) = run_trial_observed(problem, config, setup, &mut observer)?;
+    for planner in planners {
+        let mut observer = make_observer(planner);
+        let (result, _) = run_trial_observed(
+            planner.planner.as_ref(),
+            &planner.entry.termination,
+            setup,
+            &mut observer,
+        );
         finish_observer(observer)?;
         runs.push(PlannerRun {
-            name: name.clone(),
+            name: planner.name.clone(),
             result,
         });
     }

@@ -16,11 +16,13 @@
 //!    is dropped;
 //! 5. add it; 6. the goal connection, if set.
 //!
-//! At each improvement nodes that can no longer beat the best path leave the search. That
-//! is done lazily: a selected node that cannot is taken out and the query repeated, so the
-//! tree is the one an eager sweep of every node would grow, at the cost of the nodes
-//! actually met (the sweep over every node at each improvement made AO-RRT the slow planner).
-//! The nodes still waiting to be taken out are counted as pruned at the end.
+//! At each improvement the nodes that can no longer beat the best path leave the index.
+//!
+//! Speed: almost all of AO-RRT's time is its nearest-neighbour queries, many of them from
+//! samples (x, c) far from every node (few nodes are cheap where the state is far from the
+//! start). The k-d index prunes them by bounding boxes and stays balanced
+//! ([`crate::kd`]); with the heuristic, re-ranking rebuilds the index in one bulk build, and
+//! only when the best path's N or cost has moved by more than [`RERANK_CHANGE`].
 
 use nalgebra::SVector;
 use ocp::{Problem, Propagator, System};
@@ -37,6 +39,10 @@ use crate::result::{PlanResult, Solution};
 use crate::search::{Core, NodeStatus, SearchState, dispatch_dim};
 use crate::settings::{PlannerAlgorithm, PlannerSettings, RankingHeuristic};
 use crate::tree::Tree;
+
+/// The incumbent-horizon ranking is renewed when the best path's N or cost has changed by
+/// more than this fraction since the last renewal.
+pub const RERANK_CHANGE: f64 = 0.1;
 
 /// AO-RRT for one problem and settings, validated up front.
 ///
@@ -125,7 +131,6 @@ struct AoSearch<const NX: usize, const NU: usize, const D: usize> {
     /// Before the first solution without `c_max`: the index on (x, t) alone.
     pre: MetricIndex<D>,
     ranking: Ranking<NX>,
-    best_cost: f64,
 }
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize>
@@ -198,22 +203,6 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize>
         n.cost + self.core.bound_at(&n.x, n.depth) >= best_cost
     }
 
-    /// The nearest indexed node to `q` that can still beat the best path; the ones met on
-    /// the way that cannot leave the index (lazy branch and bound).
-    fn select(&self, search: &mut AoSearch<NX, NU, D>, q: &[f64; D]) -> Option<usize> {
-        loop {
-            let (i, _) = search.state.index.nearest(q)?;
-            let i = i as usize;
-            if !self.beaten(&search.state.tree, i, search.best_cost) {
-                return Some(i);
-            }
-            let n = *search.state.tree.node(i);
-            let p = self.node_point(&search.ranking, &n.x, f64::from(n.depth), n.cost, true);
-            search.state.deactivate(i, &p);
-            search.state.counters.pruned += 1;
-        }
-    }
-
     /// Rebuild the index with every active node at its current point.
     fn reindex(&self, search: &mut AoSearch<NX, NU, D>) {
         let state = &mut search.state;
@@ -258,7 +247,6 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planne
             state,
             pre,
             ranking,
-            best_cost: f64::INFINITY,
         }
     }
 
@@ -294,7 +282,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planne
         let selected = if pre_phase {
             search.pre.nearest(&q).map(|n| n.0 as usize)
         } else {
-            self.select(search, &q)
+            search.state.index.nearest(&q).map(|n| n.0 as usize)
         };
         let Some(near) = selected else {
             return Step::Exhausted;
@@ -349,34 +337,40 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planne
     }
 
     fn improved(&self, search: &mut Self::Search, node: usize, best_cost: f64) {
-        search.best_cost = best_cost;
         if self.incumbent_rank() {
-            // The ranking now aims at the new best path's horizon (the table grows here,
-            // with the new best path's allocations), and every indexed point moves with it.
+            // The ranking aims at the best path's horizon N and cost. Every indexed point
+            // moves with it, so it is renewed (one bulk build) only when N has moved by
+            // more than RERANK_CHANGE of itself or the cost has fallen by more than that
+            // fraction since the last renewal: between renewals nodes are ranked towards a
+            // slightly stale N and cost (the table grows here, with the new best path's
+            // allocations).
             let n = search.state.tree.node(node).depth;
             let r = &mut search.ranking;
-            r.n_best = n;
-            r.c_best = best_cost;
-            if r.table.len() <= n as usize {
-                let upto = n.max(2 * r.table.len() as u32);
-                r.table = to_go_table(&self.core.problem, upto);
+            let moved = f64::from(n.abs_diff(r.n_best)) > RERANK_CHANGE * f64::from(r.n_best);
+            if r.n_best == u32::MAX || moved || best_cost < (1.0 - RERANK_CHANGE) * r.c_best {
+                r.n_best = n;
+                r.c_best = best_cost;
+                if r.table.len() <= n as usize {
+                    let upto = n.max(2 * r.table.len() as u32);
+                    r.table = to_go_table(&self.core.problem, upto);
+                }
+                self.reindex(search);
             }
-            self.reindex(search);
         }
         search.pre.clear();
-    }
-
-    fn finish(&self, mut search: Self::Search, best: Option<Solution<NX, NU>>) -> Outcome<NX, NU> {
-        // The nodes that could not beat the best path but were never met: pruned too.
+        // Branch and bound: what cannot beat the new best leaves the index.
         let state = &mut search.state;
         for i in 0..state.tree.len() {
-            if state.status[i] == NodeStatus::Active
-                && self.beaten(&state.tree, i, search.best_cost)
-            {
-                state.status[i] = NodeStatus::Inactive;
+            if state.status[i] == NodeStatus::Active && self.beaten(&state.tree, i, best_cost) {
+                let n = *state.tree.node(i);
+                let p = self.node_point(&search.ranking, &n.x, f64::from(n.depth), n.cost, true);
+                state.deactivate(i, &p);
                 state.counters.pruned += 1;
             }
         }
+    }
+
+    fn finish(&self, search: Self::Search, best: Option<Solution<NX, NU>>) -> Outcome<NX, NU> {
         search.state.into_outcome(best)
     }
 }

@@ -1,0 +1,443 @@
+//! The stages of one comparison, in order: trials, references and gaps, anytime curves,
+//! checks, the showcase (figures and recording), the files.
+
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use ocp::spec::{ExperimentSpec, StartsSpec};
+use ocp::{Problem, ProblemDefinition, System};
+use planners::Registry;
+
+use super::pmp::PontryaginReference;
+use super::report::{self, CompareSummary, Versions};
+use super::results::{ExperimentResult, ShowcaseRun, StageTime, TrialRow};
+use super::{AnytimeFigures, anytime, checks, figures, gaps, local_ref, planner_result};
+use super::{CompareOptions, recording, showcase, showcase_markdown};
+use crate::experiment::{
+    TrialRecord, TrialSetup, experiment_planners, record_polished, run_planner_trials,
+    trial_setups,
+};
+use crate::output::write_atomic;
+use crate::progress::Progress;
+use crate::roster::Roster;
+
+/// Wall time per stage.
+struct Stages(Vec<StageTime>, Instant);
+
+impl Stages {
+    fn lap(&mut self, stage: &str) {
+        let now = Instant::now();
+        self.0.push(StageTime {
+            stage: stage.into(),
+            seconds: (now - self.1).as_secs_f64(),
+        });
+        self.1 = now;
+    }
+}
+
+/// What every stage reads.
+struct Ctx<'a, const NX: usize, const NU: usize, S: System<NX, NU>> {
+    def: &'a ProblemDefinition,
+    problem: &'a Problem<NX, NU, S>,
+    roster: Roster<NX, NU>,
+    options: &'a CompareOptions,
+    axes: viz::Axes,
+}
+
+/// One experiment's trials.
+struct ExperimentRun<'a, const NX: usize> {
+    name: String,
+    spec: &'a ExperimentSpec,
+    trials: u32,
+    setups: Vec<TrialSetup<NX>>,
+    records: Vec<TrialRecord>,
+}
+
+/// The figures and recording of the showcase trial.
+struct Showcase {
+    svgs: Vec<(String, String)>,
+    description: Option<ShowcaseRun>,
+    recording: Option<viz::ComparisonRecording>,
+}
+
+/// Run the whole comparison on the typed problem.
+pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
+    def: &ProblemDefinition,
+    problem: &Problem<NX, NU, S>,
+    registry: &Registry,
+    options: &CompareOptions,
+) -> Result<CompareSummary> {
+    let started = Instant::now();
+    let mut stages = Stages(Vec::new(), started);
+    let angles = problem.system.angle_coordinates();
+    let ctx = Ctx {
+        def,
+        problem,
+        roster: Roster::build(def, problem, registry)?,
+        options,
+        axes: viz::Axes::new(def.plane[0], def.plane[1])
+            .with_wrap([angles[def.plane[0]], angles[def.plane[1]]]),
+    };
+    let runs = run_trials(&ctx)?;
+    stages.lap("planner trials");
+    let (experiments, rows) = evaluate(&ctx, &runs)?;
+    stages.lap("references and gaps");
+    let anytime_figures = anytime_figures(def, &experiments, &rows);
+    let checks = checks::evaluate(&def.spec.checks, |e, p| {
+        experiments
+            .iter()
+            .find(|x| x.name == e)
+            .and_then(|x| x.planners.iter().find(|r| r.summary.planner == p))
+    });
+    let mut show = showcase(&ctx, &runs)?;
+    show.svgs
+        .extend(summary_figures(&ctx, &experiments, &rows, &anytime_figures)?);
+    if let Some(rec) = &show.recording {
+        for f in &anytime_figures {
+            recording::log_anytime(rec.stream(), f)?;
+        }
+    }
+    stages.lap("showcase, figures and recording");
+    let mut files: Vec<String> = ["report.md", "trials.csv", "anytime.csv", "summary.json"]
+        .map(String::from)
+        .to_vec();
+    files.extend(show.svgs.iter().map(|(n, _)| n.clone()));
+    if show.recording.is_some() {
+        files.push(rrd_name(def));
+    }
+    write_data_files(&ctx, show.svgs, show.recording, &rows)?;
+    stages.lap("writing files");
+    stages.0.push(StageTime {
+        stage: "total".into(),
+        seconds: started.elapsed().as_secs_f64(),
+    });
+    let summary = CompareSummary {
+        problem: def.name.clone(),
+        file: def.file.display().to_string(),
+        spec: def.spec.clone(),
+        versions: Versions::current(),
+        experiments,
+        showcase: show.description,
+        checks,
+        timings: stages.0,
+        files,
+    };
+    let out = &options.out_dir;
+    write_atomic(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    write_atomic(
+        &out.join("report.md"),
+        report::report_markdown(&summary, &options.command).as_bytes(),
+    )?;
+    Ok(summary)
+}
+
+fn rrd_name(def: &ProblemDefinition) -> String {
+    format!("{}.rrd", def.name)
+}
+
+/// 1. Trials of every planner in every experiment.
+fn run_trials<'a, const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
+    ctx: &Ctx<'a, NX, NU, S>,
+) -> Result<Vec<ExperimentRun<'a, NX>>> {
+    let mut runs = Vec::new();
+    for (exp_name, exp) in &ctx.def.spec.experiments {
+        let trials = ctx.options.trials.unwrap_or(exp.trials);
+        let setups = trial_setups(ctx.problem, exp, u64::from(trials));
+        let mut records = Vec::new();
+        for name in experiment_planners(ctx.def, exp) {
+            let planner = ctx.roster.get(&name)?;
+            let progress = Progress::new(
+                &format!("{exp_name}/{name}"),
+                setups.len() as u64,
+                !ctx.options.progress,
+            );
+            records.extend(run_planner_trials(planner, &setups, &progress, |s, r, t| {
+                record_polished(ctx.problem, exp_name, &name, planner.entry.polish, s, r, t)
+            }));
+            progress.finish();
+        }
+        runs.push(ExperimentRun {
+            name: exp_name.clone(),
+            spec: exp,
+            trials,
+            setups,
+            records,
+        });
+    }
+    Ok(runs)
+}
+
+/// 2. Gaps to the reference at each trial's own horizon and at the best horizon, and each
+/// experiment's result.
+fn evaluate<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
+    ctx: &Ctx<'_, NX, NU, S>,
+    runs: &[ExperimentRun<'_, NX>],
+) -> Result<(Vec<ExperimentResult>, Vec<TrialRow>)> {
+    let (def, problem) = (ctx.def, ctx.problem);
+    let mut rows: Vec<TrialRow> = Vec::new();
+    let mut experiments = Vec::new();
+    for run in runs {
+        let exp = run.spec;
+        let exp_rows = gaps::with_gaps(problem, run.records.clone())
+            .with_context(|| format!("references for experiment `{}`", run.name))?;
+        let mut iterations: Vec<u64> = exp.checkpoints.clone();
+        iterations.extend(
+            def.spec
+                .checks
+                .iter()
+                .filter(|c| c.experiment == run.name)
+                .filter_map(|c| c.at_iteration),
+        );
+        iterations.sort_unstable();
+        iterations.dedup();
+        let names = experiment_planners(def, exp);
+        let reference = local_ref::ReferenceKind::of(problem);
+        let planners = names
+            .iter()
+            .map(|name| planner_result(&run.name, name, &exp_rows, &iterations, reference))
+            .collect();
+        // The fixed horizons of its planners, compared with the references at that T.
+        let mut horizons: Vec<usize> = names
+            .iter()
+            .filter_map(|n| ctx.roster.get(n).ok())
+            .filter_map(|p| p.planner.horizon_steps())
+            .map(|n| n as usize)
+            .collect();
+        horizons.sort_unstable();
+        horizons.dedup();
+        let mut fixed_horizon_references = Vec::new();
+        if exp.starts == StartsSpec::X0 {
+            for n in horizons {
+                fixed_horizon_references.extend(showcase::fixed_horizon_references(problem, n)?);
+            }
+        }
+        experiments.push(ExperimentResult {
+            fixed_horizon_references,
+            name: run.name.clone(),
+            description: exp.description.clone(),
+            starts: match exp.starts {
+                StartsSpec::X0 => "x0".into(),
+                StartsSpec::Uniform => "uniform".into(),
+            },
+            trials: run.trials,
+            seed: exp.seed,
+            paper: exp.paper.clone(),
+            planners,
+        });
+        rows.extend(exp_rows);
+    }
+    Ok((experiments, rows))
+}
+
+/// 2b. Anytime curves of the experiments that have checkpoints.
+fn anytime_figures(
+    def: &ProblemDefinition,
+    experiments: &[ExperimentResult],
+    rows: &[TrialRow],
+) -> Vec<AnytimeFigures> {
+    experiments
+        .iter()
+        .filter(|e| !def.spec.experiments[&e.name].checkpoints.is_empty())
+        .map(|e| {
+            let planners: Vec<(String, Vec<&TrialRow>)> = e
+                .planners
+                .iter()
+                .map(|p| {
+                    let name = p.summary.planner.clone();
+                    let mine = rows
+                        .iter()
+                        .filter(|r| r.record.experiment == e.name && r.record.planner == name)
+                        .collect();
+                    (name, mine)
+                })
+                .collect();
+            AnytimeFigures {
+                experiment: e.name.clone(),
+                cost: anytime::iteration_curves(&planners, false),
+                ratio: anytime::iteration_curves(&planners, true),
+                cost_time: anytime::time_curves(&planners),
+            }
+        })
+        .collect()
+}
+
+/// The showcase trial: the experiment marked `showcase`, else the first from x0, else the
+/// first; its first planner's first successful trial.
+fn showcase_trial<'r, const NX: usize>(
+    def: &ProblemDefinition,
+    runs: &'r [ExperimentRun<'_, NX>],
+) -> Option<(&'r str, Vec<String>, TrialSetup<NX>)> {
+    let run = runs
+        .iter()
+        .find(|r| r.spec.showcase)
+        .or_else(|| runs.iter().find(|r| r.spec.starts == StartsSpec::X0))
+        .or(runs.first())?;
+    let planners = experiment_planners(def, run.spec);
+    let first = planners.first()?;
+    let k = run
+        .records
+        .iter()
+        .find(|r| &r.planner == first && r.success)
+        .map(|r| r.trial)?;
+    Some((&run.name, planners, run.setups[k as usize]))
+}
+
+/// 4. The showcase run: every planner of its experiment re-run with the recorder attached,
+/// the references at its horizon, the phase and controls figures.
+fn showcase<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
+    ctx: &Ctx<'_, NX, NU, S>,
+    runs: &[ExperimentRun<'_, NX>],
+) -> Result<Showcase> {
+    let mut show = Showcase {
+        svgs: Vec::new(),
+        description: None,
+        recording: None,
+    };
+    let Some((exp_name, planner_names, setup)) = showcase_trial(ctx.def, runs) else {
+        return Ok(show);
+    };
+    let (def, problem, axes) = (ctx.def, ctx.problem, ctx.axes);
+    let planners = planner_names
+        .iter()
+        .map(|n| ctx.roster.get(n))
+        .collect::<Result<Vec<_>>>()?;
+    let p = problem.with_start(setup.start);
+    let rec = if ctx.options.rrd {
+        Some(viz::ComparisonRecording::create(
+            &format!("rrt-control/{}", def.name),
+            ctx.options.out_dir.join(rrd_name(def)),
+        )?)
+    } else {
+        None
+    };
+    let runs = showcase::run_planners(
+        &planners,
+        &setup,
+        |planner| {
+            recording::MaybeRecorder(rec.as_ref().map(|r| {
+                let max_iter = planner.entry.termination.max_iter;
+                recording::recorder(r.stream(), &p, &planner.name, max_iter, axes)
+            }))
+        },
+        |observer| {
+            if let Some(r) = observer.0 {
+                r.finish()?;
+            }
+            Ok(())
+        },
+    )?;
+    let best = runs
+        .first()
+        .and_then(|r| r.result.best.as_ref())
+        .context("the showcase trial has no path")?;
+    let refs = showcase::references(problem, setup.start, best.steps, &best.controls)?;
+    let desc = showcase::describe(exp_name, &setup, &runs, &refs);
+    if let Some(rec) = &rec {
+        recording::log_static(
+            rec.stream(),
+            &p,
+            &refs,
+            &showcase_markdown(def, &desc),
+            axes,
+        )?;
+    }
+    show.svgs.push((
+        "phase.svg".into(),
+        figures::phase_svg(&p, axes, &runs[0], &refs)?,
+    ));
+    show.svgs.push((
+        "controls.svg".into(),
+        figures::controls_svg(&p, &runs, &refs)?,
+    ));
+    show.description = Some(desc);
+    show.recording = rec;
+    Ok(show)
+}
+
+/// The ratio and anytime figures.
+fn summary_figures<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
+    ctx: &Ctx<'_, NX, NU, S>,
+    experiments: &[ExperimentResult],
+    rows: &[TrialRow],
+    anytime_figures: &[AnytimeFigures],
+) -> Result<Vec<(String, String)>> {
+    let planner_names = ctx.roster.names();
+    let groups: Vec<(String, String)> = experiments
+        .iter()
+        .flat_map(|e| {
+            e.planners
+                .iter()
+                .map(|p| (e.name.clone(), p.summary.planner.clone()))
+        })
+        .collect();
+    let mut svgs = vec![(
+        "ratios_own.svg".to_string(),
+        figures::ratios_svg(rows, &groups, &planner_names, false)?,
+    )];
+    // A best horizon exists only for linear systems (closed form of J*(N)).
+    if local_ref::ReferenceKind::of(ctx.problem).is_lower_bound() {
+        svgs.push((
+            "ratios_best.svg".into(),
+            figures::ratios_svg(rows, &groups, &planner_names, true)?,
+        ));
+    }
+    for f in anytime_figures {
+        let e = &f.experiment;
+        let figure = |title: &str, x: &str, y: &str, curves, line| {
+            figures::anytime_svg(&planner_names, title, x, y, curves, line, true)
+        };
+        svgs.push((
+            format!("anytime_{e}.svg"),
+            figure(
+                &format!("{e}: best cost against iterations (median, 95% band over trials)"),
+                "iterations",
+                "best cost J",
+                &f.cost,
+                None,
+            )?,
+        ));
+        svgs.push((
+            format!("anytime_ratio_{e}.svg"),
+            figure(
+                &format!("{e}: J / J*_QP(N) at the path's own N (median, 95% band)"),
+                "iterations",
+                "ratio to the optimum at the path's N",
+                &f.ratio,
+                Some(("optimum (ratio 1)".into(), 1.0)),
+            )?,
+        ));
+        svgs.push((
+            format!("anytime_time_{e}.svg"),
+            figure(
+                &format!("{e}: best cost against wall time (median, 95% band)"),
+                "wall time (s)",
+                "best cost J",
+                &f.cost_time,
+                None,
+            )?,
+        ));
+    }
+    Ok(svgs)
+}
+
+/// 5. The figures, the recording and the CSVs, each file whole.
+fn write_data_files<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    ctx: &Ctx<'_, NX, NU, S>,
+    svgs: Vec<(String, String)>,
+    recording: Option<viz::ComparisonRecording>,
+    rows: &[TrialRow],
+) -> Result<()> {
+    let out = &ctx.options.out_dir;
+    for (name, svg) in &svgs {
+        write_atomic(&out.join(name), svg.as_bytes())?;
+    }
+    if let Some(rec) = recording {
+        rec.finish()?;
+    }
+    write_atomic(&out.join("trials.csv"), &report::trials_csv(rows)?)?;
+    write_atomic(&out.join("anytime.csv"), &report::anytime_csv(rows)?)?;
+    Ok(())
+}
