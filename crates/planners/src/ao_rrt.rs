@@ -22,7 +22,7 @@
 //! samples (x, c) far from every node (few nodes are cheap where the state is far from the
 //! start). The k-d index prunes them by bounding boxes and stays balanced
 //! ([`crate::kd`]); with the heuristic, re-ranking rebuilds the index in one bulk build, and
-//! only when the best path's N or cost has moved by more than [`RERANK_CHANGE`].
+//! only when the best path's N or cost has moved by more than `ao_rrt.rerank_tolerance`.
 
 use nalgebra::SVector;
 use ocp::{Problem, Propagator, System};
@@ -39,10 +39,6 @@ use crate::result::{PlanResult, Solution};
 use crate::search::{Core, NodeStatus, SearchState, dispatch_dim};
 use crate::settings::{PlannerAlgorithm, PlannerSettings, RankingHeuristic};
 use crate::tree::Tree;
-
-/// The incumbent-horizon ranking is renewed when the best path's N or cost has changed by
-/// more than this fraction since the last renewal.
-pub const RERANK_CHANGE: f64 = 0.1;
 
 /// AO-RRT for one problem and settings, validated up front.
 ///
@@ -339,15 +335,15 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planne
     fn improved(&self, search: &mut Self::Search, node: usize, best_cost: f64) {
         if self.incumbent_rank() {
             // The ranking aims at the best path's horizon N and cost. Every indexed point
-            // moves with it, so it is renewed (one bulk build) only when N has moved by
-            // more than RERANK_CHANGE of itself or the cost has fallen by more than that
-            // fraction since the last renewal: between renewals nodes are ranked towards a
-            // slightly stale N and cost (the table grows here, with the new best path's
-            // allocations).
+            // moves with it, so it is renewed (one bulk build) only when N or the cost has
+            // moved by more than `rerank_tolerance` since the last renewal: between
+            // renewals nodes are ranked towards a slightly stale N and cost (the table grows
+            // here, with the new best path's allocations).
+            let tol = self.core.settings.ao_rrt_params().rerank_tolerance;
             let n = search.state.tree.node(node).depth;
             let r = &mut search.ranking;
-            let moved = f64::from(n.abs_diff(r.n_best)) > RERANK_CHANGE * f64::from(r.n_best);
-            if r.n_best == u32::MAX || moved || best_cost < (1.0 - RERANK_CHANGE) * r.c_best {
+            let moved = f64::from(n.abs_diff(r.n_best)) > tol * f64::from(r.n_best);
+            if r.n_best == u32::MAX || moved || best_cost < (1.0 - tol) * r.c_best {
                 r.n_best = n;
                 r.c_best = best_cost;
                 if r.table.len() <= n as usize {

@@ -95,9 +95,22 @@ pub struct AoRrtParams {
     /// the paper's behaviour (nearest node on x alone until a first solution).
     #[serde(default)]
     pub c_max: Option<f64>,
+    /// With `heuristic = "incumbent-horizon"`: the ranking (and so the index) is renewed
+    /// when the best path's N or cost has changed by more than this fraction since the last
+    /// renewal; 0 renews it at every improvement. Default
+    /// [`AoRrtParams::DEFAULT_RERANK_TOLERANCE`].
+    #[serde(default = "AoRrtParams::default_rerank_tolerance")]
+    pub rerank_tolerance: f64,
 }
 
 impl AoRrtParams {
+    /// Default `rerank_tolerance`.
+    pub const DEFAULT_RERANK_TOLERANCE: f64 = 0.05;
+
+    fn default_rerank_tolerance() -> f64 {
+        Self::DEFAULT_RERANK_TOLERANCE
+    }
+
     /// Default `cost_weight` (tuned on the oscillator, crates/reference/examples/anytime_gap.rs:
     /// costs of order 1 against a state box of width 4; larger weights find longer, cheaper
     /// paths).
@@ -113,6 +126,7 @@ impl Default for AoRrtParams {
         Self {
             cost_weight: Self::DEFAULT_COST_WEIGHT,
             c_max: None,
+            rerank_tolerance: Self::DEFAULT_RERANK_TOLERANCE,
         }
     }
 }
@@ -336,6 +350,12 @@ impl PlannerSettings {
         {
             return invalid("ao_rrt.c_max", format!("must be finite and > 0 (got {c})"));
         }
+        if !(0.0..1.0).contains(&ao.rerank_tolerance) {
+            return invalid(
+                "ao_rrt.rerank_tolerance",
+                format!("must be in [0, 1) (got {})", ao.rerank_tolerance),
+            );
+        }
         if !(1..=MAX_SST_STEPS).contains(&sst.max_steps) {
             return invalid(
                 "sst.max_steps",
@@ -523,8 +543,8 @@ mod tests {
         assert_eq!(field(sst(|p| p.max_steps = 0), Sst), "sst.max_steps");
         let ao = PlannerSettings {
             ao_rrt: Some(AoRrtParams {
-                cost_weight: 3.0,
                 c_max: Some(0.0),
+                ..AoRrtParams::default()
             }),
             ..ok
         };

@@ -5,9 +5,11 @@
 //! the iterations between two events (including rejected ones) are charged to the later event.
 //!
 //! The executor tells the planner about a new best path (`Planner::improved`: prune, re-rank)
-//! after the `SolutionImproved` event, so what that costs lands before the next node event.
-//! The probe keeps the node event after each improvement apart: it may allocate only for the
-//! incumbent-horizon ranking, whose bound table grows (by doubling) with the best path's N.
+//! after the `SolutionImproved` event, so what that costs lands on the next node event. Such
+//! an event is held to the same rule as the others (pruning may trigger an amortised index
+//! rebuild, a growth event like any other) except for the incumbent-horizon ranking, whose
+//! bound table grows with the best path's N (by doubling, so O(log N) times in a run) and
+//! costs more than two allocations each time (`ZeroOrderHold::new`).
 
 mod common;
 
@@ -48,15 +50,17 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// Allocations charged to node-added events (tree growth and the loop), to the first node
-/// event after an improvement (the planner's `improved` and that iteration) and to solution
-/// improvements (building the new best path), recorded without allocating.
+/// Allocations charged to node-added events (tree growth and the loop; for the first node
+/// event after an improvement also the planner's `improved`) and to solution improvements
+/// (building the new best path), recorded without allocating.
 struct AllocationProbe {
     last: u64,
     node_events: usize,
+    /// (iteration, allocations) of the node events that allocated, but the first.
     allocating_node_events: Vec<(usize, u64)>,
-    after_improvement: bool,
+    /// The same for the first node event after each improvement (a subset of the above).
     allocating_after_improvement: Vec<(usize, u64)>,
+    after_improvement: bool,
     improvements: usize,
 }
 
@@ -66,8 +70,8 @@ impl AllocationProbe {
             last: 0,
             node_events: 0,
             allocating_node_events: Vec::with_capacity(10_000),
-            after_improvement: false,
             allocating_after_improvement: Vec::with_capacity(10_000),
+            after_improvement: false,
             improvements: 0,
         }
     }
@@ -80,14 +84,13 @@ impl Observer<2, 1> for AllocationProbe {
         match event {
             PlannerEvent::NodeAdded { iteration, .. } => {
                 self.node_events += 1;
-                if self.after_improvement {
-                    self.after_improvement = false;
-                    if delta > 0 {
+                if delta > 0 && self.node_events > 1 {
+                    self.allocating_node_events.push((*iteration, delta));
+                    if self.after_improvement {
                         self.allocating_after_improvement.push((*iteration, delta));
                     }
-                } else if delta > 0 && self.node_events > 1 {
-                    self.allocating_node_events.push((*iteration, delta));
                 }
+                self.after_improvement = false;
             }
             PlannerEvent::SolutionImproved { .. } => {
                 self.improvements += 1;
@@ -133,7 +136,6 @@ fn the_loop_allocates_nothing_per_iteration() {
             vec![],
             "(iteration, allocations) of iterations that allocated"
         );
-        assert_eq!(probe.allocating_after_improvement, vec![]);
         // Setup (tree, index) plus at most 4 vectors per improvement (path, states, costs,
         // controls): independent of the iteration count.
         assert!(
@@ -157,7 +159,6 @@ fn the_loop_allocates_nothing_per_iteration() {
             probe.allocating_node_events.len()
         );
         assert!(probe.allocating_node_events.iter().all(|&(_, n)| n == 1));
-        assert_eq!(probe.allocating_after_improvement, vec![]);
     }
 }
 
@@ -245,28 +246,31 @@ fn the_new_planners_allocate_nothing_per_iteration() {
             probe.allocating_after_improvement
         );
         assert!(probe.node_events > 100, "{} node events", probe.node_events);
+        // The incumbent-horizon ranking's bound table grows after some improvements; those
+        // events are bounded apart (the table doubles: at most log2(N) + 1 times for a best
+        // path of N <= nodes steps). Every other allocating event is a growth event.
+        let ih = settings.heuristic == RankingHeuristic::IncumbentHorizon;
+        let is_table =
+            |e: &(usize, u64)| ih && e.1 > 2 && probe.allocating_after_improvement.contains(e);
+        let (tables, growth): (Vec<_>, Vec<_>) = probe
+            .allocating_node_events
+            .iter()
+            .partition(|e| is_table(e));
+        let max_tables = (probe.node_events as f64).log2().ceil() as usize + 1;
+        assert!(
+            tables.len() <= max_tables,
+            "{algorithm:?} {settings:?}: {} table growths: {tables:?}",
+            tables.len()
+        );
         let max_growth = (2.0 * (probe.node_events as f64).log2()).ceil() as usize;
         assert!(
-            probe.allocating_node_events.len() <= max_growth,
+            growth.len() <= max_growth,
             "{algorithm:?} {settings:?}: {} allocating node events",
-            probe.allocating_node_events.len()
+            growth.len()
         );
-        assert!(probe.allocating_node_events.iter().all(|&(_, n)| n <= 2));
-        // Pruning at an improvement allocates nothing; re-ranking only when the bound table
-        // grows: it doubles, so at most log2(N) + 1 times for a best path of N <= nodes steps.
-        if settings.heuristic == RankingHeuristic::IncumbentHorizon {
-            let max_tables = (probe.node_events as f64).log2().ceil() as usize + 1;
-            assert!(
-                probe.allocating_after_improvement.len() <= max_tables,
-                "{settings:?}: {:?}",
-                probe.allocating_after_improvement
-            );
-        } else {
-            assert_eq!(
-                probe.allocating_after_improvement,
-                vec![],
-                "{algorithm:?} {settings:?}: the node events after improvements allocated"
-            );
-        }
+        assert!(
+            growth.iter().all(|&(_, n)| n <= 2),
+            "{algorithm:?} {settings:?}: (iteration, allocations) {growth:?}"
+        );
     }
 }
