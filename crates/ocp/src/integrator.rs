@@ -25,8 +25,16 @@ use crate::cost::RunningCost;
 use crate::system::System;
 
 /// Which integrator to use, as written in a problem file's `[integrator]` table.
+///
+/// It is read through [`IntegratorTable`], so an unknown key is refused whatever `kind` is
+/// (serde ignores the other keys of a unit variant of an internally tagged enum).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+#[serde(
+    tag = "kind",
+    rename_all = "lowercase",
+    deny_unknown_fields,
+    from = "IntegratorTable"
+)]
 pub enum IntegratorKind {
     /// Adaptive Dormand–Prince 5(4) from ode_solvers.
     Dopri5 {
@@ -45,6 +53,34 @@ pub enum IntegratorKind {
     },
     /// Closed-form zero-order hold; linear systems only.
     Exact,
+}
+
+/// The `[integrator]` table as written: [`IntegratorKind`] with `exact` as a table with no
+/// keys, so that every kind denies unknown keys.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+enum IntegratorTable {
+    Dopri5 {
+        #[serde(default = "default_rtol")]
+        rtol: f64,
+        #[serde(default = "default_atol")]
+        atol: f64,
+    },
+    Rk4 {
+        #[serde(default = "default_rk4_steps")]
+        steps: u32,
+    },
+    Exact {},
+}
+
+impl From<IntegratorTable> for IntegratorKind {
+    fn from(t: IntegratorTable) -> Self {
+        match t {
+            IntegratorTable::Dopri5 { rtol, atol } => Self::Dopri5 { rtol, atol },
+            IntegratorTable::Rk4 { steps } => Self::Rk4 { steps },
+            IntegratorTable::Exact {} => Self::Exact,
+        }
+    }
 }
 
 fn default_rtol() -> f64 {

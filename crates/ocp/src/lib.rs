@@ -17,6 +17,7 @@ pub mod bounds;
 pub mod cost;
 pub mod error;
 pub mod integrator;
+pub mod limits;
 pub mod problem;
 pub mod spec;
 pub mod system;

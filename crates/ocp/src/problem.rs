@@ -144,23 +144,50 @@ pub struct ProblemDefinition {
 
 /// Read, parse and validate a problem file.
 pub fn load_problem(path: &Path) -> Result<ProblemDefinition, SpecError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SpecError {
+    let io_err = |reason: String| SpecError {
         file: path.to_path_buf(),
         key: String::new(),
-        reason: format!("cannot read the file: {e}"),
+        reason,
         kind: SpecErrorKind::Io,
-    })?;
+    };
+    let len = std::fs::metadata(path)
+        .map_err(|e| io_err(format!("cannot read the file: {e}")))?
+        .len();
+    if len > crate::limits::MAX_FILE_BYTES {
+        return Err(io_err(format!(
+            "the file has {len} bytes, beyond the limit of {} (MAX_FILE_BYTES, see ocp::limits)",
+            crate::limits::MAX_FILE_BYTES
+        )));
+    }
+    let text =
+        std::fs::read_to_string(path).map_err(|e| io_err(format!("cannot read the file: {e}")))?;
     parse_problem(path, &text)
 }
 
 /// Parse and validate problem-file text; `path` names the file in errors.
 pub fn parse_problem(path: &Path, text: &str) -> Result<ProblemDefinition, SpecError> {
     let spec = parse_spec(path, text)?;
-    let name = spec.name.clone().unwrap_or_else(|| {
-        path.file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "problem".into())
-    });
+    let name = match &spec.name {
+        Some(name) => check_name(name).map_err(|why| {
+            SpecError::invalid(path, "name", format!("`{}` {why}", name.escape_debug()))
+        })?,
+        None => {
+            let stem = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "problem".into());
+            check_name(&stem).map_err(|why| {
+                SpecError::invalid(
+                    path,
+                    "name",
+                    format!(
+                        "is not set, and the file stem `{}` {why}; set `name = \"...\"`",
+                        stem.escape_debug()
+                    ),
+                )
+            })?
+        }
+    };
     let (problem, plane) = crate::validate::validate(path, &spec)?;
     Ok(ProblemDefinition {
         file: path.to_path_buf(),
@@ -171,6 +198,31 @@ pub fn parse_problem(path: &Path, text: &str) -> Result<ProblemDefinition, SpecE
     })
 }
 
+/// A problem name names the report folder and the recording file: it must be a plain file
+/// name of ASCII letters, digits, `-` and `_` (no path separator, no `..`).
+fn check_name(name: &str) -> Result<String, String> {
+    let max = crate::limits::MAX_NAME_LEN;
+    if name.is_empty() {
+        return Err("is empty".into());
+    }
+    if name.len() > max {
+        return Err(format!(
+            "is longer than {max} characters (MAX_NAME_LEN, see ocp::limits)"
+        ));
+    }
+    if let Some(c) = name
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || *c == '-' || *c == '_'))
+    {
+        return Err(format!(
+            "is not a plain file name: `{}` is not a letter, digit, `-` or `_` (the name \
+             becomes the report folder and the recording file)",
+            c.escape_debug()
+        ));
+    }
+    Ok(name.to_string())
+}
+
 fn parse_spec(path: &Path, text: &str) -> Result<ProblemFile, SpecError> {
     let parse_err = |key: String, reason: String| SpecError {
         file: path.to_path_buf(),
@@ -178,13 +230,76 @@ fn parse_spec(path: &Path, text: &str) -> Result<ProblemFile, SpecError> {
         reason,
         kind: SpecErrorKind::Parse,
     };
-    let de =
-        toml::Deserializer::parse(text).map_err(|e| parse_err(String::new(), locate(text, &e)))?;
+    let de = toml::Deserializer::parse(text).map_err(|e| {
+        let key = e
+            .span()
+            .map_or_else(String::new, |span| key_at(text, span.start));
+        parse_err(key, locate(text, &e))
+    })?;
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let key = e.path().to_string();
-        let key = if key == "." { String::new() } else { key };
+        let path = e.path().to_string();
+        let path = if path == "." { String::new() } else { path };
+        // "missing field `dt`" and "unknown field `dtt`" at `problem` name `problem.dt`.
+        let msg = e.inner().message();
+        let field = ["missing field `", "unknown field `"]
+            .iter()
+            .find_map(|p| msg.strip_prefix(p))
+            .and_then(|rest| rest.split('`').next());
+        let key = match field {
+            Some(f) if path.is_empty() => f.to_string(),
+            Some(f) if path == f || path.ends_with(&format!(".{f}")) => path,
+            Some(f) => format!("{path}.{f}"),
+            None if path.is_empty() => e
+                .inner()
+                .span()
+                .map_or_else(String::new, |span| key_at(text, span.start)),
+            None => path,
+        };
         parse_err(key, locate(text, e.inner()))
     })
+}
+
+/// The dotted key a byte offset of a TOML text falls in, read from the text itself (for
+/// syntax errors, where there is no parsed path): the last table header before it and the
+/// key of its line, e.g. `problem.dt`; `(top level)` before any header and key.
+fn key_at(text: &str, offset: usize) -> String {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
+    let line = text[line_start..line_end].trim();
+    let bare = |s: &str| {
+        let s = s.trim();
+        (!s.is_empty()
+            && s.chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.' | '"' | ' ')))
+        .then(|| s.replace(['"', ' '], ""))
+    };
+    let header = |l: &str| {
+        let l = l.trim();
+        let inner = l.strip_prefix("[[").and_then(|l| l.split("]]").next());
+        let inner = inner.or_else(|| l.strip_prefix('[').and_then(|l| l.split(']').next()));
+        inner.and_then(bare)
+    };
+    if line.starts_with('[')
+        && let Some(h) = header(line)
+    {
+        return h;
+    }
+    let table = before[..line_start]
+        .lines()
+        .rev()
+        .find_map(|l| l.trim().starts_with('[').then(|| header(l)).flatten());
+    let key = line.split_once('=').and_then(|(k, _)| bare(k));
+    match (table, key) {
+        (Some(t), Some(k)) => format!("{t}.{k}"),
+        (Some(t), None) => t,
+        (None, Some(k)) => k,
+        (None, None) => "(top level)".into(),
+    }
 }
 
 /// The message of a TOML error with its line and column.

@@ -2,6 +2,7 @@
 
 use super::Ctx;
 use crate::error::SpecError;
+use crate::limits;
 use crate::spec::ProblemFile;
 
 pub(crate) fn validate_experiments(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
@@ -24,15 +25,64 @@ pub(crate) fn validate_experiments(ctx: &Ctx, spec: &ProblemFile) -> Result<(), 
         if exp.trials == 0 {
             return Err(ctx.err(format!("experiments.{name}.trials"), "must be at least 1"));
         }
+        if exp.trials > limits::MAX_TRIALS {
+            return Err(ctx.err(
+                format!("experiments.{name}.trials"),
+                format!(
+                    "{} trials is beyond the limit of {} (MAX_TRIALS, see ocp::limits)",
+                    exp.trials,
+                    limits::MAX_TRIALS
+                ),
+            ));
+        }
+        let list_len = |key: &str, len: usize, max: usize, limit: &str| {
+            if len > max {
+                Err(ctx.err(
+                    format!("experiments.{name}.{key}"),
+                    format!(
+                        "{len} entries is beyond the limit of {max} ({limit}, see ocp::limits)"
+                    ),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        list_len(
+            "checkpoints",
+            exp.checkpoints.len(),
+            limits::MAX_CHECKPOINTS,
+            "MAX_CHECKPOINTS",
+        )?;
+        list_len(
+            "peers",
+            exp.peers.len(),
+            limits::MAX_LIST_ENTRIES,
+            "MAX_LIST_ENTRIES",
+        )?;
         if let Some(list) = &exp.planners {
             if list.is_empty() {
                 return Err(ctx.err(format!("experiments.{name}.planners"), "must not be empty"));
             }
+            list_len(
+                "planners",
+                list.len(),
+                limits::MAX_LIST_ENTRIES,
+                "MAX_LIST_ENTRIES",
+            )?;
             for (i, p) in list.iter().enumerate() {
                 if !spec.planners.contains_key(p) {
                     return Err(ctx.err(
                         format!("experiments.{name}.planners[{i}]"),
                         format!("no planner `{p}` in [planners]"),
+                    ));
+                }
+                if let Some(j) = list[..i].iter().position(|q| q == p) {
+                    return Err(ctx.err(
+                        format!("experiments.{name}.planners[{i}]"),
+                        format!(
+                            "planner `{p}` is listed twice (also at planners[{j}]); each planner \
+                             runs once per experiment"
+                        ),
                     ));
                 }
             }
@@ -72,19 +122,45 @@ pub(crate) fn validate_experiments(ctx: &Ctx, spec: &ProblemFile) -> Result<(), 
                 }
             }
         }
-        if let Some(r) = exp.paper.as_ref().and_then(|p| p.success_rate)
-            && !(0.0..=1.0).contains(&r)
-        {
-            return Err(ctx.err(
-                format!("experiments.{name}.paper.success_rate"),
-                format!("must be in [0, 1] (got {r})"),
-            ));
+        if let Some(paper) = &exp.paper {
+            let key = |k: &str| format!("experiments.{name}.paper.{k}");
+            for (k, v) in [
+                ("success_rate", paper.success_rate),
+                ("iterations", paper.iterations),
+                ("steps", paper.steps),
+                ("cost", paper.cost),
+            ] {
+                if let Some(v) = v {
+                    let v = ctx.finite(&key(k), v)?;
+                    if v < 0.0 {
+                        return Err(ctx.err(key(k), format!("must be >= 0 (got {v})")));
+                    }
+                }
+            }
+            if paper.trials == Some(0) {
+                return Err(ctx.err(key("trials"), "must be at least 1"));
+            }
+            if let Some(r) = paper.success_rate
+                && !(0.0..=1.0).contains(&r)
+            {
+                return Err(ctx.err(key("success_rate"), format!("must be in [0, 1] (got {r})")));
+            }
         }
     }
     Ok(())
 }
 
 pub(crate) fn validate_checks(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
+    if spec.checks.len() > limits::MAX_LIST_ENTRIES {
+        return Err(ctx.err(
+            "checks",
+            format!(
+                "{} checks is beyond the limit of {} (MAX_LIST_ENTRIES, see ocp::limits)",
+                spec.checks.len(),
+                limits::MAX_LIST_ENTRIES
+            ),
+        ));
+    }
     for (i, check) in spec.checks.iter().enumerate() {
         let key = |k: &str| format!("checks[{i}].{k}");
         let Some(exp) = spec.experiments.get(&check.experiment) else {

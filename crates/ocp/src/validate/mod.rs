@@ -8,6 +8,7 @@ use crate::bounds::BoxBounds;
 use crate::cost::RunningCost;
 use crate::error::SpecError;
 use crate::integrator::IntegratorKind;
+use crate::limits;
 use crate::problem::{AnyProblem, Problem};
 use crate::spec::{ProblemFile, ProblemSection, SystemSpec};
 use crate::system::System;
@@ -37,6 +38,39 @@ impl Ctx<'_> {
         } else {
             Err(self.err(key, format!("must be a finite number (got {v})")))
         }
+    }
+
+    /// `v`, checked finite and within ±`max` (the limit named by `limit`).
+    pub(crate) fn bounded(
+        &self,
+        key: &str,
+        v: f64,
+        max: f64,
+        limit: &str,
+    ) -> Result<f64, SpecError> {
+        let v = self.finite(key, v)?;
+        if v.abs() > max {
+            return Err(self.err(
+                key,
+                format!("|{v}| is beyond the limit of {max:e} ({limit}, see ocp::limits)"),
+            ));
+        }
+        Ok(v)
+    }
+
+    /// [`Ctx::vector`], every entry within ±`max`.
+    pub(crate) fn bounded_vector<const N: usize>(
+        &self,
+        key: &str,
+        v: &[f64],
+        max: f64,
+        limit: &str,
+    ) -> Result<SVector<f64, N>, SpecError> {
+        let x = self.vector::<N>(key, v)?;
+        for (i, x) in x.iter().enumerate() {
+            self.bounded(&format!("{key}[{i}]"), *x, max, limit)?;
+        }
+        Ok(x)
     }
 
     pub(crate) fn vector<const N: usize>(
@@ -72,7 +106,12 @@ impl Ctx<'_> {
     /// `system.<name>`, checked finite and in `range`.
     fn param(&self, name: &str, v: f64, range: Range) -> Result<f64, SpecError> {
         let key = format!("system.{name}");
-        let v = self.finite(&key, v)?;
+        let v = self.bounded(
+            &key,
+            v,
+            limits::MAX_PARAMETER_MAGNITUDE,
+            "MAX_PARAMETER_MAGNITUDE",
+        )?;
         match range {
             Range::Positive if v <= 0.0 => Err(self.err(key, format!("must be > 0 (got {v})"))),
             Range::NonNegative if v < 0.0 => Err(self.err(key, format!("must be >= 0 (got {v})"))),
@@ -204,8 +243,12 @@ fn typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
     spec: &ProblemFile,
 ) -> Result<Problem<NX, NU, S>, SpecError> {
     let p: &ProblemSection = &spec.problem;
-    let state_min = ctx.vector::<NX>("problem.state_min", &p.state_min)?;
-    let state_max = ctx.vector::<NX>("problem.state_max", &p.state_max)?;
+    const STATE: (f64, &str) = (limits::MAX_STATE_MAGNITUDE, "MAX_STATE_MAGNITUDE");
+    const CONTROL: (f64, &str) = (limits::MAX_CONTROL_MAGNITUDE, "MAX_CONTROL_MAGNITUDE");
+    let state_min =
+        ctx.bounded_vector::<NX>("problem.state_min", &p.state_min, STATE.0, STATE.1)?;
+    let state_max =
+        ctx.bounded_vector::<NX>("problem.state_max", &p.state_max, STATE.0, STATE.1)?;
     for i in 0..NX {
         if state_min[i] >= state_max[i] {
             return Err(ctx.err(
@@ -217,8 +260,8 @@ fn typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
             ));
         }
     }
-    let u_min = ctx.vector::<NU>("problem.u_min", &p.u_min)?;
-    let u_max = ctx.vector::<NU>("problem.u_max", &p.u_max)?;
+    let u_min = ctx.bounded_vector::<NU>("problem.u_min", &p.u_min, CONTROL.0, CONTROL.1)?;
+    let u_max = ctx.bounded_vector::<NU>("problem.u_max", &p.u_max, CONTROL.0, CONTROL.1)?;
     for i in 0..NU {
         if u_min[i] >= u_max[i] {
             return Err(ctx.err(
@@ -231,14 +274,14 @@ fn typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         }
     }
     let state_box = BoxBounds::new(state_min, state_max);
-    let x0 = ctx.vector::<NX>("problem.x0", &p.x0)?;
+    let x0 = ctx.bounded_vector::<NX>("problem.x0", &p.x0, STATE.0, STATE.1)?;
     if !state_box.contains(&x0) {
         return Err(ctx.err(
             "problem.x0",
             format!("{:?} lies outside the state box", p.x0),
         ));
     }
-    let goal = ctx.vector::<NX>("problem.goal", &p.goal)?;
+    let goal = ctx.bounded_vector::<NX>("problem.goal", &p.goal, STATE.0, STATE.1)?;
     if !state_box.contains(&goal) {
         return Err(ctx.err(
             "problem.goal",
@@ -249,25 +292,91 @@ fn typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
     if goal_tol <= 0.0 {
         return Err(ctx.err("problem.goal_tol", format!("must be > 0 (got {goal_tol})")));
     }
+    // The farthest point of the box from the goal: if the ball reaches it, every state is a
+    // goal state, the problem is trivial and no start outside the ball can be drawn.
+    let farthest = (0..NX)
+        .map(|i| {
+            let d = (state_min[i] - goal[i])
+                .abs()
+                .max((state_max[i] - goal[i]).abs());
+            d * d
+        })
+        .sum::<f64>()
+        .sqrt();
+    if goal_tol >= farthest {
+        return Err(ctx.err(
+            "problem.goal_tol",
+            format!(
+                "the goal ball of radius {goal_tol} covers the whole state box (its farthest \
+                 corner is {farthest:.6} from the goal): every state would be a goal state"
+            ),
+        ));
+    }
     let dt = ctx.finite("problem.dt", p.dt)?;
     if dt <= 0.0 {
         return Err(ctx.err("problem.dt", format!("must be > 0 (got {dt})")));
     }
+    if dt < limits::MIN_DT {
+        return Err(ctx.err(
+            "problem.dt",
+            format!(
+                "{dt} s is below the smallest time step {:e} s (MIN_DT, see ocp::limits)",
+                limits::MIN_DT
+            ),
+        ));
+    }
     let t_max = ctx.finite("problem.t_max", p.t_max)?;
+    for (key, v) in [("problem.dt", dt), ("problem.t_max", t_max)] {
+        if v > limits::MAX_DURATION {
+            return Err(ctx.err(
+                key,
+                format!(
+                    "{v} s is beyond the limit of {:e} s (MAX_DURATION, see ocp::limits)",
+                    limits::MAX_DURATION
+                ),
+            ));
+        }
+    }
     if t_max < dt {
         return Err(ctx.err(
             "problem.t_max",
             format!("must be at least problem.dt = {dt} (got {t_max})"),
         ));
     }
+    let steps = ((t_max / dt) * (1.0 + 1e-12)).floor();
+    let (max_steps, why) = if system.linear_form().is_some() {
+        (
+            limits::MAX_QP_HORIZON_STEPS,
+            "MAX_QP_HORIZON_STEPS: for a linear system the QP's best horizon is searched over \
+             N <= t_max / dt",
+        )
+    } else {
+        (
+            limits::MAX_HORIZON_STEPS,
+            "MAX_HORIZON_STEPS: the planners' default iteration budget",
+        )
+    };
+    if steps > max_steps as f64 {
+        return Err(ctx.err(
+            "problem.t_max",
+            format!(
+                "t_max / dt = {t_max} / {dt} = {steps:.0} steps is beyond the limit of \
+                 {max_steps} ({why}; see ocp::limits)"
+            ),
+        ));
+    }
     let cost = match &p.cost_weights {
         None => RunningCost::control_energy(),
         Some(w) => {
             let weights = ctx.vector::<NU>("problem.cost_weights", w)?;
-            if let Some(i) = (0..NU).find(|&i| weights[i] <= 0.0) {
+            let (lo, hi) = limits::COST_WEIGHT_RANGE;
+            if let Some(i) = (0..NU).find(|&i| !(lo..=hi).contains(&weights[i])) {
                 return Err(ctx.err(
                     format!("problem.cost_weights[{i}]"),
-                    format!("must be > 0 (got {})", weights[i]),
+                    format!(
+                        "must be in [{lo:e}, {hi:e}] (COST_WEIGHT_RANGE, see ocp::limits; got {})",
+                        weights[i]
+                    ),
                 ));
             }
             RunningCost::ControlEnergy { weights }
@@ -319,15 +428,35 @@ fn validate_integrator<const NX: usize, const NU: usize, S: System<NX, NU>>(
 ) -> Result<(), SpecError> {
     match *kind {
         IntegratorKind::Dopri5 { rtol, atol } => {
+            let (lo, hi) = limits::DOPRI5_TOLERANCE_RANGE;
             for (key, v) in [("integrator.rtol", rtol), ("integrator.atol", atol)] {
                 if ctx.finite(key, v)? <= 0.0 {
                     return Err(ctx.err(key, format!("must be > 0 (got {v})")));
+                }
+                if !(lo..=hi).contains(&v) {
+                    return Err(ctx.err(
+                        key,
+                        format!(
+                            "must be in [{lo:e}, {hi}] (DOPRI5_TOLERANCE_RANGE, see ocp::limits; \
+                             got {v})"
+                        ),
+                    ));
                 }
             }
         }
         IntegratorKind::Rk4 { steps } => {
             if steps == 0 {
                 return Err(ctx.err("integrator.steps", "must be at least 1"));
+            }
+            if steps > limits::MAX_RK4_STEPS {
+                return Err(ctx.err(
+                    "integrator.steps",
+                    format!(
+                        "{steps} sub-steps per dt is beyond the limit of {} (MAX_RK4_STEPS, see \
+                         ocp::limits)",
+                        limits::MAX_RK4_STEPS
+                    ),
+                ));
             }
         }
         IntegratorKind::Exact => {
