@@ -87,7 +87,17 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         if !(t.is_finite() && t > 0.0) {
             bail!("--horizon must be a positive number of seconds (got {t})");
         }
-        let n = (t / problem.dt).round() as usize;
+        let steps = (t / problem.dt).round();
+        if steps > reference::MAX_STEPS as f64 {
+            bail!(
+                "--horizon {t} s is {steps:.0} steps of dt = {}, beyond the limit of {} steps \
+                 (reference::MAX_STEPS); the longest horizon is {} s",
+                problem.dt,
+                reference::MAX_STEPS,
+                reference::MAX_STEPS as f64 * problem.dt
+            );
+        }
+        let n = steps as usize;
         if n == 0 {
             bail!(
                 "--horizon {t} is shorter than half a step (dt = {})",
@@ -165,11 +175,24 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 problem.system.name()
             );
         }
-        let b = reference::best_horizon(
+        let n_max = problem.max_iter();
+        if n_max > reference::MAX_STEPS {
+            bail!(
+                "{}: --best-horizon searches N <= t_max / dt = {n_max} steps, beyond the limit of \
+                 {} (reference::MAX_STEPS)",
+                def.file.display(),
+                reference::MAX_STEPS
+            );
+        }
+        let b = reference::best_horizon_with(
             problem,
-            problem.max_iter(),
+            n_max,
             terminal,
             QpOptions { state_box: true },
+            reference::HorizonSearch {
+                max_qps: Some(reference::MAX_BEST_HORIZON_QPS),
+                confirm_inactive: true,
+            },
         )?;
         rows.push(Row {
             solver: "qp best horizon".into(),

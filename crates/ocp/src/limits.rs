@@ -31,7 +31,7 @@ pub const MAX_HORIZON_STEPS: usize = 1_000_000;
 
 /// Largest N = floor(t_max / dt) of a linear system: `compare` and `reference
 /// --best-horizon` search the QP's best horizon over N <= t_max / dt, and one QP of this
-/// many steps takes about a second and 100 MB.
+/// many steps takes about a second and 250 MB (measured on the oscillator).
 pub const MAX_QP_HORIZON_STEPS: usize = 100_000;
 
 /// Smallest and largest weight of `problem.cost_weights`.

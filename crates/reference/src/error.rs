@@ -18,6 +18,28 @@ pub enum ReferenceError {
     /// The problem data are not finite (a bound, the start, the goal, dt or a weight).
     #[error("the problem data are not finite or not positive where required: {0}")]
     BadProblem(&'static str),
+    /// The number of steps is beyond [`crate::MAX_STEPS`] (checked before allocating).
+    #[error(
+        "{steps} steps is beyond the limit of {max} (reference::MAX_STEPS: one QP or SCP \
+         subproblem of that many steps would take minutes and gigabytes)"
+    )]
+    TooManySteps {
+        /// The steps asked for (a float, as a horizon over a tiny dt may not fit a usize).
+        steps: f64,
+        /// The limit.
+        max: usize,
+    },
+    /// The Pontryagin control law would switch more often than [`crate::MAX_STEPS`] times.
+    #[error(
+        "omega T / pi = {half_periods:.3e} half-periods over the horizon is beyond the limit of \
+         {max} (reference::MAX_STEPS: the control law has a piece per half-period)"
+    )]
+    TooManyHalfPeriods {
+        /// omega T / pi.
+        half_periods: f64,
+        /// The limit.
+        max: usize,
+    },
     /// Clarabel rejected the problem data or the settings.
     #[error("Clarabel rejected the problem: {0}")]
     Solver(String),

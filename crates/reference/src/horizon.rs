@@ -173,6 +173,11 @@ pub struct BestHorizon<const NX: usize, const NU: usize> {
     pub wall_time: f64,
 }
 
+/// A QP budget for a best-horizon search run on a person's request (`reference
+/// --best-horizon`): the search normally proves its minimum after a few QPs, and beyond this
+/// many it reports the best found as not converged rather than run for hours.
+pub const MAX_BEST_HORIZON_QPS: usize = 200;
+
 /// How much work [`best_horizon_with`] may do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct HorizonSearch {
@@ -215,6 +220,7 @@ pub fn best_horizon_with<const NX: usize, const NU: usize, S: System<NX, NU>>(
     search: HorizonSearch,
 ) -> Result<BestHorizon<NX, NU>, ReferenceError> {
     let started = Instant::now();
+    crate::check_steps(n_max as f64)?;
     let data = QpData::new(problem, n_max, terminal)?;
     let steps: Vec<Step<NX>> = Recursion::new(problem, n_max, terminal)?.collect();
     let mut order: Vec<(usize, f64)> = steps

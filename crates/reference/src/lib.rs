@@ -49,11 +49,27 @@ pub mod shooting;
 pub mod status;
 pub mod terminal;
 
+/// Most steps N of one QP, one SCP solve, a best-horizon search (N <= N_max) and a
+/// Pontryagin horizon (T / dt): the range `ocp` allows for a linear system's t_max / dt
+/// ([`ocp::limits::MAX_QP_HORIZON_STEPS`]). Checked before anything is allocated.
+pub const MAX_STEPS: usize = ocp::limits::MAX_QP_HORIZON_STEPS;
+
+/// `n` steps, or [`ReferenceError::TooManySteps`] beyond [`MAX_STEPS`].
+pub fn check_steps(n: f64) -> Result<usize, ReferenceError> {
+    if n.is_nan() || n > MAX_STEPS as f64 {
+        return Err(ReferenceError::TooManySteps {
+            steps: n,
+            max: MAX_STEPS,
+        });
+    }
+    Ok(n.max(0.0) as usize)
+}
+
 pub use discretize::{JacobianSource, Linearizer};
 pub use error::ReferenceError;
 pub use horizon::{
-    BestHorizon, HorizonCheck, HorizonSearch, QpCache, best_horizon, best_horizon_with,
-    unconstrained_costs,
+    BestHorizon, HorizonCheck, HorizonSearch, MAX_BEST_HORIZON_QPS, QpCache, best_horizon,
+    best_horizon_with, unconstrained_costs,
 };
 pub use pontryagin::{PmpMethod, PmpOptions, PmpSample, PmpSolution, solve_pmp, solve_pmp_with};
 pub use qp::{Formulation, QpOptions, QpSolution, solve_qp};

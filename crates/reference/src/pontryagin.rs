@@ -151,6 +151,14 @@ pub fn solve_pmp_with(
     if !(omega.is_finite() && omega >= 0.0) {
         return Err(ReferenceError::BadProblem("omega must be finite and >= 0"));
     }
+    crate::check_steps(horizon / problem.dt)?;
+    let half_periods = omega * horizon / std::f64::consts::PI;
+    if half_periods > crate::MAX_STEPS as f64 {
+        return Err(ReferenceError::TooManyHalfPeriods {
+            half_periods,
+            max: crate::MAX_STEPS,
+        });
+    }
     if !(weight.is_finite() && weight > 0.0) {
         return Err(ReferenceError::BadProblem(
             "the cost weight must be finite and > 0",

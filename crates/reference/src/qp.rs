@@ -489,6 +489,7 @@ impl<const NX: usize, const NU: usize> QpData<NX, NU> {
         if n_steps == 0 {
             return Err(ReferenceError::ZeroSteps);
         }
+        crate::check_steps(n_steps as f64)?;
         terminal.validate()?;
         let lin = problem
             .system

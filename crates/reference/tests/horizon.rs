@@ -158,3 +158,52 @@ fn budgeted_search_brackets_the_minimum_and_skips_confirming_qps() {
     let (a, b) = (fast.cost.unwrap(), confirmed.cost.unwrap());
     assert!((a - b).abs() <= 1e-7 * b, "{a} vs {b}");
 }
+
+/// Sizes beyond `reference::MAX_STEPS` are refused before anything is allocated: a tiny dt
+/// or a huge horizon is an error, not a `capacity overflow` panic or an out-of-memory abort.
+#[test]
+fn step_counts_beyond_the_limit_are_refused_before_allocating() {
+    use reference::{MAX_STEPS, ReferenceError, Terminal};
+    let def = ocp::load_problem(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator.toml"),
+    )
+    .unwrap();
+    let ocp::AnyProblem::Oscillator(p) = &def.problem else {
+        panic!("oscillator")
+    };
+    let ball = Terminal::goal_ball(p.goal_tol);
+    let too_many = |e: ReferenceError| match e {
+        ReferenceError::TooManySteps { steps, max } => {
+            assert_eq!(max, MAX_STEPS);
+            steps
+        }
+        other => panic!("expected TooManySteps, got {other}"),
+    };
+    for n in [MAX_STEPS + 1, usize::MAX / 2, usize::MAX] {
+        let opts = reference::QpOptions { state_box: true };
+        let e = reference::solve_qp(p, n, ball, opts).expect_err("too many");
+        assert_eq!(too_many(e), n as f64);
+        let e = reference::best_horizon(p, n, ball, opts).expect_err("too many");
+        assert_eq!(too_many(e), n as f64);
+        let e = reference::unconstrained_costs(p, n, ball).expect_err("too many");
+        assert_eq!(too_many(e), n as f64);
+        let e = reference::solve_scp(
+            p,
+            n,
+            ball,
+            &reference::WarmStart::Naive,
+            &reference::ScpOptions::default(),
+        )
+        .expect_err("too many");
+        assert_eq!(too_many(e), n as f64);
+    }
+    // Pontryagin: T / dt steps beyond the limit (1e7 s of dt = 0.1 is 1e8 steps).
+    let e = reference::solve_pmp(p, 1e7, ball).expect_err("too long");
+    assert_eq!(too_many(e), 1e8);
+    // At the limit's scale the closed form still answers.
+    let ok = reference::solve_pmp(p, 1000.0, Terminal::Exact).unwrap();
+    assert!(ok.status.is_solved(), "{:?}", ok.status);
+    let e = reference::check_steps(f64::NAN).expect_err("nan");
+    assert!(e.to_string().contains("reference::MAX_STEPS"), "{e}");
+    assert_eq!(reference::check_steps(MAX_STEPS as f64).unwrap(), MAX_STEPS);
+}
