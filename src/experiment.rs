@@ -74,12 +74,13 @@ pub struct TrialSetup<const NX: usize> {
     pub start: SVector<f64, NX>,
 }
 
-/// The starts and seeds of an experiment's trials.
+/// The starts and seeds of an experiment's trials; an error when no start outside the goal
+/// ball is found in [`crate::guard::MAX_START_DRAWS`] draws.
 pub fn trial_setups<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     exp: &ExperimentSpec,
     trials: u64,
-) -> Vec<TrialSetup<NX>> {
+) -> Result<Vec<TrialSetup<NX>>> {
     (0..trials)
         .map(|k| {
             let start = match exp.starts {
@@ -87,19 +88,14 @@ pub fn trial_setups<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 StartsSpec::Uniform => {
                     let mut rng =
                         ChaCha8Rng::seed_from_u64(planners::trial_seed(exp.seed ^ START_STREAM, k));
-                    loop {
-                        let x = problem.state_box.sample(&mut rng);
-                        if !problem.goal_reached(&x) {
-                            break x;
-                        }
-                    }
+                    crate::guard::start_outside_goal(problem, &mut rng, k)?
                 }
             };
-            TrialSetup {
+            Ok(TrialSetup {
                 trial: k,
                 seed: planners::trial_seed(exp.seed, k),
                 start,
-            }
+            })
         })
         .collect()
 }

@@ -4,6 +4,7 @@
 mod cmd;
 mod compare;
 mod experiment;
+mod guard;
 mod output;
 mod polish;
 mod problem_path;
@@ -41,8 +42,8 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     if let Some(n) = cli.threads {
-        if n == 0 {
-            eprintln!("error: --threads must be at least 1");
+        if let Err(e) = guard::check_threads(n) {
+            eprintln!("error: {e}");
             return ExitCode::from(2);
         }
         if let Err(e) = rayon::ThreadPoolBuilder::new()

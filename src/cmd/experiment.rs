@@ -57,10 +57,8 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
     args: &ExperimentArgs,
 ) -> Result<ExitCode> {
     let exp = experiment(def, &args.name)?;
+    crate::guard::check_trials(args.trials)?;
     let trials = args.trials.unwrap_or(exp.trials);
-    if trials == 0 {
-        anyhow::bail!("--trials must be at least 1");
-    }
     let names = if args.planners.is_empty() {
         experiment_planners(def, exp)
     } else {
@@ -70,7 +68,8 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         .iter()
         .map(|n| planner_config(def, problem, n))
         .collect::<Result<Vec<_>>>()?;
-    let setups = trial_setups(problem, exp, u64::from(trials));
+    let setups = trial_setups(problem, exp, u64::from(trials))
+        .map_err(|e| anyhow::anyhow!("{}: experiment `{}`: {e}", def.file.display(), args.name))?;
     let mut records = Vec::new();
     let mut summaries = Vec::new();
     for (name, config) in names.iter().zip(&configs) {

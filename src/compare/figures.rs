@@ -162,6 +162,22 @@ pub fn controls_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
     Ok(plots::controls_plot(&plot)?)
 }
 
+/// Push `(name, svg)` onto `svgs` when the figure was drawn; a figure with nothing to draw
+/// (no successful trial, so no ratio or anytime point) is left out, and the report says so
+/// through its file list, instead of failing the whole comparison.
+pub fn push_drawn(
+    svgs: &mut Vec<(String, String)>,
+    name: String,
+    svg: anyhow::Result<String>,
+) -> anyhow::Result<()> {
+    match svg {
+        Ok(svg) => svgs.push((name, svg)),
+        Err(e) if matches!(e.downcast_ref(), Some(plots::PlotError::NoData(_))) => {}
+        Err(e) => return Err(e.context(format!("figure {name}"))),
+    }
+    Ok(())
+}
+
 /// Distribution of the gap ratios, one row per (experiment, planner); `best` picks the
 /// best-horizon ratio instead of the own-horizon one.
 pub fn ratios_svg(
@@ -181,7 +197,11 @@ pub fn ratios_svg(
                 .collect(),
             color: planner_color(planners, planner),
         })
-        .collect();
+        .collect::<Vec<RatioGroup>>();
+    if groups.iter().all(|g| g.ratios.is_empty()) {
+        // No trial succeeded (or none has a reference): no figure, see `push_drawn`.
+        return Err(plots::PlotError::NoData("no trial has a ratio".into()).into());
+    }
     let plot = RatioPlot {
         title: if best {
             "J_tree / J*_QP at the best horizon N* <= max_iter".into()

@@ -30,7 +30,7 @@ use crate::experiment::{
     PlannerSummary, experiment_planners, planner_config, planner_polishes, record_polished,
     run_planner_trials, trial_setups,
 };
-use crate::output::write_atomic;
+use crate::output::{report_file, write_atomic};
 use crate::progress::Progress;
 use crate::stats::Summary;
 
@@ -85,19 +85,20 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     let angles = problem.system.angle_coordinates();
     let axes = viz::Axes::new(def.plane[0], def.plane[1])
         .with_wrap([angles[def.plane[0]], angles[def.plane[1]]]);
+    crate::guard::check_trials(args.trials)?;
+    crate::guard::check_comparable(def)?;
     let out_dir = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("reports").join(&def.name));
-    if let Some(0) = args.trials {
-        anyhow::bail!("--trials must be at least 1");
-    }
+    let staging = crate::output::ReportDir::prepare(&out_dir)?;
 
     // 1. Trials of every planner in every experiment.
     let mut rows_by_exp = Vec::new();
     for (exp_name, exp) in &def.spec.experiments {
         let trials = args.trials.unwrap_or(exp.trials);
-        let setups = trial_setups(problem, exp, u64::from(trials));
+        let setups = trial_setups(problem, exp, u64::from(trials))
+            .with_context(|| format!("{}: experiment `{exp_name}`", def.file.display()))?;
         let mut records = Vec::new();
         for name in experiment_planners(def, exp) {
             let config = planner_config(def, problem, &name)?;
@@ -254,7 +255,7 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         } else {
             Some(viz::ComparisonRecording::create(
                 &format!("rrt-control/{}", def.name),
-                out_dir.join(&rrd_name),
+                report_file(staging.path(), &rrd_name)?,
             )?)
         };
         let runs = showcase::run_planners(
@@ -320,20 +321,23 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 .map(|p| (e.name.clone(), p.summary.planner.clone()))
         })
         .collect();
-    svgs.push((
+    figures::push_drawn(
+        &mut svgs,
         "ratios_own.svg".into(),
-        figures::ratios_svg(&rows, &groups, &planner_names, false)?,
-    ));
+        figures::ratios_svg(&rows, &groups, &planner_names, false),
+    )?;
     // A best horizon exists only for linear systems (closed form of J*(N)).
     if local_ref::ReferenceKind::of(problem).is_lower_bound() {
-        svgs.push((
+        figures::push_drawn(
+            &mut svgs,
             "ratios_best.svg".into(),
-            figures::ratios_svg(&rows, &groups, &planner_names, true)?,
-        ));
+            figures::ratios_svg(&rows, &groups, &planner_names, true),
+        )?;
     }
     for f in &anytime_figures {
         let e = &f.experiment;
-        svgs.push((
+        figures::push_drawn(
+            &mut svgs,
             format!("anytime_{e}.svg"),
             figures::anytime_svg(
                 &planner_names,
@@ -343,9 +347,10 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 &f.cost,
                 None,
                 true,
-            )?,
-        ));
-        svgs.push((
+            ),
+        )?;
+        figures::push_drawn(
+            &mut svgs,
             format!("anytime_ratio_{e}.svg"),
             figures::anytime_svg(
                 &planner_names,
@@ -355,9 +360,10 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 &f.ratio,
                 Some(("optimum (ratio 1)".into(), 1.0)),
                 true,
-            )?,
-        ));
-        svgs.push((
+            ),
+        )?;
+        figures::push_drawn(
+            &mut svgs,
             format!("anytime_time_{e}.svg"),
             figures::anytime_svg(
                 &planner_names,
@@ -367,8 +373,8 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 &f.cost_time,
                 None,
                 true,
-            )?,
-        ));
+            ),
+        )?;
         if let Some(rec) = &rrd_recording {
             recording::log_anytime(rec.stream(), f)?;
         }
@@ -380,14 +386,15 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     stages.lap("showcase, figures and recording");
 
     // 5. Files, each whole.
+    let dir = staging.path();
     for (name, svg) in &svgs {
-        write_atomic(&out_dir.join(name), svg.as_bytes())?;
+        write_atomic(&report_file(dir, name)?, svg.as_bytes())?;
     }
     if let Some(rec) = rrd_recording {
         rec.finish()?;
     }
-    write_atomic(&out_dir.join("trials.csv"), &report::trials_csv(&rows)?)?;
-    write_atomic(&out_dir.join("anytime.csv"), &report::anytime_csv(&rows)?)?;
+    write_atomic(&dir.join("trials.csv"), &report::trials_csv(&rows)?)?;
+    write_atomic(&dir.join("anytime.csv"), &report::anytime_csv(&rows)?)?;
     stages.lap("writing files");
     stages.0.push(StageTime {
         stage: "total".into(),
@@ -405,14 +412,15 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         files,
     };
     write_atomic(
-        &out_dir.join("summary.json"),
+        &dir.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
     let command = format!("rrt-control compare {}", args.problem);
     write_atomic(
-        &out_dir.join("report.md"),
+        &dir.join("report.md"),
         report::report_markdown(&summary, &command).as_bytes(),
     )?;
+    staging.commit()?;
 
     print!("{}", terminal_table(&summary));
     println!(

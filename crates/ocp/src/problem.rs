@@ -198,9 +198,10 @@ pub fn parse_problem(path: &Path, text: &str) -> Result<ProblemDefinition, SpecE
     })
 }
 
-/// A problem name names the report folder and the recording file: it must be a plain file
-/// name of ASCII letters, digits, `-` and `_` (no path separator, no `..`).
-fn check_name(name: &str) -> Result<String, String> {
+/// A problem name names the report folder and the recording file (an experiment name, its
+/// anytime figures): it must be a plain file name of ASCII letters, digits, `-` and `_` (no
+/// path separator, no `..`).
+pub(crate) fn check_name(name: &str) -> Result<String, String> {
     let max = crate::limits::MAX_NAME_LEN;
     if name.is_empty() {
         return Err("is empty".into());

@@ -275,3 +275,14 @@ fn an_oversized_file_is_refused_before_it_is_read() {
     assert!(e.reason.contains("MAX_FILE_BYTES"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn experiment_names_are_plain_file_names() {
+    // The name becomes part of the anytime figures' file names.
+    let text = edit(
+        &oscillator(),
+        "[experiments.anytime]",
+        "[experiments.\"../../escaped\"]",
+    );
+    refused_at(&text, "experiments.../../escaped", "not a plain file name");
+}

@@ -22,6 +22,13 @@ pub(crate) fn validate_experiments(ctx: &Ctx, spec: &ProblemFile) -> Result<(), 
         ));
     }
     for (name, exp) in &spec.experiments {
+        // The name becomes part of file names (anytime_<name>.svg).
+        crate::problem::check_name(name).map_err(|why| {
+            ctx.err(
+                format!("experiments.{}", name.escape_debug()),
+                format!("the experiment name {why}"),
+            )
+        })?;
         if exp.trials == 0 {
             return Err(ctx.err(format!("experiments.{name}.trials"), "must be at least 1"));
         }
