@@ -52,7 +52,7 @@ impl Ctx<'_> {
         if v.abs() > max {
             return Err(self.err(
                 key,
-                format!("|{v}| is beyond the limit of {max:e} ({limit}, see ocp::limits)"),
+                format!("|{v:e}| is beyond the limit of {max:e} ({limit}, see ocp::limits)"),
             ));
         }
         Ok(v)
