@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use ocp::{Problem, ProblemDefinition, with_problem};
 use reference::{QpOptions, Terminal};
@@ -143,7 +143,13 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 terminal,
                 &reference::WarmStart::Naive,
                 &reference::ScpOptions::default(),
-            )?;
+            )
+            .with_context(|| {
+                format!(
+                    "--horizon {t}: SCP over N = {n} steps of dt = {}",
+                    problem.dt
+                )
+            })?;
             rows.push(Row {
                 solver: "scp (naive start)".into(),
                 status: s.status.name().into(),

@@ -18,16 +18,16 @@ pub enum ReferenceError {
     /// The problem data are not finite (a bound, the start, the goal, dt or a weight).
     #[error("the problem data are not finite or not positive where required: {0}")]
     BadProblem(&'static str),
-    /// The number of steps is beyond [`crate::MAX_STEPS`] (checked before allocating).
-    #[error(
-        "{steps} steps is beyond the limit of {max} (reference::MAX_STEPS: one QP or SCP \
-         subproblem of that many steps would take minutes and gigabytes)"
-    )]
+    /// The number of steps is beyond [`crate::MAX_STEPS`] (or [`crate::MAX_SCP_STEPS`] for
+    /// SCP), checked before allocating.
+    #[error("{steps} steps is beyond the limit of {max} (reference::{limit})")]
     TooManySteps {
         /// The steps asked for (a float, as a horizon over a tiny dt may not fit a usize).
         steps: f64,
         /// The limit.
         max: usize,
+        /// Its name: `MAX_STEPS` or `MAX_SCP_STEPS`.
+        limit: &'static str,
     },
     /// The Pontryagin control law would switch more often than [`crate::MAX_STEPS`] times.
     #[error(

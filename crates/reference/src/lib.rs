@@ -49,20 +49,37 @@ pub mod shooting;
 pub mod status;
 pub mod terminal;
 
-/// Most steps N of one QP, one SCP solve, a best-horizon search (N <= N_max) and a
-/// Pontryagin horizon (T / dt): the range `ocp` allows for a linear system's t_max / dt
-/// ([`ocp::limits::MAX_QP_HORIZON_STEPS`]). Checked before anything is allocated.
+/// Most steps N of one QP, a best-horizon search (N <= N_max) and a Pontryagin horizon
+/// (T / dt): the range `ocp` allows for a linear system's t_max / dt
+/// ([`ocp::limits::MAX_QP_HORIZON_STEPS`]; one QP of that size takes about a second).
+/// Checked before anything is allocated.
 pub const MAX_STEPS: usize = ocp::limits::MAX_QP_HORIZON_STEPS;
+
+/// Most steps N of one SCP solve: each of its up to [`ScpOptions::max_iterations`]
+/// iterations solves a convex subproblem of N steps (pendulum, N = 40: 86 iterations in
+/// 0.9 s), so beyond this a solve would run for hours. The planners' paths on the shipped
+/// nonlinear problems have 40 to 120 steps.
+pub const MAX_SCP_STEPS: usize = 5000;
 
 /// `n` steps, or [`ReferenceError::TooManySteps`] beyond [`MAX_STEPS`].
 pub fn check_steps(n: f64) -> Result<usize, ReferenceError> {
-    if n.is_nan() || n > MAX_STEPS as f64 {
+    check_steps_against(n, MAX_STEPS, "MAX_STEPS")
+}
+
+fn check_steps_against(n: f64, max: usize, limit: &'static str) -> Result<usize, ReferenceError> {
+    if n.is_nan() || n > max as f64 {
         return Err(ReferenceError::TooManySteps {
             steps: n,
-            max: MAX_STEPS,
+            max,
+            limit,
         });
     }
     Ok(n.max(0.0) as usize)
+}
+
+/// `n` steps, or [`ReferenceError::TooManySteps`] beyond [`MAX_SCP_STEPS`].
+pub fn check_scp_steps(n: f64) -> Result<usize, ReferenceError> {
+    check_steps_against(n, MAX_SCP_STEPS, "MAX_SCP_STEPS")
 }
 
 pub use discretize::{JacobianSource, Linearizer};

@@ -537,7 +537,7 @@ fn validate<const NX: usize, const NU: usize, S: System<NX, NU>>(
     if n_steps == 0 {
         return Err(ReferenceError::ZeroSteps);
     }
-    crate::check_steps(n_steps as f64)?;
+    crate::check_scp_steps(n_steps as f64)?;
     terminal.validate()?;
     let weights = match problem.cost {
         RunningCost::ControlEnergy { weights } => weights,

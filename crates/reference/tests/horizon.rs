@@ -173,8 +173,8 @@ fn step_counts_beyond_the_limit_are_refused_before_allocating() {
     };
     let ball = Terminal::goal_ball(p.goal_tol);
     let too_many = |e: ReferenceError| match e {
-        ReferenceError::TooManySteps { steps, max } => {
-            assert_eq!(max, MAX_STEPS);
+        ReferenceError::TooManySteps { steps, max, limit } => {
+            assert_eq!((max, limit), (MAX_STEPS, "MAX_STEPS"));
             steps
         }
         other => panic!("expected TooManySteps, got {other}"),
@@ -187,6 +187,9 @@ fn step_counts_beyond_the_limit_are_refused_before_allocating() {
         assert_eq!(too_many(e), n as f64);
         let e = reference::unconstrained_costs(p, n, ball).expect_err("too many");
         assert_eq!(too_many(e), n as f64);
+    }
+    // SCP solves a subproblem of N steps per iteration: its limit is lower.
+    for n in [reference::MAX_SCP_STEPS + 1, usize::MAX] {
         let e = reference::solve_scp(
             p,
             n,
@@ -195,7 +198,10 @@ fn step_counts_beyond_the_limit_are_refused_before_allocating() {
             &reference::ScpOptions::default(),
         )
         .expect_err("too many");
-        assert_eq!(too_many(e), n as f64);
+        assert!(
+            matches!(e, ReferenceError::TooManySteps { steps, max: reference::MAX_SCP_STEPS, limit: "MAX_SCP_STEPS" } if steps == n as f64),
+            "{e}"
+        );
     }
     // Pontryagin: T / dt steps beyond the limit (1e7 s of dt = 0.1 is 1e8 steps).
     let e = reference::solve_pmp(p, 1e7, ball).expect_err("too long");
