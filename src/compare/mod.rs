@@ -161,7 +161,14 @@ fn compare<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         let mut fixed_horizon_references = Vec::new();
         if exp.starts == StartsSpec::X0 {
             for n in horizons {
-                fixed_horizon_references.extend(showcase::fixed_horizon_references(problem, n)?);
+                fixed_horizon_references.extend(
+                    showcase::fixed_horizon_references(problem, n).with_context(|| {
+                        format!(
+                            "{}: references at a fixed_horizon of {n} steps",
+                            def.file.display()
+                        )
+                    })?,
+                );
             }
         }
         experiments.push(ExperimentResult {
