@@ -322,8 +322,18 @@ fn check(file: &str, text: &str) -> Result<bool, String> {
 fn accepted_is_sane(def: &ocp::ProblemDefinition, text: &str) -> Result<(), String> {
     use ocp::limits;
     let fail = |what: &str| Err(format!("accepted {what}"));
-    if text.contains("unknown_key") && !def.spec.assumptions.contains_key("unknown_key") {
-        return fail("an unknown key");
+    // `assumptions` is a free map of notes; planner tables are read and checked by the
+    // planners crate's registry, not by this loader.
+    if let Ok(doc) = toml::from_str::<Value>(text) {
+        let mut all = Vec::new();
+        paths(&doc, &mut Vec::new(), &mut all);
+        let strict = all.iter().find(|p| {
+            matches!(p.last(), Some(Step::Key(k)) if k == "unknown_key")
+                && !matches!(p.first(), Some(Step::Key(k)) if k == "assumptions" || k == "planners")
+        });
+        if let Some(p) = strict {
+            return fail(&format!("an unknown key at {p:?}"));
+        }
     }
     let p = &def.spec.problem;
     let state = p
