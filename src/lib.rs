@@ -8,6 +8,7 @@
 pub mod compare;
 pub mod experiment;
 pub mod fmt;
+pub mod guard;
 pub mod output;
 pub mod polish;
 pub mod problem_path;

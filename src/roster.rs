@@ -6,7 +6,9 @@
 use std::path::Path;
 
 use ocp::{AnyProblem, Problem, ProblemDefinition, SpecError, System};
-use planners::{DynPlanner, PlannerAlgorithm, PlannerEntry, PlannerSettings, Registry, SettingsError};
+use planners::{
+    DynPlanner, PlannerAlgorithm, PlannerEntry, PlannerSettings, Registry, SettingsError,
+};
 
 /// One named planner of the problem file, built for a problem of NX states and NU controls.
 pub struct RosterEntry<const NX: usize, const NU: usize> {

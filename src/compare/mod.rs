@@ -36,8 +36,8 @@ pub use self::local_ref::ReferenceKind;
 pub use self::pmp::PontryaginReference;
 pub use self::report::{CompareSummary, Versions};
 pub use self::results::{ExperimentResult, GapSummary, PlannerResult, TrialRow};
-use crate::stats::Summary;
 use crate::experiment::PlannerSummary;
+use crate::stats::Summary;
 
 /// How a comparison runs and where it writes.
 #[derive(Debug, Clone)]
@@ -90,10 +90,15 @@ pub fn compare(
     registry: &Registry,
     options: &CompareOptions,
 ) -> Result<CompareOutcome> {
-    if let Some(0) = options.trials {
-        anyhow::bail!("--trials must be at least 1");
-    }
-    let summary = with_problem!(&def.problem, p => pipeline::run(def, p, registry, options))?;
+    crate::guard::check_trials(options.trials)?;
+    crate::guard::check_comparable(def)?;
+    // The output folder is checked and locked before any trial runs; the report is written
+    // into a staging folder beside it and swapped in whole at the end.
+    let staging = crate::output::ReportDir::prepare(&options.out_dir)?;
+    let summary = with_problem!(&def.problem, p => {
+        pipeline::run(def, p, registry, options, staging.path())
+    })?;
+    staging.commit()?;
     Ok(CompareOutcome {
         summary,
         out_dir: options.out_dir.clone(),

@@ -1,6 +1,7 @@
 //! The stages of one comparison, in order: trials, references and gaps, anytime curves,
 //! checks, the showcase (figures and recording), the files.
 
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -14,10 +15,9 @@ use super::results::{ExperimentResult, ShowcaseRun, StageTime, TrialRow};
 use super::{AnytimeFigures, anytime, checks, figures, gaps, local_ref, planner_result};
 use super::{CompareOptions, recording, showcase, showcase_markdown};
 use crate::experiment::{
-    TrialRecord, TrialSetup, experiment_planners, record_polished, run_planner_trials,
-    trial_setups,
+    TrialRecord, TrialSetup, experiment_planners, record_polished, run_planner_trials, trial_setups,
 };
-use crate::output::write_atomic;
+use crate::output::{report_file, write_atomic};
 use crate::progress::Progress;
 use crate::roster::Roster;
 
@@ -42,6 +42,8 @@ struct Ctx<'a, const NX: usize, const NU: usize, S: System<NX, NU>> {
     roster: Roster<NX, NU>,
     options: &'a CompareOptions,
     axes: viz::Axes,
+    /// Where the files go (the staging folder of the output folder).
+    dir: &'a Path,
 }
 
 /// One experiment's trials.
@@ -66,6 +68,7 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
     problem: &Problem<NX, NU, S>,
     registry: &Registry,
     options: &CompareOptions,
+    dir: &Path,
 ) -> Result<CompareSummary> {
     let started = Instant::now();
     let mut stages = Stages(Vec::new(), started);
@@ -77,6 +80,7 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
         options,
         axes: viz::Axes::new(def.plane[0], def.plane[1])
             .with_wrap([angles[def.plane[0]], angles[def.plane[1]]]),
+        dir,
     };
     let runs = run_trials(&ctx)?;
     stages.lap("planner trials");
@@ -90,8 +94,12 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
             .and_then(|x| x.planners.iter().find(|r| r.summary.planner == p))
     });
     let mut show = showcase(&ctx, &runs)?;
-    show.svgs
-        .extend(summary_figures(&ctx, &experiments, &rows, &anytime_figures)?);
+    show.svgs.extend(summary_figures(
+        &ctx,
+        &experiments,
+        &rows,
+        &anytime_figures,
+    )?);
     if let Some(rec) = &show.recording {
         for f in &anytime_figures {
             recording::log_anytime(rec.stream(), f)?;
@@ -122,13 +130,12 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
         timings: stages.0,
         files,
     };
-    let out = &options.out_dir;
     write_atomic(
-        &out.join("summary.json"),
+        &dir.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
     write_atomic(
-        &out.join("report.md"),
+        &dir.join("report.md"),
         report::report_markdown(&summary, &options.command).as_bytes(),
     )?;
     Ok(summary)
@@ -138,14 +145,15 @@ fn rrd_name(def: &ProblemDefinition) -> String {
     format!("{}.rrd", def.name)
 }
 
-/// 1. Trials of every planner in every experiment.
+/// Stage 1: trials of every planner in every experiment.
 fn run_trials<'a, const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     ctx: &Ctx<'a, NX, NU, S>,
 ) -> Result<Vec<ExperimentRun<'a, NX>>> {
     let mut runs = Vec::new();
     for (exp_name, exp) in &ctx.def.spec.experiments {
         let trials = ctx.options.trials.unwrap_or(exp.trials);
-        let setups = trial_setups(ctx.problem, exp, u64::from(trials));
+        let setups = trial_setups(ctx.problem, exp, u64::from(trials))
+            .with_context(|| format!("{}: experiment `{exp_name}`", ctx.def.file.display()))?;
         let mut records = Vec::new();
         for name in experiment_planners(ctx.def, exp) {
             let planner = ctx.roster.get(&name)?;
@@ -154,9 +162,14 @@ fn run_trials<'a, const NX: usize, const NU: usize, S: PontryaginReference<NX, N
                 setups.len() as u64,
                 !ctx.options.progress,
             );
-            records.extend(run_planner_trials(planner, &setups, &progress, |s, r, t| {
-                record_polished(ctx.problem, exp_name, &name, planner.entry.polish, s, r, t)
-            }));
+            records.extend(run_planner_trials(
+                planner,
+                &setups,
+                &progress,
+                |s, r, t| {
+                    record_polished(ctx.problem, exp_name, &name, planner.entry.polish, s, r, t)
+                },
+            ));
             progress.finish();
         }
         runs.push(ExperimentRun {
@@ -170,8 +183,8 @@ fn run_trials<'a, const NX: usize, const NU: usize, S: PontryaginReference<NX, N
     Ok(runs)
 }
 
-/// 2. Gaps to the reference at each trial's own horizon and at the best horizon, and each
-/// experiment's result.
+/// Stage 2: gaps to the reference at each trial's own horizon and at the best horizon, and
+/// each experiment's result.
 fn evaluate<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     ctx: &Ctx<'_, NX, NU, S>,
     runs: &[ExperimentRun<'_, NX>],
@@ -211,7 +224,14 @@ fn evaluate<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         let mut fixed_horizon_references = Vec::new();
         if exp.starts == StartsSpec::X0 {
             for n in horizons {
-                fixed_horizon_references.extend(showcase::fixed_horizon_references(problem, n)?);
+                fixed_horizon_references.extend(
+                    showcase::fixed_horizon_references(problem, n).with_context(|| {
+                        format!(
+                            "{}: references at a fixed_horizon of {n} steps",
+                            def.file.display()
+                        )
+                    })?,
+                );
             }
         }
         experiments.push(ExperimentResult {
@@ -232,7 +252,7 @@ fn evaluate<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     Ok((experiments, rows))
 }
 
-/// 2b. Anytime curves of the experiments that have checkpoints.
+/// Stage 2b: anytime curves of the experiments that have checkpoints.
 fn anytime_figures(
     def: &ProblemDefinition,
     experiments: &[ExperimentResult],
@@ -285,8 +305,8 @@ fn showcase_trial<'r, const NX: usize>(
     Some((&run.name, planners, run.setups[k as usize]))
 }
 
-/// 4. The showcase run: every planner of its experiment re-run with the recorder attached,
-/// the references at its horizon, the phase and controls figures.
+/// Stage 4: the showcase run, every planner of its experiment re-run with the recorder
+/// attached; the references at its horizon; the phase and controls figures.
 fn showcase<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     ctx: &Ctx<'_, NX, NU, S>,
     runs: &[ExperimentRun<'_, NX>],
@@ -308,7 +328,7 @@ fn showcase<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     let rec = if ctx.options.rrd {
         Some(viz::ComparisonRecording::create(
             &format!("rrt-control/{}", def.name),
-            ctx.options.out_dir.join(rrd_name(def)),
+            report_file(ctx.dir, &rrd_name(def))?,
         )?)
     } else {
         None
@@ -373,23 +393,27 @@ fn summary_figures<const NX: usize, const NU: usize, S: PontryaginReference<NX, 
                 .map(|p| (e.name.clone(), p.summary.planner.clone()))
         })
         .collect();
-    let mut svgs = vec![(
-        "ratios_own.svg".to_string(),
-        figures::ratios_svg(rows, &groups, &planner_names, false)?,
-    )];
+    let mut svgs = Vec::new();
+    figures::push_drawn(
+        &mut svgs,
+        "ratios_own.svg".into(),
+        figures::ratios_svg(rows, &groups, &planner_names, false),
+    )?;
     // A best horizon exists only for linear systems (closed form of J*(N)).
     if local_ref::ReferenceKind::of(ctx.problem).is_lower_bound() {
-        svgs.push((
+        figures::push_drawn(
+            &mut svgs,
             "ratios_best.svg".into(),
-            figures::ratios_svg(rows, &groups, &planner_names, true)?,
-        ));
+            figures::ratios_svg(rows, &groups, &planner_names, true),
+        )?;
     }
     for f in anytime_figures {
         let e = &f.experiment;
         let figure = |title: &str, x: &str, y: &str, curves, line| {
             figures::anytime_svg(&planner_names, title, x, y, curves, line, true)
         };
-        svgs.push((
+        figures::push_drawn(
+            &mut svgs,
             format!("anytime_{e}.svg"),
             figure(
                 &format!("{e}: best cost against iterations (median, 95% band over trials)"),
@@ -397,9 +421,10 @@ fn summary_figures<const NX: usize, const NU: usize, S: PontryaginReference<NX, 
                 "best cost J",
                 &f.cost,
                 None,
-            )?,
-        ));
-        svgs.push((
+            ),
+        )?;
+        figures::push_drawn(
+            &mut svgs,
             format!("anytime_ratio_{e}.svg"),
             figure(
                 &format!("{e}: J / J*_QP(N) at the path's own N (median, 95% band)"),
@@ -407,9 +432,10 @@ fn summary_figures<const NX: usize, const NU: usize, S: PontryaginReference<NX, 
                 "ratio to the optimum at the path's N",
                 &f.ratio,
                 Some(("optimum (ratio 1)".into(), 1.0)),
-            )?,
-        ));
-        svgs.push((
+            ),
+        )?;
+        figures::push_drawn(
+            &mut svgs,
             format!("anytime_time_{e}.svg"),
             figure(
                 &format!("{e}: best cost against wall time (median, 95% band)"),
@@ -417,27 +443,27 @@ fn summary_figures<const NX: usize, const NU: usize, S: PontryaginReference<NX, 
                 "best cost J",
                 &f.cost_time,
                 None,
-            )?,
-        ));
+            ),
+        )?;
     }
     Ok(svgs)
 }
 
-/// 5. The figures, the recording and the CSVs, each file whole.
+/// Stage 5: the figures, the recording and the CSVs, each file whole.
 fn write_data_files<const NX: usize, const NU: usize, S: System<NX, NU>>(
     ctx: &Ctx<'_, NX, NU, S>,
     svgs: Vec<(String, String)>,
     recording: Option<viz::ComparisonRecording>,
     rows: &[TrialRow],
 ) -> Result<()> {
-    let out = &ctx.options.out_dir;
+    let dir = ctx.dir;
     for (name, svg) in &svgs {
-        write_atomic(&out.join(name), svg.as_bytes())?;
+        write_atomic(&report_file(dir, name)?, svg.as_bytes())?;
     }
     if let Some(rec) = recording {
         rec.finish()?;
     }
-    write_atomic(&out.join("trials.csv"), &report::trials_csv(rows)?)?;
-    write_atomic(&out.join("anytime.csv"), &report::anytime_csv(rows)?)?;
+    write_atomic(&dir.join("trials.csv"), &report::trials_csv(rows)?)?;
+    write_atomic(&dir.join("anytime.csv"), &report::anytime_csv(rows)?)?;
     Ok(())
 }

@@ -11,16 +11,23 @@ use planners::{NoObserver, PlannerEntry, Registry, trial_seed};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let file = args.first().map_or("problems/oscillator_u2.toml", String::as_str);
+    let file = args
+        .first()
+        .map_or("problems/oscillator_u2.toml", String::as_str);
     let seeds: u64 = args.get(1).map_or(Ok(3), |s| s.parse())?;
     let def = ocp::load_problem(Path::new(file))?;
     let registry = Registry::shipped();
-    println!("{:<14} {:>9} {:>10} {:>9} {:>7} {:>9} {:>10}", "planner", "iter", "time (s)", "µs/iter", "nodes", "improv.", "best J");
+    println!(
+        "{:<14} {:>9} {:>10} {:>9} {:>7} {:>9} {:>10}",
+        "planner", "iter", "time (s)", "µs/iter", "nodes", "improv.", "best J"
+    );
     for (name, table) in &def.spec.planners {
         let max_iter = with_problem!(&def.problem, p => p.max_iter());
         let entry = PlannerEntry::parse(table, max_iter)?;
         let built = registry.build(&entry, &def.problem)?;
-        let planner = built.downcast::<2, 1>().ok_or("not 2 states and 1 control")?;
+        let planner = built
+            .downcast::<2, 1>()
+            .ok_or("not 2 states and 1 control")?;
         let ocp::AnyProblem::Oscillator(p) = &def.problem else {
             return Err("an oscillator problem, please".into());
         };

@@ -36,9 +36,9 @@ impl<const D: usize> Bounds<D> {
 
     #[inline]
     fn include(&mut self, p: &[f64; D]) {
-        for i in 0..D {
-            self.lo[i] = self.lo[i].min(p[i]);
-            self.hi[i] = self.hi[i].max(p[i]);
+        for (i, &v) in p.iter().enumerate() {
+            self.lo[i] = self.lo[i].min(v);
+            self.hi[i] = self.hi[i].max(v);
         }
     }
 
@@ -56,11 +56,11 @@ impl<const D: usize> Bounds<D> {
     #[inline]
     fn dist2(&self, q: &[f64; D]) -> f64 {
         let mut s = 0.0;
-        for i in 0..D {
-            let d = if q[i] < self.lo[i] {
-                self.lo[i] - q[i]
-            } else if q[i] > self.hi[i] {
-                q[i] - self.hi[i]
+        for (i, &v) in q.iter().enumerate() {
+            let d = if v < self.lo[i] {
+                self.lo[i] - v
+            } else if v > self.hi[i] {
+                v - self.hi[i]
             } else {
                 0.0
             };
@@ -331,9 +331,15 @@ impl<const D: usize> KdIndex<D> {
     fn rebuild(&mut self) {
         let mut scratch = std::mem::take(&mut self.scratch);
         scratch.clear();
+        scratch.reserve(self.len);
         for l in &self.leaves {
             let n = l.len as usize;
-            scratch.extend(l.items[..n].iter().copied().zip(l.points[..n].iter().copied()));
+            scratch.extend(
+                l.items[..n]
+                    .iter()
+                    .copied()
+                    .zip(l.points[..n].iter().copied()),
+            );
         }
         scratch.extend(self.overflow.iter().copied());
         self.build_with(&mut scratch);

@@ -276,7 +276,18 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
         let horizon = settings.horizon_steps(problem.dt)?;
         let propagator = problem.propagator()?;
         let sampler = if settings.min_p() < 1.0 {
-            MixedControlSampler::new(problem.control_box)?
+            MixedControlSampler::new(problem.control_box).map_err(|e| {
+                // Name the key that sets the smallest p.
+                let field = match settings.schedule {
+                    Some(s) if s.p_start <= s.p_end => "schedule.p_start",
+                    Some(_) => "schedule.p_end",
+                    None => "prob_contr",
+                };
+                PlanError::InvalidConfig {
+                    field,
+                    reason: format!("is below 1, so integer controls are drawn, but {e}"),
+                }
+            })?
         } else {
             MixedControlSampler::new(problem.control_box)
                 .unwrap_or_else(|_| MixedControlSampler::continuous_only(problem.control_box))
