@@ -199,7 +199,7 @@ pub fn record_polished<const NX: usize, const NU: usize, S: System<NX, NU>>(
     if p.system.linear_form().is_none() {
         r.scp_from_path = match &r.polished {
             // The polish of a nonlinear path is this very SCP run.
-            Some(x) if x.solver == "scp" && x.accepted => Some(x.cost),
+            Some(x) if x.solver == crate::compare::ReferenceKind::Scp && x.accepted => Some(x.cost),
             _ => reference::solve_scp(
                 &p,
                 best.steps,

@@ -9,6 +9,8 @@
 use nalgebra::SVector;
 use ocp::{Problem, System};
 use planners::Solution;
+
+use crate::compare::ReferenceKind;
 use reference::{QpOptions, Terminal};
 use serde::Serialize;
 
@@ -20,7 +22,7 @@ pub const FEASIBILITY_SLACK: f64 = 1e-7;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Polished {
     /// `qp` or `scp`.
-    pub solver: &'static str,
+    pub solver: ReferenceKind,
     /// The solver's status name.
     pub status: String,
     /// The cost after polishing: the re-simulated polished cost when it was accepted, else
@@ -45,9 +47,11 @@ pub fn polish<const NX: usize, const NU: usize, S: System<NX, NU>>(
     let terminal = Terminal::goal_ball(problem.goal_tol);
     let (solver, status, controls) = if problem.system.linear_form().is_some() {
         match reference::solve_qp(problem, path.steps, terminal, QpOptions { state_box: true }) {
-            Ok(qp) if qp.status.is_solved() => ("qp", qp.status.name().to_string(), qp.controls),
-            Ok(qp) => ("qp", qp.status.name().to_string(), Vec::new()),
-            Err(e) => ("qp", format!("error: {e}"), Vec::new()),
+            Ok(qp) if qp.status.is_solved() => {
+                (ReferenceKind::Qp, qp.status.name().to_string(), qp.controls)
+            }
+            Ok(qp) => (ReferenceKind::Qp, qp.status.name().to_string(), Vec::new()),
+            Err(e) => (ReferenceKind::Qp, format!("error: {e}"), Vec::new()),
         }
     } else {
         scp(problem, path, terminal)
@@ -94,7 +98,7 @@ fn scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     path: &Solution<NX, NU>,
     terminal: Terminal,
-) -> (&'static str, String, Vec<SVector<f64, NU>>) {
+) -> (ReferenceKind, String, Vec<SVector<f64, NU>>) {
     let warm = reference::WarmStart::Controls(path.controls.clone());
     match reference::solve_scp(
         problem,
@@ -104,10 +108,10 @@ fn scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
         &reference::ScpOptions::default(),
     ) {
         Ok(s) if s.status.is_solved() && s.feasible => {
-            ("scp", s.status.name().to_string(), s.controls)
+            (ReferenceKind::Scp, s.status.name().to_string(), s.controls)
         }
-        Ok(s) => ("scp", s.status.name().to_string(), Vec::new()),
-        Err(e) => ("scp", format!("error: {e}"), Vec::new()),
+        Ok(s) => (ReferenceKind::Scp, s.status.name().to_string(), Vec::new()),
+        Err(e) => (ReferenceKind::Scp, format!("error: {e}"), Vec::new()),
     }
 }
 

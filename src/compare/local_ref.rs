@@ -56,7 +56,7 @@ impl ReferenceKind {
 #[derive(Debug, Clone)]
 pub struct DiscreteRef<const NX: usize, const NU: usize> {
     /// `qp` or `scp`.
-    pub solver: &'static str,
+    pub solver: ReferenceKind,
     /// How it was started (`naive`, `path`) for SCP; empty for the QP.
     pub warm_start: &'static str,
     /// Solver status name.
@@ -99,7 +99,7 @@ pub fn qp<const NX: usize, const NU: usize, S: System<NX, NU>>(
     let q = reference::solve_qp(problem, n, terminal, QpOptions { state_box: true })?;
     let solved = q.status.is_solved();
     Ok(DiscreteRef {
-        solver: "qp",
+        solver: ReferenceKind::Qp,
         warm_start: "",
         status: q.status.name().to_string(),
         solved,
@@ -127,7 +127,7 @@ pub fn scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
     let s = reference::solve_scp(problem, n, terminal, &warm, &ScpOptions::default())?;
     let solved = s.status.is_solved() && s.feasible;
     Ok(DiscreteRef {
-        solver: "scp",
+        solver: ReferenceKind::Scp,
         warm_start: if controls.is_some() { "path" } else { "naive" },
         status: s.status.name().to_string(),
         solved,
