@@ -214,9 +214,28 @@ fn bad_configs_are_errors_not_panics() {
     let mut narrow = problem.clone();
     narrow.control_box.min[0] = 0.2;
     narrow.control_box.max[0] = 0.7;
+    // The key that sets the smallest p is named, with the bound that has no integer.
+    match PaperPlanner::new(&narrow, &PlannerSettings::default()) {
+        Err(planners::PlanError::InvalidConfig { field, reason }) => {
+            assert_eq!(field, "prob_contr");
+            assert!(reason.contains("[0.2, 0.7]"), "{reason}");
+        }
+        other => panic!("expected an error naming prob_contr, got {other:?}"),
+    }
+    let scheduled = PlannerSettings {
+        schedule: Some(planners::ScheduleSettings {
+            p_start: 0.3,
+            p_end: 1.0,
+            ramp_nodes: None,
+        }),
+        ..PlannerSettings::default()
+    };
     assert!(matches!(
-        PaperPlanner::new(&narrow, &PlannerSettings::default()),
-        Err(planners::PlanError::NoIntegerControl { dim: 0, .. })
+        PaperPlanner::new(&narrow, &scheduled),
+        Err(planners::PlanError::InvalidConfig {
+            field: "schedule.p_start",
+            ..
+        })
     ));
     // p = 1 needs no integer.
     assert!(PaperPlanner::new(&narrow, &with_p(1.0)).is_ok());
