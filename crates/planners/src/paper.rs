@@ -19,7 +19,7 @@
 use std::marker::PhantomData;
 
 use nalgebra::SVector;
-use ocp::{Problem, Propagator, System};
+use ocp::{Problem, System};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::PlanError;
@@ -54,25 +54,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
         Ok(planner)
     }
 
-    /// The problem being solved.
-    pub fn problem(&self) -> &Problem<NX, NU, S> {
-        &self.core.problem
-    }
-
-    /// The settings.
-    pub fn settings(&self) -> &PlannerSettings {
-        &self.core.settings
-    }
-
-    /// The propagator the tree is grown with.
-    pub fn propagator(&self) -> &Propagator<NX, NU, S> {
-        &self.core.propagator
-    }
-
-    /// N = T / dt of a fixed horizon.
-    pub fn horizon_steps(&self) -> Option<u32> {
-        self.core.horizon
-    }
+    crate::search::planner_accessors!();
 
     /// Whether an option beyond the paper is set, so the shared search runs.
     fn uses_search(&self) -> bool {
@@ -81,16 +63,6 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
             || s.controls_per_extension != 1
             || self.core.horizon.is_some()
             || s.goal_connection.is_some()
-    }
-
-    /// Plan from the problem's start `x0`.
-    pub fn plan<O: Observer<NX, NU> + ?Sized>(
-        &self,
-        seed: u64,
-        termination: &Termination,
-        observer: &mut O,
-    ) -> PlanResult<NX, NU> {
-        self.plan_from(&self.core.problem.x0, seed, termination, observer)
     }
 
     /// Plan from another start.

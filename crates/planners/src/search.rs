@@ -118,6 +118,43 @@ macro_rules! dispatch_dim {
 }
 pub(crate) use dispatch_dim;
 
+/// The accessors every shipped planner type has over its [`Core`] (`self.core`), and `plan`
+/// from the problem's own start through its `plan_from`.
+macro_rules! planner_accessors {
+    () => {
+        /// The problem being solved.
+        pub fn problem(&self) -> &ocp::Problem<NX, NU, S> {
+            &self.core.problem
+        }
+
+        /// The settings.
+        pub fn settings(&self) -> &crate::settings::PlannerSettings {
+            &self.core.settings
+        }
+
+        /// The propagator the tree is grown with.
+        pub fn propagator(&self) -> &ocp::Propagator<NX, NU, S> {
+            &self.core.propagator
+        }
+
+        /// N = T / dt of a fixed horizon.
+        pub fn horizon_steps(&self) -> Option<u32> {
+            self.core.horizon
+        }
+
+        /// Plan from the problem's start `x0`.
+        pub fn plan<O: crate::observer::Observer<NX, NU> + ?Sized>(
+            &self,
+            seed: u64,
+            termination: &crate::executor::Termination,
+            observer: &mut O,
+        ) -> crate::result::PlanResult<NX, NU> {
+            self.plan_from(&self.core.problem.x0, seed, termination, observer)
+        }
+    };
+}
+pub(crate) use planner_accessors;
+
 /// What every search planner is built from: the problem, its propagator and sampler, the
 /// validated settings, the algorithm and the fixed horizon in steps.
 #[derive(Debug, Clone)]

@@ -16,7 +16,7 @@
 //! active set, and the leaves among them are removed.
 
 use nalgebra::SVector;
-use ocp::{Problem, Propagator, System};
+use ocp::{Problem, System};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::PlanError;
@@ -50,35 +50,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> SstPlanner<NX, NU, S> 
         Ok(Self { core })
     }
 
-    /// The problem being solved.
-    pub fn problem(&self) -> &Problem<NX, NU, S> {
-        &self.core.problem
-    }
-
-    /// The settings.
-    pub fn settings(&self) -> &PlannerSettings {
-        &self.core.settings
-    }
-
-    /// The propagator the tree is grown with.
-    pub fn propagator(&self) -> &Propagator<NX, NU, S> {
-        &self.core.propagator
-    }
-
-    /// N = T / dt of a fixed horizon.
-    pub fn horizon_steps(&self) -> Option<u32> {
-        self.core.horizon
-    }
-
-    /// Plan from the problem's start `x0`.
-    pub fn plan<O: Observer<NX, NU> + ?Sized>(
-        &self,
-        seed: u64,
-        termination: &Termination,
-        observer: &mut O,
-    ) -> PlanResult<NX, NU> {
-        self.plan_from(&self.core.problem.x0, seed, termination, observer)
-    }
+    crate::search::planner_accessors!();
 
     /// Plan from another start.
     pub fn plan_from<O: Observer<NX, NU> + ?Sized>(
