@@ -1,7 +1,7 @@
 //! Hauser & Zhou's AO-RRT: an RRT in state-cost space (x, w_c c) that keeps growing after the
 //! first solution, samples costs below the best and prunes what cannot beat it.
 //!
-//! One iteration (the shared pieces are [`crate::search`]'s):
+//! One iteration (the shared pieces are `search.rs`'s):
 //! 1. sample (x, t) as every search planner does, and a cost c uniform in [0, c_best]
 //!    (before the first solution [0, c_max], or, without `c_max`, no cost: the nearest node
 //!    on (x, t) alone as in the paper);
@@ -36,53 +36,18 @@ use crate::index::MetricIndex;
 use crate::observer::Observer;
 use crate::planner::{Outcome, Planner, Step};
 use crate::result::{PlanResult, Solution};
-use crate::search::{Core, NodeStatus, SearchState, dispatch_dim};
+use crate::search::{Core, NodeStatus, SearchState};
 use crate::settings::{PlannerAlgorithm, PlannerSettings, RankingHeuristic};
 use crate::tree::Tree;
 
-/// AO-RRT for one problem and settings, validated up front.
-///
-/// The returned tree keeps every node, pruned ones included.
-#[derive(Debug, Clone)]
-pub struct AoRrtPlanner<const NX: usize, const NU: usize, S: System<NX, NU>> {
-    core: Core<NX, NU, S>,
-}
-
-impl<const NX: usize, const NU: usize, S: System<NX, NU>> AoRrtPlanner<NX, NU, S> {
-    /// Validate `settings` against `problem` and build the propagator.
-    pub fn new(
-        problem: &Problem<NX, NU, S>,
-        settings: &PlannerSettings,
-    ) -> Result<Self, PlanError> {
-        let core = Core::new(problem, settings, PlannerAlgorithm::AoRrt)?;
-        core.check_dim()?;
-        Ok(Self { core })
-    }
-
-    crate::search::planner_accessors!();
-
-    /// Plan from another start.
-    pub fn plan_from<O: Observer<NX, NU> + ?Sized>(
-        &self,
-        x0: &SVector<f64, NX>,
-        seed: u64,
-        termination: &Termination,
-        observer: &mut O,
-    ) -> PlanResult<NX, NU> {
-        let exec = Executor::new(*termination);
-        dispatch_dim!(self.core.dim(), D => exec.run(
-            &AoRrtIn::<NX, NU, S, D> { core: &self.core },
-            x0,
-            seed,
-            observer
-        ))
-    }
-}
-
-/// AO-RRT in a metric space of dimension `D`.
-struct AoRrtIn<'a, const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> {
-    core: &'a Core<NX, NU, S>,
-}
+crate::search::search_planner!(
+    /// AO-RRT for one problem and settings, validated up front.
+    ///
+    /// The returned tree keeps every node, pruned ones included.
+    AoRrtPlanner,
+    AoRrtIn,
+    PlannerAlgorithm::AoRrt
+);
 
 /// The incumbent-horizon ranking: the bound table up to the best path's N (grown at
 /// improvements), that N and that cost.
@@ -281,27 +246,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planne
             let p = core.point(&child.x, f64::from(child.depth), 0.0, false);
             search.pre.insert(new as u32, &p);
         }
-        if child.improves {
-            return Step::Improved {
-                node: new,
-                connected_steps: 0,
-            };
-        }
-        // 6. Goal connection.
-        match core.connect(
-            &mut search.state,
-            new,
-            &child,
-            it.best_cost,
-            it.index,
-            observer,
-        ) {
-            Some((node, connected_steps)) => Step::Improved {
-                node,
-                connected_steps,
-            },
-            None => Step::Continue,
-        }
+        // 6. Goal connection, and the outcome.
+        core.conclude(&mut search.state, new, &child, it, observer)
     }
 
     fn improved(&self, search: &mut Self::Search, node: usize, best_cost: f64) {

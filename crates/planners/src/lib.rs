@@ -6,7 +6,7 @@
 //! - [`executor`]: the one loop: termination ([`Termination`]: iterations, nodes, first
 //!   solution, wall time), the random stream, the incumbent, the observer;
 //! - one file per algorithm: [`paper`] (Algorithm 1), [`ao_rrt`], [`sst`], sharing
-//!   [`search`] (the search state and the pieces of an iteration), [`bounds`] (cost-to-go
+//!   `search` (the search state and the pieces of an iteration), `bounds` (cost-to-go
 //!   lower bounds of linear systems), the goal connection (`steer`) and the indices
 //!   ([`kd`], [`nearest`]);
 //! - [`settings`]: the one settings type of the shipped planners, deserialised from a problem
@@ -31,7 +31,7 @@
 //! ```
 
 pub mod ao_rrt;
-pub mod bounds;
+pub(crate) mod bounds;
 pub mod error;
 pub mod executor;
 mod index;
@@ -43,7 +43,8 @@ pub mod planner;
 pub mod registry;
 pub mod result;
 pub mod sampler;
-pub mod search;
+pub(crate) mod search;
+pub use search::MAX_METRIC_DIM;
 pub mod seed;
 pub mod settings;
 pub mod shipped;

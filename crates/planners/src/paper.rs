@@ -14,7 +14,7 @@
 //!
 //! With any of the options the paper does not have (`goal_bias`, more than one control per
 //! extension, a fixed horizon, a goal connection) the step is the shared search's of
-//! [`crate::search`] without pruning by cost: the nearest node on (x, t).
+//! `search.rs` without pruning by cost: the nearest node on (x, t).
 
 use std::marker::PhantomData;
 
@@ -242,19 +242,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planne
             return Step::Continue;
         };
         let new = core.add(search, near, it.index, u, &child, observer);
-        if child.improves {
-            return Step::Improved {
-                node: new,
-                connected_steps: 0,
-            };
-        }
-        match core.connect(search, new, &child, it.best_cost, it.index, observer) {
-            Some((node, connected_steps)) => Step::Improved {
-                node,
-                connected_steps,
-            },
-            None => Step::Continue,
-        }
+        // 6. Goal connection, and the outcome.
+        core.conclude(search, new, &child, it, observer)
     }
 
     fn finish(&self, search: Self::Search, best: Option<Solution<NX, NU>>) -> Outcome<NX, NU> {

@@ -155,6 +155,56 @@ macro_rules! planner_accessors {
 }
 pub(crate) use planner_accessors;
 
+/// A search planner's public type `$name` (its core, `new`, the accessors, `plan_from`
+/// dispatching to `$inner`, the algorithm in a metric space of dimension D) and `$inner`
+/// itself; the doc comment inside the call documents `$name`.
+macro_rules! search_planner {
+    ($(#[$doc:meta])* $name:ident, $inner:ident, $algorithm:expr) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone)]
+        pub struct $name<const NX: usize, const NU: usize, S: System<NX, NU>> {
+            core: Core<NX, NU, S>,
+        }
+
+        impl<const NX: usize, const NU: usize, S: System<NX, NU>> $name<NX, NU, S> {
+            /// Validate `settings` against `problem` and build the propagator.
+            pub fn new(
+                problem: &Problem<NX, NU, S>,
+                settings: &PlannerSettings,
+            ) -> Result<Self, PlanError> {
+                let core = Core::new(problem, settings, $algorithm)?;
+                core.check_dim()?;
+                Ok(Self { core })
+            }
+
+            crate::search::planner_accessors!();
+
+            /// Plan from another start.
+            pub fn plan_from<O: Observer<NX, NU> + ?Sized>(
+                &self,
+                x0: &SVector<f64, NX>,
+                seed: u64,
+                termination: &Termination,
+                observer: &mut O,
+            ) -> PlanResult<NX, NU> {
+                let exec = Executor::new(*termination);
+                crate::search::dispatch_dim!(self.core.dim(), D => exec.run(
+                    &$inner::<NX, NU, S, D> { core: &self.core },
+                    x0,
+                    seed,
+                    observer
+                ))
+            }
+        }
+
+        /// The algorithm in a metric space of dimension `D`.
+        struct $inner<'a, const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> {
+            core: &'a Core<NX, NU, S>,
+        }
+    };
+}
+pub(crate) use search_planner;
+
 /// What every search planner is built from: the problem, its propagator and sampler, the
 /// validated settings, the algorithm and the fixed horizon in steps.
 #[derive(Debug, Clone)]
@@ -665,9 +715,35 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
         new
     }
 
-    /// Step 6: the goal connection from the new node `new` (see the module docs); the end
-    /// node of an added connection and its number of steps.
-    pub(crate) fn connect<const D: usize, O: Observer<NX, NU> + ?Sized>(
+    /// Step 6 and the step's outcome: the new node `new` improves the best path, or the
+    /// goal connection from it (see the module docs) does, or neither.
+    pub(crate) fn conclude<const D: usize, O: Observer<NX, NU> + ?Sized>(
+        &self,
+        search: &mut SearchState<NX, NU, D>,
+        new: usize,
+        child: &Admitted<NX, D>,
+        it: crate::executor::Iteration,
+        observer: &mut O,
+    ) -> crate::planner::Step {
+        use crate::planner::Step;
+        if child.improves {
+            return Step::Improved {
+                node: new,
+                connected_steps: 0,
+            };
+        }
+        match self.connect(search, new, child, it.best_cost, it.index, observer) {
+            Some((node, connected_steps)) => Step::Improved {
+                node,
+                connected_steps,
+            },
+            None => Step::Continue,
+        }
+    }
+
+    /// The goal connection from the new node `new`; the end node of an added connection
+    /// and its number of steps.
+    fn connect<const D: usize, O: Observer<NX, NU> + ?Sized>(
         &self,
         search: &mut SearchState<NX, NU, D>,
         new: usize,

@@ -3,7 +3,7 @@
 //! [`crate::registry::PlannerEntry`]: `algorithm`, `polish` and the termination keys) or
 //! built in code, and validated once by [`PlannerSettings::validate`]. The rules that need
 //! the problem (a whole number of steps, an integer control, a linear system) are checked
-//! when a planner is built ([`crate::search::Core::new`]).
+//! when a planner is built (`Core::new` (search.rs)).
 
 use serde::{Deserialize, Serialize};
 

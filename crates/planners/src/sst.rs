@@ -1,7 +1,7 @@
 //! Li, Littlefield & Bekris's Stable Sparse RRT: best-near selection, Monte-Carlo
 //! propagation, witnesses that keep one node each, branch and bound.
 //!
-//! One iteration (the shared pieces are [`crate::search`]'s):
+//! One iteration (the shared pieces are `search.rs`'s):
 //! 1. sample (x, t) as every search planner does;
 //! 2. select the cheapest active node (by cost, plus the fixed horizon's bound on a linear
 //!    system) within `selection_radius` of the sample, else the nearest;
@@ -25,55 +25,20 @@ use crate::index::MetricIndex;
 use crate::observer::Observer;
 use crate::planner::{Outcome, Planner, Step};
 use crate::result::{PlanResult, Solution};
-use crate::search::{Admitted, Core, NONE, NodeStatus, SearchState, dispatch_dim};
+use crate::search::{Admitted, Core, NONE, NodeStatus, SearchState};
 use crate::settings::{PlannerAlgorithm, PlannerSettings};
 use crate::tree::Tree;
 
-/// SST for one problem and settings, validated up front.
-///
-/// The returned tree holds the nodes that were not removed (renumbered in insertion order);
-/// the indices of [`crate::PlannerEvent::NodeAdded`] refer to the tree during the run, which
-/// also held the removed ones.
-#[derive(Debug, Clone)]
-pub struct SstPlanner<const NX: usize, const NU: usize, S: System<NX, NU>> {
-    core: Core<NX, NU, S>,
-}
-
-impl<const NX: usize, const NU: usize, S: System<NX, NU>> SstPlanner<NX, NU, S> {
-    /// Validate `settings` against `problem` and build the propagator.
-    pub fn new(
-        problem: &Problem<NX, NU, S>,
-        settings: &PlannerSettings,
-    ) -> Result<Self, PlanError> {
-        let core = Core::new(problem, settings, PlannerAlgorithm::Sst)?;
-        core.check_dim()?;
-        Ok(Self { core })
-    }
-
-    crate::search::planner_accessors!();
-
-    /// Plan from another start.
-    pub fn plan_from<O: Observer<NX, NU> + ?Sized>(
-        &self,
-        x0: &SVector<f64, NX>,
-        seed: u64,
-        termination: &Termination,
-        observer: &mut O,
-    ) -> PlanResult<NX, NU> {
-        let exec = Executor::new(*termination);
-        dispatch_dim!(self.core.dim(), D => exec.run(
-            &SstIn::<NX, NU, S, D> { core: &self.core },
-            x0,
-            seed,
-            observer
-        ))
-    }
-}
-
-/// SST in a metric space of dimension `D`.
-struct SstIn<'a, const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> {
-    core: &'a Core<NX, NU, S>,
-}
+crate::search::search_planner!(
+    /// SST for one problem and settings, validated up front.
+    ///
+    /// The returned tree holds the nodes that were not removed (renumbered in insertion order);
+    /// the indices of [`crate::PlannerEvent::NodeAdded`] refer to the tree during the run, which
+    /// also held the removed ones.
+    SstPlanner,
+    SstIn,
+    PlannerAlgorithm::Sst
+);
 
 /// One SST run.
 struct SstSearch<const NX: usize, const NU: usize, const D: usize> {
@@ -208,27 +173,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, const D: usize> Planne
             self.retire(search, rep as usize);
         }
         search.reps[witness as usize] = new as u32;
-        if child.improves {
-            return Step::Improved {
-                node: new,
-                connected_steps: 0,
-            };
-        }
-        // 6. Goal connection.
-        match core.connect(
-            &mut search.state,
-            new,
-            &child,
-            it.best_cost,
-            it.index,
-            observer,
-        ) {
-            Some((node, connected_steps)) => Step::Improved {
-                node,
-                connected_steps,
-            },
-            None => Step::Continue,
-        }
+        // 6. Goal connection, and the outcome.
+        core.conclude(&mut search.state, new, &child, it, observer)
     }
 
     fn improved(&self, search: &mut Self::Search, node: usize, best_cost: f64) {
