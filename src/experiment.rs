@@ -54,6 +54,8 @@ pub struct TrialRecord {
     pub tree_nodes: usize,
     /// Wall time of the plan (s).
     pub seconds: f64,
+    /// Why planning stopped (the `status` of the OMPL export).
+    pub stop_reason: planners::StopReason,
     /// Every improvement of the best cost (the anytime curve); not a column of trials.csv.
     #[serde(skip)]
     pub history: Vec<planners::Improvement>,
@@ -172,6 +174,7 @@ pub fn record<const NX: usize, const NU: usize>(
         iterations: result.iterations,
         tree_nodes: result.tree.len(),
         seconds,
+        stop_reason: result.stop_reason,
         history: result.history.clone(),
         polished: None,
         scp_from_path: None,

@@ -15,6 +15,7 @@ pub mod problem_path;
 pub mod progress;
 pub mod roster;
 pub mod stats;
+pub mod sweep;
 
 use anyhow::Result;
 use ocp::ProblemDefinition;

@@ -73,6 +73,8 @@ fn is_report_file(name: &str) -> bool {
     ) || name.ends_with(".svg")
         || name.ends_with(".rrd")
         || name.ends_with(".rrd.tmp")
+        || name.ends_with(".log")
+        || name.ends_with(".db")
         || (name.starts_with('.') && name.contains(".tmp-"))
 }
 

@@ -10,8 +10,9 @@ and row by row (tables in rowid order, views as they sort): same storage class p
 and integers equal, reals equal within a relative tolerance (default 1e-12).
 
 With --csv, every row of the CSV is matched to a run of each database: rows are grouped by
-(experiment, planner) -- the CSV columns named by --experiment-column and --planner-column,
-the database's experiments.name and plannerConfigs.name -- and paired in order within a group.
+(experiment, planner) -- the CSV columns named by --experiment-column (after
+--experiment-prefix) and --planner-column, the database's experiments.name and
+plannerConfigs.name -- and paired in order within a group.
 A CSV column is compared with the runs column of the same name, or the one --map names.
 CSV spellings accepted: empty, nan, NaN, inf for NULL (the reader stores NULL for nan and
 inf); true/false for 1/0.
@@ -164,7 +165,7 @@ def check_csv(path, conn, label, args, diffs):
         header = reader.fieldnames or []
         csv_groups = OrderedDict()
         for row in reader:
-            key = (row[args.experiment_column], row[args.planner_column])
+            key = (args.experiment_prefix + row[args.experiment_column], row[args.planner_column])
             csv_groups.setdefault(key, []).append(row)
     mapping = OrderedDict(
         (c, c) for c in header if c in columns and c not in (args.experiment_column, args.planner_column)
@@ -204,6 +205,11 @@ def main():
     parser.add_argument("--map", action="append", default=[], metavar="CSV_COLUMN=RUNS_COLUMN")
     parser.add_argument("--experiment-column", default="experiment")
     parser.add_argument("--planner-column", default="planner")
+    parser.add_argument(
+        "--experiment-prefix",
+        default="",
+        help="prepended to the CSV's experiment column to give experiments.name (e.g. `oscillator.`)",
+    )
     parser.add_argument("--rtol", type=float, default=1e-12)
     args = parser.parse_args()
 

@@ -17,6 +17,7 @@ mod checks;
 mod figures;
 mod gaps;
 mod local_ref;
+pub mod ompl_export;
 mod pipeline;
 mod pmp;
 mod recording;

@@ -114,6 +114,13 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
         files.push(rrd_name(def));
     }
     write_data_files(&ctx, show.svgs, show.recording, &rows)?;
+    files.extend(super::ompl_export::write(
+        dir,
+        def,
+        problem,
+        &experiments,
+        &rows,
+    )?);
     stages.lap("writing files");
     stages.0.push(StageTime {
         stage: "total".into(),
