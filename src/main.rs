@@ -29,6 +29,11 @@ enum Command {
     /// The comparison: every experiment and planner against the references, with gaps,
     /// checks, report files and a Rerun recording under reports/<problem>/.
     Compare(cmd::compare::CompareArgs),
+    /// A grid of planner configurations on one experiment: whole, one shard (--shard i/n)
+    /// or a Slurm job array (--slurm N); the report of compare plus the ranked cells.
+    Sweep(cmd::sweep::SweepArgs),
+    /// The shards of a sweep into its report (refuses missing or duplicated shards).
+    Merge(cmd::merge::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -51,6 +56,8 @@ fn main() -> ExitCode {
         Command::Experiment(args) => cmd::experiment::run(args),
         Command::Reference(args) => cmd::reference::run(args),
         Command::Compare(args) => cmd::compare::run(args),
+        Command::Sweep(args) => cmd::sweep::run(args),
+        Command::Merge(args) => cmd::merge::run(args),
     };
     match outcome {
         Ok(code) => code,

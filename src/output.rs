@@ -69,7 +69,7 @@ pub fn report_file(dir: &Path, name: &str) -> Result<PathBuf> {
 fn is_report_file(name: &str) -> bool {
     matches!(
         name,
-        "report.md" | "trials.csv" | "anytime.csv" | "summary.json"
+        "report.md" | "trials.csv" | "anytime.csv" | "summary.json" | "sweep.md" | "sweep.csv"
     ) || name.ends_with(".svg")
         || name.ends_with(".rrd")
         || name.ends_with(".rrd.tmp")

@@ -2,8 +2,10 @@
 
 pub mod compare;
 pub mod experiment;
+pub mod merge;
 pub mod reference;
 pub mod run;
+pub mod sweep;
 
 use anyhow::Result;
 use ocp::ProblemDefinition;

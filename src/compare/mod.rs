@@ -85,11 +85,37 @@ impl CompareOutcome {
     }
 }
 
+/// Writes more files into the report's staging folder from the results (the folder, the
+/// experiments, every trial); returns their names.
+pub type ExtraFiles<'a> =
+    dyn Fn(&std::path::Path, &[ExperimentResult], &[TrialRow]) -> Result<Vec<String>> + 'a;
+
+/// What [`compare_with`] takes beyond [`compare`]'s arguments.
+#[derive(Default)]
+pub struct CompareHooks<'a> {
+    /// Trials already run (e.g. merged from shards), used instead of running them: per
+    /// experiment of the file in its order, the records planner by planner (in the
+    /// experiment's order), trial by trial.
+    pub records: Option<Vec<Vec<crate::experiment::TrialRecord>>>,
+    /// More files of the caller's, written into the report before it is swapped in.
+    pub extra_files: Option<&'a ExtraFiles<'a>>,
+}
+
 /// Run the comparison of `def` with the planners of `registry`, writing the report files.
 pub fn compare(
     def: &ProblemDefinition,
     registry: &Registry,
     options: &CompareOptions,
+) -> Result<CompareOutcome> {
+    compare_with(def, registry, options, &CompareHooks::default())
+}
+
+/// [`compare`] with trials run elsewhere and files of the caller's (see [`CompareHooks`]).
+pub fn compare_with(
+    def: &ProblemDefinition,
+    registry: &Registry,
+    options: &CompareOptions,
+    hooks: &CompareHooks<'_>,
 ) -> Result<CompareOutcome> {
     crate::guard::check_trials(options.trials)?;
     crate::guard::check_comparable(def)?;
@@ -97,7 +123,7 @@ pub fn compare(
     // into a staging folder beside it and swapped in whole at the end.
     let staging = crate::output::ReportDir::prepare(&options.out_dir)?;
     let summary = with_problem!(&def.problem, p => {
-        pipeline::run(def, p, registry, options, staging.path())
+        pipeline::run(def, p, registry, options, staging.path(), hooks)
     })?;
     staging.commit()?;
     Ok(CompareOutcome {

@@ -69,6 +69,7 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
     registry: &Registry,
     options: &CompareOptions,
     dir: &Path,
+    hooks: &super::CompareHooks<'_>,
 ) -> Result<CompareSummary> {
     let started = Instant::now();
     let mut stages = Stages(Vec::new(), started);
@@ -82,7 +83,7 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
             .with_wrap([angles[def.plane[0]], angles[def.plane[1]]]),
         dir,
     };
-    let runs = run_trials(&ctx)?;
+    let runs = run_trials(&ctx, hooks.records.as_deref())?;
     stages.lap("planner trials");
     let (experiments, rows) = evaluate(&ctx, &runs)?;
     stages.lap("references and gaps");
@@ -121,6 +122,9 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
         &experiments,
         &rows,
     )?);
+    if let Some(extra) = hooks.extra_files {
+        files.extend(extra(dir, &experiments, &rows)?);
+    }
     stages.lap("writing files");
     stages.0.push(StageTime {
         stage: "total".into(),
@@ -155,13 +159,32 @@ fn rrd_name(def: &ProblemDefinition) -> String {
 /// Stage 1: trials of every planner in every experiment.
 fn run_trials<'a, const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     ctx: &Ctx<'a, NX, NU, S>,
+    given: Option<&[Vec<TrialRecord>]>,
 ) -> Result<Vec<ExperimentRun<'a, NX>>> {
     let mut runs = Vec::new();
-    for (exp_name, exp) in &ctx.def.spec.experiments {
+    for (i, (exp_name, exp)) in ctx.def.spec.experiments.iter().enumerate() {
         let trials = ctx.options.trials.unwrap_or(exp.trials);
         let setups = trial_setups(ctx.problem, exp, u64::from(trials))
             .with_context(|| format!("{}: experiment `{exp_name}`", ctx.def.file.display()))?;
         let mut records = Vec::new();
+        if let Some(given) = given {
+            let planners = experiment_planners(ctx.def, exp).len();
+            let records = given.get(i).cloned().unwrap_or_default();
+            anyhow::ensure!(
+                records.len() == planners * setups.len(),
+                "experiment `{exp_name}`: {} trial records given, {planners} planners x {} trials expected",
+                records.len(),
+                setups.len()
+            );
+            runs.push(ExperimentRun {
+                name: exp_name.clone(),
+                spec: exp,
+                trials,
+                setups,
+                records,
+            });
+            continue;
+        }
         for name in experiment_planners(ctx.def, exp) {
             let planner = ctx.roster.get(&name)?;
             let progress = Progress::new(
