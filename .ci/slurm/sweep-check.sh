@@ -17,6 +17,7 @@ mkdir -p "$work"
 
 t0=$SECONDS
 bash "$here/start-cluster.sh"
+trap 'bash "$here/start-cluster.sh" --stop >/dev/null 2>&1 || true' EXIT
 t1=$SECONDS
 
 echo "-- the sweep, unsharded"

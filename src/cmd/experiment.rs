@@ -34,6 +34,10 @@ pub struct ExperimentArgs {
     /// Print the summary (and every trial) as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Also write the trials in OMPL's benchmark formats into DIR (<problem>.0.<NAME>.log
+    /// and <problem>.db, for Planner Arena; no references, so no ratio columns).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -83,6 +87,28 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         progress.finish();
         summaries.push(PlannerSummary::of(&args.name, name, &recs));
         records.extend(recs);
+    }
+    if let Some(out) = &args.out {
+        let export = rrt_control::compare::ompl_export::ExportExperiment {
+            name: args.name.clone(),
+            starts: match exp.starts {
+                ocp::spec::StartsSpec::X0 => "x0".into(),
+                ocp::spec::StartsSpec::Uniform => "uniform".into(),
+            },
+            trials,
+            seed: exp.seed,
+            planners: names.clone(),
+        };
+        let files = rrt_control::compare::ompl_export::write_experiment_report(
+            out,
+            def,
+            problem,
+            export,
+            records.clone(),
+        )?;
+        if !args.json {
+            println!("wrote {}/ ({})", out.display(), files.join(", "));
+        }
     }
     if args.json {
         let out = ExperimentOutput {

@@ -52,8 +52,40 @@ pub fn status_index(reason: StopReason) -> usize {
         .unwrap_or(STATUS_LABELS.len() - 1)
 }
 
+/// What the export needs of one experiment.
+#[derive(Debug, Clone)]
+pub struct ExportExperiment {
+    /// The experiment's name in the problem file.
+    pub name: String,
+    /// `x0` or `uniform`.
+    pub starts: String,
+    /// Trials per planner.
+    pub trials: u32,
+    /// The experiment's seed.
+    pub seed: u64,
+    /// Its planners, in order.
+    pub planners: Vec<String>,
+}
+
+impl ExportExperiment {
+    /// The export's view of a comparison's experiment.
+    pub fn of(e: &ExperimentResult) -> Self {
+        Self {
+            name: e.name.clone(),
+            starts: e.starts.clone(),
+            trials: e.trials,
+            seed: e.seed,
+            planners: e
+                .planners
+                .iter()
+                .map(|p| p.summary.planner.clone())
+                .collect(),
+        }
+    }
+}
+
 /// The file names the export writes for `def`, in order: the logs, then the database.
-pub fn file_names(def: &ProblemDefinition, experiments: &[ExperimentResult]) -> Vec<String> {
+pub fn file_names(def: &ProblemDefinition, experiments: &[ExportExperiment]) -> Vec<String> {
     let width = experiments.len().saturating_sub(1).to_string().len();
     let mut names: Vec<String> = experiments
         .iter()
@@ -72,6 +104,19 @@ pub fn write<const NX: usize, const NU: usize, S: System<NX, NU>>(
     experiments: &[ExperimentResult],
     rows: &[TrialRow],
 ) -> Result<Vec<String>> {
+    let exps: Vec<ExportExperiment> = experiments.iter().map(ExportExperiment::of).collect();
+    write_rows(dir, def, problem, &exps, rows)
+}
+
+/// Write the logs and the database of `experiments` (their trials in `rows`) into `dir`;
+/// returns the file names.
+pub fn write_rows<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    dir: &Path,
+    def: &ProblemDefinition,
+    problem: &Problem<NX, NU, S>,
+    experiments: &[ExportExperiment],
+    rows: &[TrialRow],
+) -> Result<Vec<String>> {
     let context = ExportContext::of(def, problem);
     let exps: Vec<Experiment> = experiments
         .iter()
@@ -84,6 +129,26 @@ pub fn write<const NX: usize, const NU: usize, S: System<NX, NU>>(
     }
     let db = names.last().context("no database name")?;
     write_db(&exps, report_file(dir, db)?).context("OMPL benchmark database")?;
+    Ok(names)
+}
+
+/// `experiment --out DIR`: the OMPL log and database of one experiment's trials, without
+/// references (the ratio, optimum and polished columns are empty), written whole into
+/// `out` (staged and swapped in like a report). Returns the file names.
+pub fn write_experiment_report<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    out: &Path,
+    def: &ProblemDefinition,
+    problem: &Problem<NX, NU, S>,
+    experiment: ExportExperiment,
+    records: Vec<crate::experiment::TrialRecord>,
+) -> Result<Vec<String>> {
+    let staging = crate::output::ReportDir::prepare(out)?;
+    let rows: Vec<TrialRow> = records
+        .into_iter()
+        .map(TrialRow::without_references)
+        .collect();
+    let names = write_rows(staging.path(), def, problem, &[experiment], &rows)?;
+    staging.commit()?;
     Ok(names)
 }
 
@@ -120,7 +185,7 @@ impl ExportContext {
     fn experiment(
         &self,
         def: &ProblemDefinition,
-        e: &ExperimentResult,
+        e: &ExportExperiment,
         rows: &[TrialRow],
     ) -> Result<Experiment> {
         let mine: Vec<&TrialRow> = rows
@@ -135,8 +200,7 @@ impl ExportContext {
         let planners = e
             .planners
             .iter()
-            .map(|p| {
-                let name = &p.summary.planner;
+            .map(|name| {
                 let runs: Vec<&TrialRow> = mine
                     .iter()
                     .copied()
@@ -148,7 +212,7 @@ impl ExportContext {
         let time_limit = e
             .planners
             .iter()
-            .map(|p| planner_time_limit(def, &p.summary.planner))
+            .map(|p| planner_time_limit(def, p))
             .fold(0.0_f64, f64::max);
         Ok(Experiment {
             name: one_word(&format!("{}.{}", def.name, e.name)),
@@ -448,19 +512,7 @@ mod tests {
             polished: None,
             scp_from_path: None,
         };
-        TrialRow {
-            record,
-            qp_own: None,
-            qp_own_status: None,
-            ratio_own: None,
-            best_horizon_status: None,
-            best_horizon_steps: None,
-            qp_best: None,
-            ratio_best: None,
-            ref_naive: None,
-            anytime: Vec::new(),
-            polish_gap: None,
-        }
+        TrialRow::without_references(record)
     }
 
     #[test]

@@ -32,6 +32,25 @@ pub struct TrialRow {
     pub polish_gap: Option<f64>,
 }
 
+impl TrialRow {
+    /// A trial with no reference solved (every gap empty).
+    pub fn without_references(record: TrialRecord) -> Self {
+        Self {
+            record,
+            qp_own: None,
+            qp_own_status: None,
+            ratio_own: None,
+            best_horizon_status: None,
+            best_horizon_steps: None,
+            qp_best: None,
+            ratio_best: None,
+            ref_naive: None,
+            anytime: Vec::new(),
+            polish_gap: None,
+        }
+    }
+}
+
 /// One improvement of a trial's best cost, with its gap.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct AnytimePoint {

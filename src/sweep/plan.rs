@@ -23,7 +23,8 @@ pub struct Sweep {
     pub trials: u32,
     /// The command that reproduces the whole sweep (quoted in the report).
     pub command: String,
-    /// A hash of the problem file, the grid and the trial count: shards of one sweep share it.
+    /// A hash of the problem file, the grid, the trial count and the program's version:
+    /// shards of one sweep share it.
     pub fingerprint: String,
 }
 
@@ -97,6 +98,7 @@ impl Sweep {
         h.write(&[0]);
         h.write(grid.text.as_bytes());
         h.write(&trials.to_le_bytes());
+        h.write(env!("CARGO_PKG_VERSION").as_bytes());
         Ok(Self {
             def: sweep_def,
             experiment: grid.experiment.clone(),
