@@ -154,11 +154,26 @@ echo "merge job ${{merge%%;*}} (after $array)"
     )
 }
 
-/// Write the three scripts into the job folder (and create `shards/`, `logs/`).
+/// Write the three scripts into the job folder (and create `shards/`, `logs/`). Shard files
+/// of an earlier job in `shards/` are removed, so the merge sees only this job's.
 pub fn write_scripts(job: &SlurmJob, options: &SlurmOptions) -> Result<Vec<PathBuf>> {
     for sub in ["shards", "logs"] {
         let d = job.dir.join(sub);
         std::fs::create_dir_all(&d).with_context(|| format!("cannot create {}", d.display()))?;
+    }
+    let shards = job.dir.join("shards");
+    let entries =
+        std::fs::read_dir(&shards).with_context(|| format!("cannot read {}", shards.display()))?;
+    for entry in entries.filter_map(|e| e.ok()) {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.starts_with("shard-") && name.ends_with(".json") {
+            std::fs::remove_file(entry.path()).with_context(|| {
+                format!(
+                    "cannot remove the old shard file {}",
+                    entry.path().display()
+                )
+            })?;
+        }
     }
     let files = [
         ("array.sbatch", array_script(job, options)),
@@ -287,6 +302,30 @@ mod tests {
         );
         assert!(m.contains("--kill-on-invalid-dep=yes"), "{m}");
         assert!(submit_script(&job()).contains("--dependency=afterok:\"$array\""));
+    }
+
+    #[test]
+    fn writing_the_scripts_removes_an_earlier_jobs_shards() {
+        let tmp = tempfile::tempdir().unwrap();
+        let mut j = job();
+        j.dir = tmp.path().join("run.slurm");
+        std::fs::create_dir_all(j.dir.join("shards")).unwrap();
+        std::fs::write(j.dir.join("shards/shard-1-of-2.json"), "{}").unwrap();
+        std::fs::write(j.dir.join("shards/notes.txt"), "kept").unwrap();
+        let files = write_scripts(&j, &SlurmOptions::default()).unwrap();
+        assert_eq!(files.len(), 3);
+        assert!(!j.dir.join("shards/shard-1-of-2.json").exists());
+        assert!(j.dir.join("shards/notes.txt").exists());
+        assert!(j.dir.join("logs").is_dir());
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::metadata(j.dir.join("submit.sh"))
+                .unwrap()
+                .permissions()
+                .mode();
+            assert_eq!(mode & 0o111, 0o111, "{mode:o}");
+        }
     }
 
     #[test]
