@@ -10,12 +10,13 @@ use anyhow::{Result, bail};
 use nalgebra::SVector;
 use ocp::spec::{ExperimentSpec, StartsSpec};
 use ocp::{Problem, ProblemDefinition, System};
-use planners::{DynPlanner, NoObserver, Observer, PlanResult, Termination};
+use planners::{DynPlanner, NoObserver, Observer, PlanResult, StopReason, Termination};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::budget::Budget;
 use crate::progress::Progress;
 use crate::roster::RosterEntry;
 use crate::stats::{Proportion, Summary};
@@ -54,6 +55,11 @@ pub struct TrialRecord {
     pub tree_nodes: usize,
     /// Wall time of the plan (s).
     pub seconds: f64,
+    /// Why the plan stopped.
+    pub stop_reason: StopReason,
+    /// Whether the command's `--time-limit` cut the plan short or left it unstarted: the
+    /// trial is reported but left out of the summaries and checks.
+    pub unfinished: bool,
     /// Every improvement of the best cost (the anytime curve); not a column of trials.csv.
     #[serde(skip)]
     pub history: Vec<planners::Improvement>,
@@ -172,6 +178,8 @@ pub fn record<const NX: usize, const NU: usize>(
         iterations: result.iterations,
         tree_nodes: result.tree.len(),
         seconds,
+        stop_reason: result.stop_reason,
+        unfinished: result.stop_reason == StopReason::Deadline,
         history: result.history.clone(),
         polished: None,
         scp_from_path: None,
@@ -215,11 +223,13 @@ pub fn record_polished<const NX: usize, const NU: usize, S: System<NX, NU>>(
     r
 }
 
-/// Run every trial of one planner in parallel; `post` maps each result to a record (it may
-/// compute more, e.g. gaps) and runs on the worker thread.
+/// Run every trial of one planner in parallel, each stopped at the budget's deadline too
+/// (trials after it are not started: `StopReason::Deadline`, 0 iterations); `post` maps
+/// each result to a record (it may compute more, e.g. gaps) and runs on the worker thread.
 pub fn run_planner_trials<const NX: usize, const NU: usize, R, F>(
     planner: &RosterEntry<NX, NU>,
     setups: &[TrialSetup<NX>],
+    budget: &Budget,
     progress: &Progress,
     post: F,
 ) -> Vec<R>
@@ -230,8 +240,8 @@ where
     setups
         .par_iter()
         .map(|setup| {
-            let (result, seconds) =
-                run_trial(planner.planner.as_ref(), &planner.entry.termination, setup);
+            let termination = budget.trial_termination(&planner.entry.termination);
+            let (result, seconds) = run_trial(planner.planner.as_ref(), &termination, setup);
             let r = post(setup, &result, seconds);
             progress.tick();
             r
@@ -246,8 +256,10 @@ pub struct PlannerSummary {
     pub experiment: String,
     /// Planner configuration name.
     pub planner: String,
-    /// Success rate and its 95% Wilson interval.
+    /// Success rate and its 95% Wilson interval, over the finished trials.
     pub success: Proportion,
+    /// Trials the command's `--time-limit` cut short or left unstarted (not counted).
+    pub unfinished: usize,
     /// Iterations to the first solution, among successes.
     pub first_iteration: Option<Summary>,
     /// Steps of the first solution, among successes.
@@ -261,16 +273,18 @@ pub struct PlannerSummary {
 }
 
 impl PlannerSummary {
-    /// Summarise the records of one (experiment, planner).
+    /// Summarise the finished records of one (experiment, planner).
     pub fn of(experiment: &str, planner: &str, records: &[TrialRecord]) -> Self {
-        let ok: Vec<&TrialRecord> = records.iter().filter(|r| r.success).collect();
+        let finished: Vec<&TrialRecord> = records.iter().filter(|r| !r.unfinished).collect();
+        let ok: Vec<&TrialRecord> = finished.iter().copied().filter(|r| r.success).collect();
         let col = |f: &dyn Fn(&TrialRecord) -> Option<f64>| {
             Summary::of(&ok.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
         };
         Self {
             experiment: experiment.to_string(),
             planner: planner.to_string(),
-            success: Proportion::wilson(ok.len(), records.len()),
+            success: Proportion::wilson(ok.len(), finished.len()),
+            unfinished: records.len() - finished.len(),
             first_iteration: col(&|r| r.first_iteration.map(|v| v as f64)),
             first_steps: col(&|r| r.first_steps.map(|v| v as f64)),
             first_cost: col(&|r| r.first_cost),

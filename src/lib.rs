@@ -5,6 +5,7 @@
 //! The `rrt-control` binary is a thin command line over this; a Rust program can run the
 //! same pipeline with planners of its own (see `examples/custom_planner.rs`).
 
+pub mod budget;
 pub mod compare;
 pub mod experiment;
 pub mod fmt;

@@ -14,6 +14,15 @@ struct Cli {
     /// Worker threads for trials (default: every core). Results do not depend on it.
     #[arg(long, global = true, value_name = "N")]
     threads: Option<usize>,
+    /// Wall-clock limit of the whole command (e.g. 90, 90s, 5m, 2h). Planner runs and
+    /// reference searches stop at it; trials it cut short or left unstarted are marked
+    /// unfinished in the output, and `compare --check` fails on them.
+    #[arg(long, global = true, value_name = "DURATION", value_parser = parse_time_limit)]
+    time_limit: Option<std::time::Duration>,
+    /// Most memory the search trees of the trials running at once may take, estimated
+    /// before any trial runs (e.g. 512M, 4G; default: half the machine's memory).
+    #[arg(long, global = true, value_name = "SIZE", value_parser = parse_memory)]
+    max_memory: Option<u64>,
     #[command(subcommand)]
     command: Command,
 }
@@ -31,6 +40,14 @@ enum Command {
     Compare(cmd::compare::CompareArgs),
 }
 
+fn parse_time_limit(s: &str) -> Result<std::time::Duration, String> {
+    rrt_control::budget::parse_time_limit(s).map_err(|e| e.to_string())
+}
+
+fn parse_memory(s: &str) -> Result<u64, String> {
+    rrt_control::budget::parse_memory(s).map_err(|e| e.to_string())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     if let Some(n) = cli.threads {
@@ -46,11 +63,14 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     }
+    let budget = rrt_control::budget::Budget::new(cli.time_limit, cli.max_memory);
+    // The reference searches (best horizon, SCP) stop at the same deadline.
+    reference::deadline::set_deadline(budget.deadline);
     let outcome = match &cli.command {
-        Command::Run(args) => cmd::run::run(args),
-        Command::Experiment(args) => cmd::experiment::run(args),
-        Command::Reference(args) => cmd::reference::run(args),
-        Command::Compare(args) => cmd::compare::run(args),
+        Command::Run(args) => cmd::run::run(args, &budget),
+        Command::Experiment(args) => cmd::experiment::run(args, &budget),
+        Command::Reference(args) => cmd::reference::run(args, &budget),
+        Command::Compare(args) => cmd::compare::run(args, &budget),
     };
     match outcome {
         Ok(code) => code,

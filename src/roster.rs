@@ -129,6 +129,29 @@ impl<const NX: usize, const NU: usize> Roster<NX, NU> {
     pub fn entries(&self) -> &[RosterEntry<NX, NU>] {
         &self.entries
     }
+
+    /// Refuse, before any trial runs, planners among `names` whose trees (`trials` of them,
+    /// as many at once as there are worker threads) would take more than the budget's
+    /// memory; the error names the file, the planner and the estimate.
+    pub fn check_memory(
+        &self,
+        file: &Path,
+        names: &[String],
+        trials: u64,
+        budget: &crate::budget::Budget,
+    ) -> anyhow::Result<()> {
+        let concurrent = trials.min(rayon::current_num_threads() as u64);
+        for name in names {
+            let e = self.get(name)?;
+            let bytes = planners::footprint::tree_bytes::<NX, NU>(&e.entry.termination);
+            budget.check_trees(
+                &format!("{}: planners.{name} (max_iter, max_nodes)", file.display()),
+                bytes,
+                concurrent,
+            )?;
+        }
+        Ok(())
+    }
 }
 
 /// A planner table of a shipped algorithm, read: its entry and settings (`None` for another

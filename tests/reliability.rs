@@ -434,3 +434,63 @@ fn a_run_that_finds_nothing_still_reports() {
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("check failed: "), "{err}");
 }
+
+/// `--time-limit` stops a long comparison cleanly: the report is written whole, the trials
+/// it cut short or never started are marked unfinished (trials.csv, report.md), and
+/// `--check` fails on them. `--max-memory` refuses, before any trial, trees beyond it, with
+/// the estimate; bad values of both flags are refused by the parser.
+#[test]
+fn the_time_limit_marks_unfinished_trials_and_the_memory_cap_refuses_up_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cut");
+    let args = [
+        "--time-limit",
+        "3s",
+        "compare",
+        "cart_pole",
+        "--no-rrd",
+        "--quiet",
+        "--check",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let (code, err, secs) = run_in(dir.path(), &args, Duration::from_secs(300));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("UNFINISHED"), "{err}");
+    assert!(secs < 120.0, "--time-limit 3s took {secs} s");
+    assert_complete(&out);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("Unfinished: the command's `--time-limit` ran out"),
+        "{report}"
+    );
+    let mut csv = csv::Reader::from_path(out.join("trials.csv")).unwrap();
+    let header = csv.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (unfinished, reason) = (col("unfinished"), col("stop_reason"));
+    let rows: Vec<csv::StringRecord> = csv.records().map(Result::unwrap).collect();
+    let cut: Vec<&csv::StringRecord> = rows.iter().filter(|r| &r[unfinished] == "true").collect();
+    assert!(!cut.is_empty(), "no trial marked unfinished");
+    assert!(cut.iter().all(|r| &r[reason] == "deadline"));
+
+    let (code, err, secs) = run_in(
+        dir.path(),
+        &["--max-memory", "10M", "compare", "cart_pole", "--no-rrd"],
+        Duration::from_secs(60),
+    );
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("planners.") && err.contains("beyond --max-memory 10.0 MiB"),
+        "{err}"
+    );
+    assert!(secs < 20.0, "the memory check took {secs} s");
+    for bad in [
+        ["--time-limit", "0", "run", "oscillator"],
+        ["--time-limit", "soon", "run", "oscillator"],
+        ["--max-memory", "12Q", "run", "oscillator"],
+    ] {
+        let (code, err, _) = run_in(dir.path(), &bad, Duration::from_secs(20));
+        assert_eq!(code, Some(2), "{bad:?}: {err}");
+        assert!(err.contains(bad[0]), "{bad:?}: {err}");
+    }
+}

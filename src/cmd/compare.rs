@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::Args;
 use planners::Registry;
+use rrt_control::budget::Budget;
 use rrt_control::compare::{CompareOptions, compare, terminal_table};
 
 /// Arguments of `compare`.
@@ -31,7 +32,7 @@ pub struct CompareArgs {
 }
 
 /// Run `compare`.
-pub fn run(args: &CompareArgs) -> Result<ExitCode> {
+pub fn run(args: &CompareArgs, budget: &Budget) -> Result<ExitCode> {
     let registry = Registry::shipped();
     let def = rrt_control::load(&args.problem, &registry)?;
     let options = CompareOptions {
@@ -43,6 +44,7 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
         rrd: !args.no_rrd,
         progress: !args.quiet,
         command: format!("rrt-control compare {}", args.problem),
+        budget: *budget,
     };
     let outcome = compare(&def, &registry, &options)?;
     print!("{}", terminal_table(&outcome.summary));

@@ -11,6 +11,7 @@ use serde::Serialize;
 
 use super::opt;
 use planners::Registry;
+use rrt_control::budget::Budget;
 use rrt_control::experiment::{
     PlannerSummary, TrialRecord, experiment, experiment_planners, record, run_planner_trials,
     trial_setups,
@@ -48,15 +49,16 @@ struct ExperimentOutput<'a> {
 }
 
 /// Run `experiment`.
-pub fn run(args: &ExperimentArgs) -> Result<ExitCode> {
+pub fn run(args: &ExperimentArgs, budget: &Budget) -> Result<ExitCode> {
     let def = super::load(&args.problem)?;
-    with_problem!(&def.problem, p => run_typed(&def, p, args))
+    with_problem!(&def.problem, p => run_typed(&def, p, args, budget))
 }
 
 fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
     def: &ProblemDefinition,
     problem: &Problem<NX, NU, S>,
     args: &ExperimentArgs,
+    budget: &Budget,
 ) -> Result<ExitCode> {
     let exp = experiment(def, &args.name)?;
     rrt_control::guard::check_trials(args.trials)?;
@@ -64,6 +66,14 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
     let names = if args.planners.is_empty() {
         experiment_planners(def, exp)
     } else {
+        if let Some(twice) = args
+            .planners
+            .iter()
+            .enumerate()
+            .find_map(|(i, n)| args.planners[..i].contains(n).then_some(n))
+        {
+            anyhow::bail!("--planner {twice} is given twice (each planner runs once)");
+        }
         args.planners.clone()
     };
     let roster = Roster::build(def, problem, &Registry::shipped())?;
@@ -71,13 +81,14 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         .iter()
         .map(|n| roster.get(n))
         .collect::<Result<Vec<_>>>()?;
+    roster.check_memory(&def.file, &names, u64::from(trials), budget)?;
     let setups = trial_setups(problem, exp, u64::from(trials))
         .map_err(|e| anyhow::anyhow!("{}: experiment `{}`: {e}", def.file.display(), args.name))?;
     let mut records = Vec::new();
     let mut summaries = Vec::new();
     for (name, planner) in names.iter().zip(planners) {
         let progress = Progress::new(name, setups.len() as u64, args.json);
-        let recs = run_planner_trials(planner, &setups, &progress, |s, r, t| {
+        let recs = run_planner_trials(planner, &setups, budget, &progress, |s, r, t| {
             record(&args.name, name, s, r, t)
         });
         progress.finish();
@@ -101,6 +112,13 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
             args.name, def.name, trials, exp.seed
         );
         print!("{}", summary_table(&summaries, exp.paper.as_ref()));
+        let unfinished: usize = summaries.iter().map(|s| s.unfinished).sum();
+        if unfinished > 0 {
+            println!(
+                "unfinished: the --time-limit ran out; {unfinished} trials were cut short or not \
+                 started and are left out of the table"
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

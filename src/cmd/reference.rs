@@ -9,6 +9,7 @@ use reference::{QpOptions, Terminal};
 use serde::Serialize;
 
 use super::opt;
+use rrt_control::budget::Budget;
 use rrt_control::compare::PontryaginReference;
 
 /// Which terminal condition.
@@ -68,9 +69,17 @@ struct Row {
 }
 
 /// Run `reference`.
-pub fn run(args: &ReferenceArgs) -> Result<ExitCode> {
+pub fn run(args: &ReferenceArgs, budget: &Budget) -> Result<ExitCode> {
     let def = super::load(&args.problem)?;
-    with_problem!(&def.problem, p => run_typed(&def, p, args))
+    let code = with_problem!(&def.problem, p => run_typed(&def, p, args))?;
+    // The searches stopped at the deadline report "not converged"; say why.
+    if budget.expired() {
+        eprintln!(
+            "unfinished: the --time-limit ran out; a search it stopped shows status \
+             not-converged with the best found"
+        );
+    }
+    Ok(code)
 }
 
 fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(

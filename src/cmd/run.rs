@@ -8,6 +8,7 @@ use ocp::{Problem, ProblemDefinition, System, with_problem};
 use serde::Serialize;
 
 use planners::Registry;
+use rrt_control::budget::Budget;
 use rrt_control::experiment::{TrialSetup, record_polished, run_trial};
 use rrt_control::roster::Roster;
 
@@ -38,15 +39,16 @@ struct RunOutput<'a> {
 }
 
 /// Run `run`.
-pub fn run(args: &RunArgs) -> Result<ExitCode> {
+pub fn run(args: &RunArgs, budget: &Budget) -> Result<ExitCode> {
     let def = super::load(&args.problem)?;
-    with_problem!(&def.problem, p => run_typed(&def, p, args))
+    with_problem!(&def.problem, p => run_typed(&def, p, args, budget))
 }
 
 fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
     def: &ProblemDefinition,
     problem: &Problem<NX, NU, S>,
     args: &RunArgs,
+    budget: &Budget,
 ) -> Result<ExitCode> {
     let name = match &args.planner {
         Some(n) => n.clone(),
@@ -56,19 +58,21 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
     };
     let roster = Roster::build(def, problem, &Registry::shipped())?;
     let planner = roster.get(&name)?;
+    roster.check_memory(&def.file, std::slice::from_ref(&name), 1, budget)?;
     let setup = TrialSetup {
         trial: 0,
         seed: args.seed,
         start: problem.x0,
     };
-    let (result, seconds) = run_trial(planner.planner.as_ref(), &planner.entry.termination, &setup);
+    let termination = budget.trial_termination(&planner.entry.termination);
+    let (result, seconds) = run_trial(planner.planner.as_ref(), &termination, &setup);
     let polish = planner.entry.polish;
     let rec = record_polished(problem, "run", &name, polish, &setup, &result, seconds);
     if args.json {
         let out = RunOutput {
             problem: &def.name,
             record: rec,
-            stop_reason: format!("{:?}", result.stop_reason),
+            stop_reason: rrt_control::compare::stop_reason_name(result.stop_reason).into(),
             path_states: result
                 .best
                 .as_ref()
@@ -133,12 +137,15 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
             }
         }
         println!(
-            "{} iterations, {} nodes, stopped: {:?}, {:.3} ms",
+            "{} iterations, {} nodes, stopped: {}, {:.3} ms",
             result.iterations,
             result.tree.len(),
-            result.stop_reason,
+            rrt_control::compare::stop_reason_name(result.stop_reason),
             seconds * 1e3
         );
+        if rec.unfinished {
+            println!("unfinished: the --time-limit ran out before the planner's own budget");
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -226,6 +226,8 @@ mod tests {
                 iterations,
                 tree_nodes: 0,
                 seconds: 1.0,
+                stop_reason: planners::StopReason::MaxIterations,
+                unfinished: false,
                 history: Vec::new(),
                 polished: None,
                 scp_from_path: None,

@@ -12,8 +12,11 @@ pub struct CheckOutcome {
     pub check: CheckSpec,
     /// The measured value (None when nothing could be measured, e.g. no successful trial).
     pub measured: Option<f64>,
-    /// Whether the measured value lies within the bounds.
+    /// Whether the measured value lies within the bounds (never when unfinished).
     pub passed: bool,
+    /// Trials of the planner that the command's `--time-limit` cut short or left
+    /// unstarted: the value is over the finished ones only, and the check does not pass.
+    pub unfinished: usize,
 }
 
 impl CheckOutcome {
@@ -32,9 +35,14 @@ impl CheckOutcome {
         let at = c
             .at_iteration
             .map_or(String::new(), |k| format!(" at {k} iterations"));
+        let verdict = match (self.passed, self.unfinished) {
+            (true, _) => "PASS".to_string(),
+            (false, 0) => "FAIL".to_string(),
+            (false, k) => format!("UNFINISHED ({k} trials cut by --time-limit)"),
+        };
         format!(
             "{} {}/{}: {}{} = {} (must be {})",
-            if self.passed { "PASS" } else { "FAIL" },
+            verdict,
             c.experiment,
             c.planner,
             c.metric.name(),
@@ -83,15 +91,18 @@ pub fn evaluate<'a>(
     checks
         .iter()
         .map(|check| {
-            let measured = find(&check.experiment, &check.planner)
-                .and_then(|r| measure(check.metric, r, check.at_iteration));
-            let passed = measured.is_some_and(|v| {
-                check.min.is_none_or(|lo| v >= lo) && check.max.is_none_or(|hi| v <= hi)
-            });
+            let found = find(&check.experiment, &check.planner);
+            let unfinished = found.map_or(0, |r| r.summary.unfinished);
+            let measured = found.and_then(|r| measure(check.metric, r, check.at_iteration));
+            let passed = unfinished == 0
+                && measured.is_some_and(|v| {
+                    check.min.is_none_or(|lo| v >= lo) && check.max.is_none_or(|hi| v <= hi)
+                });
             CheckOutcome {
                 check: check.clone(),
                 measured,
                 passed,
+                unfinished,
             }
         })
         .collect()

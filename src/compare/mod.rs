@@ -24,6 +24,7 @@ mod report;
 mod report_sections;
 mod results;
 mod showcase;
+mod unfinished;
 
 use std::path::PathBuf;
 
@@ -34,7 +35,7 @@ use planners::Registry;
 pub use self::checks::CheckOutcome;
 pub use self::local_ref::ReferenceKind;
 pub use self::pmp::PontryaginReference;
-pub use self::report::{CompareSummary, Versions};
+pub use self::report::{CompareSummary, Versions, stop_reason_name};
 pub use self::results::{ExperimentResult, GapSummary, PlannerResult, TrialRow};
 use crate::experiment::PlannerSummary;
 use crate::stats::Summary;
@@ -52,6 +53,8 @@ pub struct CompareOptions {
     pub progress: bool,
     /// The command that reproduces the run, quoted in the report.
     pub command: String,
+    /// Wall-clock deadline and memory cap ([`crate::budget::Budget`]).
+    pub budget: crate::budget::Budget,
 }
 
 impl CompareOptions {
@@ -64,6 +67,7 @@ impl CompareOptions {
             rrd: true,
             progress: true,
             command: "rrt-control compare".into(),
+            budget: crate::budget::Budget::default(),
         }
     }
 }
@@ -112,11 +116,14 @@ pub(crate) fn planner_result(
     checkpoints: &[u64],
     reference: ReferenceKind,
 ) -> PlannerResult {
-    let mine: Vec<&TrialRow> = rows
+    let all: Vec<&TrialRow> = rows
         .iter()
         .filter(|r| r.record.planner == planner)
         .collect();
-    let records: Vec<_> = mine.iter().map(|r| r.record.clone()).collect();
+    // Every record goes to the summary (which counts the unfinished ones apart); gaps,
+    // polish and anytime figures are over the finished trials only.
+    let records: Vec<_> = all.iter().map(|r| r.record.clone()).collect();
+    let mine: Vec<&TrialRow> = all.into_iter().filter(|r| !r.record.unfinished).collect();
     let col = |f: fn(&TrialRow) -> Option<f64>| {
         Summary::of(&mine.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
     };

@@ -149,6 +149,17 @@ fn rrd_name(def: &ProblemDefinition) -> String {
 fn run_trials<'a, const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     ctx: &Ctx<'a, NX, NU, S>,
 ) -> Result<Vec<ExperimentRun<'a, NX>>> {
+    for (exp_name, exp) in &ctx.def.spec.experiments {
+        let trials = u64::from(ctx.options.trials.unwrap_or(exp.trials));
+        ctx.roster
+            .check_memory(
+                &ctx.def.file,
+                &experiment_planners(ctx.def, exp),
+                trials,
+                &ctx.options.budget,
+            )
+            .with_context(|| format!("experiment `{exp_name}`"))?;
+    }
     let mut runs = Vec::new();
     for (exp_name, exp) in &ctx.def.spec.experiments {
         let trials = ctx.options.trials.unwrap_or(exp.trials);
@@ -165,6 +176,7 @@ fn run_trials<'a, const NX: usize, const NU: usize, S: PontryaginReference<NX, N
             records.extend(run_planner_trials(
                 planner,
                 &setups,
+                &ctx.options.budget,
                 &progress,
                 |s, r, t| {
                     record_polished(ctx.problem, exp_name, &name, planner.entry.polish, s, r, t)

@@ -87,6 +87,8 @@ pub const CSV_HEADER: &[&str] = &[
     "polish_accepted",
     "polished_cost",
     "polish_gap",
+    "stop_reason",
+    "unfinished",
 ];
 
 /// Column names of anytime.csv.
@@ -125,6 +127,19 @@ pub fn anytime_csv(rows: &[TrialRow]) -> anyhow::Result<Vec<u8>> {
         }
     }
     Ok(w.into_inner()?)
+}
+
+/// A stop reason as trials.csv writes it (the kebab-case of `planners::StopReason`).
+pub fn stop_reason_name(r: planners::StopReason) -> &'static str {
+    use planners::StopReason::*;
+    match r {
+        FirstSolution => "first-solution",
+        MaxIterations => "max-iterations",
+        MaxNodes => "max-nodes",
+        TimeLimit => "time-limit",
+        Exhausted => "exhausted",
+        Deadline => "deadline",
+    }
 }
 
 fn cell<T: ToString>(v: Option<T>) -> String {
@@ -167,6 +182,8 @@ pub fn trials_csv(rows: &[TrialRow]) -> anyhow::Result<Vec<u8>> {
             cell(r.polished.as_ref().map(|p| p.accepted)),
             cell(r.polished.as_ref().map(|p| p.cost)),
             cell(row.polish_gap),
+            stop_reason_name(r.stop_reason).to_string(),
+            r.unfinished.to_string(),
         ])?;
     }
     Ok(w.into_inner()?)
@@ -199,6 +216,7 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
          trials.csv has one row per trial and summary.json all of this page.\n",
         s.versions.rrt_control
     );
+    md.push_str(&super::unfinished::note(s));
 
     let _ = writeln!(md, "## The paper's figures beside ours\n");
     let _ = writeln!(

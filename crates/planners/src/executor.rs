@@ -3,7 +3,7 @@
 //! every improvement) and the observer, and records why it stopped (argmin's `Executor`,
 //! OMPL's `PlannerTerminationCondition`).
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use nalgebra::SVector;
 use rand::SeedableRng;
@@ -33,6 +33,10 @@ pub struct Termination {
     pub stop_at_first: bool,
     /// Stop after this much wall time (checked every 64 iterations).
     pub time_limit: Option<Duration>,
+    /// Stop at this instant, a deadline set from outside the run (a command's
+    /// `--time-limit`); a run stopped by it, or not started because it had passed, ends
+    /// with [`StopReason::Deadline`]: unfinished, not a result of its own budget.
+    pub deadline: Option<Instant>,
 }
 
 impl Termination {
@@ -43,6 +47,7 @@ impl Termination {
             max_nodes: None,
             stop_at_first: false,
             time_limit: None,
+            deadline: None,
         }
     }
 
@@ -68,6 +73,19 @@ impl Termination {
             time_limit: Some(limit),
             ..self
         }
+    }
+
+    /// The same, stopping at `deadline` (see [`Termination::deadline`]).
+    pub fn with_deadline(self, deadline: Instant) -> Self {
+        Self {
+            deadline: Some(deadline),
+            ..self
+        }
+    }
+
+    /// Whether the deadline has passed.
+    fn past_deadline(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
     }
 
     /// Check the ranges: 1..=[`MAX_ITERATIONS`] iterations, at least one node, a time limit
@@ -140,6 +158,9 @@ impl Executor {
         O: Observer<NX, NU> + ?Sized,
     {
         let t = &self.termination;
+        if t.past_deadline() {
+            return PlanResult::not_started(*x0, StopReason::Deadline);
+        }
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut search = planner.start(x0, t);
         let mut incumbent = Incumbent::new();
@@ -151,12 +172,17 @@ impl Executor {
             stop_reason = StopReason::MaxNodes;
         } else {
             for index in 1..=t.max_iter {
-                if let Some(limit) = t.time_limit
-                    && index % CLOCK_EVERY == 0
-                    && incumbent.elapsed() >= limit
-                {
-                    stop_reason = StopReason::TimeLimit;
-                    break;
+                if index % CLOCK_EVERY == 0 {
+                    if t.time_limit
+                        .is_some_and(|limit| incumbent.elapsed() >= limit)
+                    {
+                        stop_reason = StopReason::TimeLimit;
+                        break;
+                    }
+                    if t.past_deadline() {
+                        stop_reason = StopReason::Deadline;
+                        break;
+                    }
                 }
                 iterations = index;
                 let it = Iteration {

@@ -34,6 +34,7 @@ pub mod ao_rrt;
 pub(crate) mod bounds;
 pub mod error;
 pub mod executor;
+pub mod footprint;
 mod index;
 pub mod kd;
 pub mod nearest;

@@ -116,6 +116,7 @@ impl PlannerEntry {
             max_nodes,
             stop_at_first,
             time_limit,
+            deadline: None,
         };
         termination.validate()?;
         Ok(Self {

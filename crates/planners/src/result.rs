@@ -19,6 +19,9 @@ pub enum StopReason {
     TimeLimit,
     /// Nothing was left to extend.
     Exhausted,
+    /// A deadline set from outside the run (a command's `--time-limit`) passed: the run is
+    /// unfinished (or, with 0 iterations, was never started).
+    Deadline,
 }
 
 /// A path from the root into the goal ball, with the controls that drive it.
@@ -209,6 +212,21 @@ pub struct PlanResult<const NX: usize, const NU: usize> {
 }
 
 impl<const NX: usize, const NU: usize> PlanResult<NX, NU> {
+    /// A run that never started: the root at `x0` alone, no iteration, stopped by `reason`.
+    pub fn not_started(x0: SVector<f64, NX>, reason: StopReason) -> Self {
+        Self {
+            tree: Tree::with_root(x0, 1),
+            best: None,
+            first: None,
+            history: Vec::new(),
+            iterations: 0,
+            rejected_out_of_bounds: 0,
+            rejected_integration: 0,
+            pruned: 0,
+            stop_reason: reason,
+        }
+    }
+
     /// Whether a path to the goal was found.
     pub fn solved(&self) -> bool {
         self.best.is_some()

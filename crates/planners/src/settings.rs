@@ -434,6 +434,18 @@ impl PlannerSettings {
                 ),
             });
         }
+        // A path of N steps is checked against a QP of N steps (ocp's limit on the
+        // references), and the cost-to-go tables of a linear system hold N entries.
+        if r > ocp::limits::MAX_QP_HORIZON_STEPS as f64 {
+            return Err(PlanError::InvalidConfig {
+                field: "fixed_horizon",
+                reason: format!(
+                    "{t} s is {r} steps of problem.dt = {dt}, beyond the limit of {} steps \
+                     (ocp::limits::MAX_QP_HORIZON_STEPS: the references solve a QP of N steps)",
+                    ocp::limits::MAX_QP_HORIZON_STEPS
+                ),
+            });
+        }
         Ok(Some(r as u32))
     }
 }
@@ -572,5 +584,9 @@ mod tests {
         assert_eq!(PlannerSettings::default().horizon_steps(0.1), Ok(None));
         assert!(fixed(1.85).horizon_steps(0.1).is_err());
         assert!(fixed(0.01).horizon_steps(0.1).is_err());
+        // 10^4 s at dt = 0.1 is 10^5 steps, the references' limit; 10^5 s is refused.
+        assert_eq!(fixed(1e4).horizon_steps(0.1), Ok(Some(100_000)));
+        let e = fixed(1e5).horizon_steps(0.1).unwrap_err().to_string();
+        assert!(e.contains("MAX_QP_HORIZON_STEPS"), "{e}");
     }
 }

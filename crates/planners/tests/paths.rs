@@ -264,3 +264,27 @@ fn time_limit_stops_the_run() {
         r.iterations + 1
     );
 }
+
+/// A deadline from outside the run stops it like a time limit, as `Deadline` (unfinished);
+/// a run whose deadline has already passed does not start: the root alone, 0 iterations.
+#[test]
+fn a_deadline_stops_or_skips_the_run() {
+    let problem = oscillator_with(IntegratorKind::Exact);
+    let base = Termination::iterations(planners::executor::MAX_ITERATIONS).with_max_nodes(500_000);
+    let soon = std::time::Instant::now() + std::time::Duration::from_millis(20);
+    let r = paper(&problem).plan(4, &base.with_deadline(soon), &mut NoObserver);
+    assert_eq!(r.stop_reason, StopReason::Deadline);
+    assert!(
+        r.iterations >= 64 && r.iterations % 64 == 63,
+        "{}",
+        r.iterations
+    );
+    let past = std::time::Instant::now();
+    let r = paper(&problem).plan(4, &base.with_deadline(past), &mut NoObserver);
+    assert_eq!(r.stop_reason, StopReason::Deadline);
+    assert_eq!((r.iterations, r.tree.len(), r.best.is_none()), (0, 1, true));
+    assert_eq!(r.tree.nodes()[0].x, problem.x0);
+    // Without a deadline the same run is untouched (the time limit's own test above).
+    let r = paper(&problem).plan(4, &Termination::iterations(1000), &mut NoObserver);
+    assert_eq!(r.stop_reason, StopReason::MaxIterations);
+}

@@ -181,8 +181,9 @@ pub const MAX_BEST_HORIZON_QPS: usize = 200;
 /// How much work [`best_horizon_with`] may do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct HorizonSearch {
-    /// At most this many QPs; when the budget runs out before the minimum is proven, the
-    /// status is [`Status::NotConverged`] and `cost` is the best J*_QP found (an upper bound
+    /// At most this many QPs; when the budget (or the process's
+    /// [`crate::deadline`]) runs out before the minimum is proven, the status is
+    /// [`Status::NotConverged`] and `cost` is the best J*_QP found (an upper bound
     /// on the minimum), `lower_bound` the smallest L(N) not yet excluded.
     pub max_qps: Option<usize>,
     /// Solve the QP at a horizon whose unconstrained optimum respects every bound (it then
@@ -249,7 +250,7 @@ pub fn best_horizon_with<const NX: usize, const NU: usize, S: System<NX, NU>>(
             bounds_inactive = true;
             break;
         }
-        if search.max_qps.is_some_and(|m| checks.len() >= m) {
+        if search.max_qps.is_some_and(|m| checks.len() >= m) || crate::deadline::expired() {
             exhausted_at = Some(lower);
             break;
         }

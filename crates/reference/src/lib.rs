@@ -37,6 +37,7 @@
 //! ```
 
 pub mod costate_control;
+pub mod deadline;
 pub mod discretize;
 pub mod error;
 pub mod horizon;

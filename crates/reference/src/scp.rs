@@ -336,6 +336,9 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
     let layout = Layout::<NX, NU> { n: n_steps };
 
     for _ in 0..options.max_iterations {
+        if crate::deadline::expired() {
+            break;
+        }
         let mut step = ScpStep {
             merit: current.merit,
             penalty: ctx.penalty,
