@@ -29,7 +29,7 @@ pub struct MergeArgs {
 }
 
 /// Run `merge`.
-pub fn run(args: &MergeArgs) -> Result<ExitCode> {
+pub fn run(args: &MergeArgs, budget: &rrt_control::budget::Budget) -> Result<ExitCode> {
     let started = Instant::now();
     let collected = collect(&shard_paths(&args.dirs)?)?;
     let registry = Registry::shipped();
@@ -53,6 +53,7 @@ pub fn run(args: &MergeArgs) -> Result<ExitCode> {
         out_dir: out,
         rrd: args.rrd,
         progress: !args.quiet,
+        budget: *budget,
     };
     let outcome = report(&sweep, &registry, &options, Some(records))?;
     print!("{}", ranking_table(&outcome.ranked, 10));

@@ -83,7 +83,7 @@ pub fn sibling(dir: &Path, suffix: &str) -> PathBuf {
 }
 
 /// Run `sweep`.
-pub fn run(args: &SweepArgs) -> Result<ExitCode> {
+pub fn run(args: &SweepArgs, budget: &rrt_control::budget::Budget) -> Result<ExitCode> {
     let started = Instant::now();
     let registry = Registry::shipped();
     let def = rrt_control::load(&args.problem, &registry)?;
@@ -101,7 +101,15 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         } else {
             sibling(&out, ".shards")
         };
-        let path = run_shard(&sweep, &registry, spec, &args.problem, &grid_arg, &dir)?;
+        let path = run_shard(
+            &sweep,
+            &registry,
+            budget,
+            spec,
+            &args.problem,
+            &grid_arg,
+            &dir,
+        )?;
         println!(
             "shard {spec}: {} of {items} trials ({} cells x {} trials) in {:.2} s -> {}",
             spec.slice(&sweep.items()).len(),
@@ -171,6 +179,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         out_dir: out,
         rrd: args.rrd,
         progress: !args.quiet,
+        budget: *budget,
     };
     let outcome = report(&sweep, &registry, &options, None)?;
     print!("{}", ranking_table(&outcome.ranked, 10));

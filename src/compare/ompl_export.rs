@@ -499,6 +499,7 @@ mod tests {
             tree_nodes: 10,
             seconds: 0.1,
             stop_reason: StopReason::MaxIterations,
+            unfinished: false,
             history: history
                 .iter()
                 .map(|&(seconds, cost, iteration)| Improvement {
@@ -533,6 +534,7 @@ mod tests {
             StopReason::MaxNodes,
             StopReason::TimeLimit,
             StopReason::Exhausted,
+            StopReason::Deadline,
         ];
         let mut seen: Vec<usize> = reasons.iter().map(|&r| status_index(r)).collect();
         assert!(

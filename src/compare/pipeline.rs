@@ -161,6 +161,17 @@ fn run_trials<'a, const NX: usize, const NU: usize, S: PontryaginReference<NX, N
     ctx: &Ctx<'a, NX, NU, S>,
     given: Option<&[Vec<TrialRecord>]>,
 ) -> Result<Vec<ExperimentRun<'a, NX>>> {
+    for (exp_name, exp) in &ctx.def.spec.experiments {
+        let trials = u64::from(ctx.options.trials.unwrap_or(exp.trials));
+        ctx.roster
+            .check_memory(
+                &ctx.def.file,
+                &experiment_planners(ctx.def, exp),
+                trials,
+                &ctx.options.budget,
+            )
+            .with_context(|| format!("experiment `{exp_name}`"))?;
+    }
     let mut runs = Vec::new();
     for (i, (exp_name, exp)) in ctx.def.spec.experiments.iter().enumerate() {
         let trials = ctx.options.trials.unwrap_or(exp.trials);
@@ -195,6 +206,7 @@ fn run_trials<'a, const NX: usize, const NU: usize, S: PontryaginReference<NX, N
             records.extend(run_planner_trials(
                 planner,
                 &setups,
+                &ctx.options.budget,
                 &progress,
                 |s, r, t| {
                     record_polished(ctx.problem, exp_name, &name, planner.entry.polish, s, r, t)

@@ -36,6 +36,8 @@ pub struct SweepOptions {
     pub rrd: bool,
     /// Show progress bars.
     pub progress: bool,
+    /// The command's wall-clock deadline and memory cap (`--time-limit`, `--max-memory`).
+    pub budget: crate::budget::Budget,
 }
 
 /// What a sweep produced.
@@ -60,6 +62,7 @@ pub fn report(
     compare_options.rrd = options.rrd;
     compare_options.progress = options.progress;
     compare_options.command = sweep.command.clone();
+    compare_options.budget = options.budget;
     let ranked = RefCell::new(Vec::new());
     let extra = |dir: &Path, _: &[ExperimentResult], rows: &[TrialRow]| -> Result<Vec<String>> {
         let r = rank::rank(&sweep.cells, rows);

@@ -153,6 +153,7 @@ struct ShardTrial {
     tree_nodes: usize,
     seconds: Exact,
     stop_reason: StopReason,
+    unfinished: bool,
     history: Vec<ShardImprovement>,
     polished: Option<ShardPolished>,
     scp_from_path: Option<Exact>,
@@ -175,6 +176,7 @@ impl ShardTrial {
             tree_nodes: r.tree_nodes,
             seconds: Exact(r.seconds),
             stop_reason: r.stop_reason,
+            unfinished: r.unfinished,
             history: r
                 .history
                 .iter()
@@ -215,6 +217,7 @@ impl ShardTrial {
             tree_nodes: self.tree_nodes,
             seconds: self.seconds.0,
             stop_reason: self.stop_reason,
+            unfinished: self.unfinished,
             history: self
                 .history
                 .iter()
@@ -271,6 +274,7 @@ pub struct ShardFile {
 pub fn run_shard(
     sweep: &Sweep,
     registry: &Registry,
+    budget: &crate::budget::Budget,
     spec: ShardSpec,
     problem_arg: &str,
     grid_arg: &str,
@@ -279,7 +283,8 @@ pub fn run_shard(
     let started = std::time::Instant::now();
     let items = sweep.items();
     let mine = spec.slice(&items);
-    let trials = ocp::with_problem!(&sweep.def.problem, p => run_items(sweep, p, registry, &mine))?;
+    let trials =
+        ocp::with_problem!(&sweep.def.problem, p => run_items(sweep, p, registry, budget, &mine))?;
     let file = ShardFile {
         format: FORMAT.into(),
         fingerprint: sweep.fingerprint.clone(),
@@ -301,6 +306,7 @@ fn run_items<const NX: usize, const NU: usize, S: System<NX, NU>>(
     sweep: &Sweep,
     problem: &Problem<NX, NU, S>,
     registry: &Registry,
+    budget: &crate::budget::Budget,
     items: &[(usize, u64)],
 ) -> Result<Vec<ShardTrial>> {
     let roster = Roster::build(&sweep.def, problem, registry)?;
@@ -317,8 +323,8 @@ fn run_items<const NX: usize, const NU: usize, S: System<NX, NU>>(
         .map(|&(c, k)| {
             let planner = planners[c];
             let setup = &setups[k as usize];
-            let (result, seconds) =
-                run_trial(planner.planner.as_ref(), &planner.entry.termination, setup);
+            let termination = budget.trial_termination(&planner.entry.termination);
+            let (result, seconds) = run_trial(planner.planner.as_ref(), &termination, setup);
             let record = record_polished(
                 problem,
                 &sweep.experiment,
