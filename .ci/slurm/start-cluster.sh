@@ -7,6 +7,7 @@
 #
 #   .ci/slurm/start-cluster.sh          install if needed, (re)start, wait until the node is idle
 #   .ci/slurm/start-cluster.sh --stop   stop the three daemons started by this script
+#   .ci/slurm/start-cluster.sh --force  replace a slurm.conf this script did not write
 #
 # Needs root (or sudo). With systemd as PID 1 the daemons are started as systemd units;
 # otherwise (containers, CI sandboxes) they are started directly. The files it writes:
@@ -44,6 +45,13 @@ stop() {
     rm -f "$pidfile"
   done
 }
+
+marker="# Written by rrt-control's .ci/slurm/start-cluster.sh"
+if [[ -s "$conf_dir/slurm.conf" ]] && ! grep -qF "$marker" "$conf_dir/slurm.conf" && [[ "${1:-}" != "--force" ]]; then
+  echo "error: $conf_dir/slurm.conf exists and was not written by this script (a real cluster's?);" >&2
+  echo "       it is left alone. Run with --force to replace it with the one-node configuration." >&2
+  exit 1
+fi
 
 if [[ "${1:-}" == "--stop" ]]; then
   stop
@@ -88,7 +96,7 @@ cpus="$(nproc)"
 # Leave a little memory to the system; slurmd refuses a node claiming more than it has.
 mem_mb="$(awk '/MemTotal/ {printf "%d", $2 / 1024 * 0.9}' /proc/meminfo)"
 cat >"$conf_dir/slurm.conf" <<EOF
-# Written by rrt-control's .ci/slurm/start-cluster.sh: one node on the loopback interface.
+${marker}: one node on the loopback interface.
 ClusterName=rrt-local
 SlurmctldHost=${node}(127.0.0.1)
 SlurmUser=${slurm_user}
