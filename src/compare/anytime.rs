@@ -3,12 +3,16 @@
 //!
 //! A trial without a solution by iteration k counts as +inf at k, so a median is finite only
 //! when more than half of the trials have a path by then: a planner is never credited for
-//! the seeds it failed on. Bands are the 2.5 and 97.5 percentiles across trials.
+//! the seeds it failed on. Bands are the 95% percentile-bootstrap confidence interval of that
+//! median ([`crate::stats::median_ci95`]: 2000 resamples, a fixed seed); its upper end is
+//! +inf where too many resamples have an infinite median. A trial that stopped at its first
+//! solution keeps that path at every later grid point (as in the checkpoint tables), so its
+//! curve runs flat to the end of the figure.
 
 use serde::Serialize;
 
 use super::results::{AnytimePoint, TrialRow};
-use crate::stats::quantile_sorted;
+use crate::stats::{Proportion, median_ci95, quantile_sorted};
 
 /// Points of the log-spaced grids of the curves.
 pub const GRID_POINTS: usize = 60;
@@ -100,9 +104,9 @@ pub struct Curve {
     pub x: Vec<f64>,
     /// Median (NaN where undefined).
     pub median: Vec<f64>,
-    /// 2.5 percentile (NaN where undefined).
+    /// Lower end of the 95% bootstrap interval of the median (NaN where undefined).
     pub lower: Vec<f64>,
-    /// 97.5 percentile (NaN where undefined).
+    /// Upper end of that interval (NaN where undefined, +inf where unbounded).
     pub upper: Vec<f64>,
 }
 
@@ -136,7 +140,16 @@ pub fn curve(
         lower: Vec::with_capacity(grid.len()),
         upper: Vec::with_capacity(grid.len()),
     };
-    let last = rows.iter().map(|r| ran_until(r)).fold(0.0, f64::max);
+    let last = rows
+        .iter()
+        .map(|r| {
+            if stopped_at_first(r) {
+                f64::INFINITY
+            } else {
+                ran_until(r)
+            }
+        })
+        .fold(0.0, f64::max);
     for &x in grid {
         if x > last {
             // No trial of this planner ran this far: no figure, not a flat line.
@@ -149,12 +162,65 @@ pub fn curve(
             .iter()
             .map(|r| state_at(r, x).and_then(&value).unwrap_or(f64::INFINITY))
             .collect();
-        let q = |q| quantile_inf(&v, q).unwrap_or(f64::NAN);
-        c.median.push(q(0.5));
-        c.lower.push(q(0.025));
-        c.upper.push(q(0.975));
+        let nan_if_inf = |v: f64| if v.is_finite() { v } else { f64::NAN };
+        match median_ci95(&v) {
+            Some(ci) => {
+                c.median.push(nan_if_inf(ci.median));
+                c.lower.push(nan_if_inf(ci.lower));
+                c.upper.push(if ci.lower.is_finite() {
+                    ci.upper
+                } else {
+                    f64::NAN
+                });
+            }
+            None => {
+                c.median.push(f64::NAN);
+                c.lower.push(f64::NAN);
+                c.upper.push(f64::NAN);
+            }
+        }
     }
     c
+}
+
+/// Whether a trial ended at its first solution (a planner with `stop_at_first`): it keeps
+/// that path however long the others run.
+pub fn stopped_at_first(row: &TrialRow) -> bool {
+    row.record.success && row.record.first_iteration == Some(row.record.iterations)
+}
+
+/// The fraction of trials solved against iterations of each planner, with its 95% Wilson
+/// interval as the band (a Planner Arena "success over iterations" plot). `median` holds
+/// the fraction.
+pub fn success_curves(planners: &[(String, Vec<&TrialRow>)]) -> Vec<Curve> {
+    let hi = planners
+        .iter()
+        .flat_map(|(_, rows)| rows.iter().map(|r| r.record.iterations as f64))
+        .fold(1.0, f64::max);
+    let grid = log_grid(1.0, hi, GRID_POINTS, true);
+    planners
+        .iter()
+        .map(|(name, rows)| {
+            let mut c = Curve {
+                planner: name.clone(),
+                x: grid.clone(),
+                median: Vec::with_capacity(grid.len()),
+                lower: Vec::with_capacity(grid.len()),
+                upper: Vec::with_capacity(grid.len()),
+            };
+            for &x in &grid {
+                let solved = rows
+                    .iter()
+                    .filter(|r| r.record.first_iteration.is_some_and(|k| k as f64 <= x))
+                    .count();
+                let p = Proportion::wilson(solved, rows.len());
+                c.median.push(p.rate);
+                c.lower.push(p.lower);
+                c.upper.push(p.upper);
+            }
+            c
+        })
+        .collect()
 }
 
 /// The cost (`ratio` false) or ratio curves against iterations of each planner.
@@ -296,9 +362,39 @@ mod tests {
                 assert!(lo <= hi);
             }
         }
+        // The band is the bootstrap interval of the median: it holds the median.
+        for ((m, lo), hi) in c.median.iter().zip(&c.lower).zip(&c.upper) {
+            if m.is_finite() {
+                assert!(lo <= m && m <= hi, "{lo} {m} {hi}");
+            }
+        }
         // Grid is log-spaced integers without duplicates.
         assert!(c.x.windows(2).all(|w| w[1] > w[0]));
         assert_eq!(median_inf(&[1.0, f64::INFINITY]), None);
         assert_eq!(median_inf(&[1.0, 3.0, f64::INFINITY]), Some(3.0));
+    }
+
+    #[test]
+    fn first_solution_curves_run_flat_to_the_end_and_success_counts_up() {
+        // `a` stopped at its first solution (iteration 40); `b` ran 1000 iterations.
+        let mut a = row(&[(40, 2.0, 10, 1.5)], 40);
+        a.record.first_iteration = Some(40);
+        let mut b = row(&[(5, 4.0, 10, 1.9), (600, 1.0, 12, 1.1)], 1000);
+        b.record.first_iteration = Some(5);
+        assert!(stopped_at_first(&a) && !stopped_at_first(&b));
+        let planners = vec![
+            ("first".to_string(), vec![&a]),
+            ("anytime".to_string(), vec![&b]),
+        ];
+        let c = iteration_curves(&planners, false);
+        assert_eq!(c[0].median.last(), Some(&2.0), "{:?}", c[0].median);
+        assert_eq!(c[1].median.last(), Some(&1.0));
+        // Fraction solved: 0 before the first solution, 1 after; Wilson band around it.
+        let s = success_curves(&planners);
+        let at = |c: &Curve, x: f64| c.x.iter().position(|v| *v >= x).map(|i| c.median[i]);
+        assert_eq!(at(&s[0], 10.0), Some(0.0));
+        assert_eq!(at(&s[0], 40.0), Some(1.0));
+        assert_eq!(at(&s[1], 5.0), Some(1.0));
+        assert!(s[0].lower.iter().zip(&s[0].upper).all(|(l, u)| l <= u));
     }
 }

@@ -1,89 +1,272 @@
-//! The SVG figures of the report, drawn by the `plots` crate from the showcase and the rows.
+//! The showcase figures of the report (phase plane and controls), drawn by the `plots` crate.
+//!
+//! What every figure of every report keeps: one colour per planner name
+//! ([`plots::planner_color`]); a polished planner drawn polished (solid) with its raw path
+//! dashed; each planner's path beside the optimum at its own N (or, when it is polished, with
+//! its ratio to it), never beside another planner's reference; "SCP" where the reference is
+//! SCP. The ratio, anytime and summary figures are in `summary_figures`.
 
+use nalgebra::SVector;
 use ocp::{Problem, System};
-use plots::{
-    Bounds, ControlSeries, ControlShape, ControlsPlot, Curve, Goal, PhasePlot, RatioGroup,
-    RatioPlot,
-};
+use plots::{Bounds, ControlSeries, ControlShape, ControlsPlot, Curve, Goal, PhasePlot};
+use reference::Terminal;
 
-use super::results::TrialRow;
+use super::local_ref::{self, DiscreteRef, ReferenceKind};
 use super::showcase::{PlannerRun, ShowcaseReferences};
+use crate::roster::RosterEntry;
 use viz::Axes;
 
-/// A planner's colour in every figure: its position among the problem file's planners
-/// (`planners`, in file-key order) in [`plots::PALETTE`], so one planner keeps its colour
-/// across figures whatever subset each shows.
-pub fn planner_color(planners: &[&str], name: &str) -> Option<plots::Rgb> {
-    planners
-        .iter()
-        .position(|p| *p == name)
-        .map(|i| plots::PALETTE[i % plots::PALETTE.len()])
+/// Colour of the continuous-time (Pontryagin) reference.
+const PONTRYAGIN_COLOR: plots::Rgb = [90, 90, 90];
+/// Figure size of the phase plane and the controls (wide enough for the legend's labels).
+const PHASE_SIZE: (u32, u32) = (1150, 700);
+/// See [`PHASE_SIZE`].
+const CONTROLS_SIZE: (u32, u32) = (1150, 480);
+
+/// A polished path: the polished controls re-simulated with the problem's propagator.
+pub struct PolishedPath<const NX: usize, const NU: usize> {
+    /// x_0..x_N.
+    pub states: Vec<SVector<f64, NX>>,
+    /// u_0..u_{N-1}.
+    pub controls: Vec<SVector<f64, NU>>,
+    /// Its cost.
+    pub cost: f64,
 }
 
-/// The paper's Fig. 2: tree, best path and references in the phase plane of `axes`.
+/// One planner's showcase path as the figures draw it.
+pub struct FigurePath<const NX: usize, const NU: usize> {
+    /// Planner name.
+    pub planner: String,
+    /// Steps N of the raw best path.
+    pub steps: usize,
+    /// The raw best path's states.
+    pub states: Vec<SVector<f64, NX>>,
+    /// Its controls.
+    pub controls: Vec<SVector<f64, NU>>,
+    /// Its cost.
+    pub cost: f64,
+    /// The polished path, for a planner with `polish = true` whose polish was accepted.
+    pub polished: Option<PolishedPath<NX, NU>>,
+    /// The optimum at the path's own N with the goal ball (the QP, or the better SCP run).
+    pub reference: Option<DiscreteRef<NX, NU>>,
+}
+
+impl<const NX: usize, const NU: usize> FigurePath<NX, NU> {
+    /// J / J*(N) of a cost `j` of this path, when the reference is solved and positive.
+    fn ratio(&self, j: f64) -> Option<f64> {
+        self.reference
+            .as_ref()
+            .and_then(|r| r.cost)
+            .filter(|c| *c > 0.0)
+            .map(|c| j / c)
+    }
+
+    /// " (1.79 J*)" or "".
+    fn ratio_text(&self, j: f64) -> String {
+        self.ratio(j)
+            .map_or(String::new(), |r| format!(" ({r:.2} J*)"))
+    }
+}
+
+/// The better of the solved references in `refs` (lowest cost).
+fn best_of<const NX: usize, const NU: usize>(
+    refs: impl IntoIterator<Item = DiscreteRef<NX, NU>>,
+) -> Option<DiscreteRef<NX, NU>> {
+    refs.into_iter()
+        .filter(|r| r.solved && r.cost.is_some())
+        .min_by(|a, b| {
+            a.cost
+                .unwrap_or(f64::INFINITY)
+                .total_cmp(&b.cost.unwrap_or(f64::INFINITY))
+        })
+}
+
+/// The optimum at `n` steps from `problem.x0` with the goal ball: the QP, or the better of
+/// SCP from a naive start and from `controls`.
+fn own_reference<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n: usize,
+    controls: &[SVector<f64, NU>],
+) -> anyhow::Result<Option<DiscreteRef<NX, NU>>> {
+    let ball = Terminal::goal_ball(problem.goal_tol);
+    Ok(match ReferenceKind::of(problem) {
+        ReferenceKind::Qp => best_of([local_ref::qp(problem, n, ball)?]),
+        ReferenceKind::Scp => best_of([
+            local_ref::scp(problem, n, ball, None)?,
+            local_ref::scp(problem, n, ball, Some(controls))?,
+        ]),
+    })
+}
+
+/// Each showcase planner's path, polished where the planner polishes, with the optimum at its
+/// own N. `problem` starts at the showcase start; `refs` are the first planner's references
+/// (reused for it).
+pub fn showcase_paths<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    planners: &[&RosterEntry<NX, NU>],
+    runs: &[PlannerRun<NX, NU>],
+    refs: &ShowcaseReferences<NX, NU>,
+) -> anyhow::Result<Vec<FigurePath<NX, NU>>> {
+    let mut out = Vec::new();
+    for (i, (entry, run)) in planners.iter().zip(runs).enumerate() {
+        let Some(best) = run.result.best.as_ref() else {
+            continue;
+        };
+        let polished = if entry.entry.polish {
+            let p = crate::polish::polish(problem, best);
+            if p.accepted {
+                let controls: Vec<SVector<f64, NU>> = p
+                    .controls
+                    .iter()
+                    .map(|u| SVector::<f64, NU>::from_iterator(u.iter().copied()))
+                    .collect();
+                let states = problem
+                    .propagator()?
+                    .rollout(&problem.x0, &controls)?
+                    .into_iter()
+                    .map(|(x, _)| x)
+                    .collect();
+                Some(PolishedPath {
+                    states,
+                    controls,
+                    cost: p.cost,
+                })
+            } else {
+                None
+            }
+        } else {
+            None
+        };
+        let reference = if i == 0 && refs.ball.iter().all(|r| r.n_steps == best.steps) {
+            best_of(refs.ball.iter().cloned())
+        } else {
+            own_reference(problem, best.steps, &best.controls)?
+        };
+        out.push(FigurePath {
+            planner: run.name.clone(),
+            steps: best.steps,
+            states: best.states.clone(),
+            controls: best.controls.clone(),
+            cost: best.cost,
+            polished,
+            reference,
+        });
+    }
+    Ok(out)
+}
+
+/// The axes of the figures: an angle is wrapped to (-pi, pi] only where its box side is
+/// unbounded. A planner that does not wrap angles works in the raw angle, and so does its
+/// box (e.g. the cart-pole's theta in [-pi/2, 5 pi/2]): wrapping would cut the drawn box to
+/// [-pi, pi] and split the paths and the tree.
+pub fn figure_axes<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    axes: Axes,
+) -> Axes {
+    let bounded =
+        |i: usize| problem.state_box.min[i].is_finite() && problem.state_box.max[i].is_finite();
+    axes.with_wrap([
+        axes.wrap[0] && !bounded(axes.x),
+        axes.wrap[1] && !bounded(axes.y),
+    ])
+}
+
+/// The paper's Fig. 2 for the showcase: the first planner's tree, every planner's best path
+/// (polished solid, raw dashed; an unpolished one with its own-N optimum, thin), and the
+/// continuous-time optimum at the first planner's N where the system has one.
 pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem_name: &str,
     problem: &Problem<NX, NU, S>,
     axes: Axes,
     run: &PlannerRun<NX, NU>,
+    paths: &[FigurePath<NX, NU>],
     refs: &ShowcaseReferences<NX, NU>,
 ) -> anyhow::Result<String> {
+    let axes = figure_axes(problem, axes);
     let names = problem.system.state_names();
+    let kind = ReferenceKind::of(problem).title();
     let tree = &run.result.tree;
     let edges = tree
         .nodes()
         .iter()
         .filter_map(|n| n.parent().map(|p| axes.project_edge(&tree.node(p).x, &n.x)))
         .collect();
+    let mut curves = Vec::new();
     let mut references = Vec::new();
-    if let Some(p) = refs.pmp_ball.as_ref().filter(|p| p.status.is_solved()) {
-        let xs: Vec<nalgebra::SVector<f64, 2>> = p.samples.iter().map(|s| s.x).collect();
-        let pts = if NX == 2 {
-            // The Pontryagin samples are of the 2-state oscillator family.
-            viz::Axes::new(0, 1).with_wrap(axes.wrap).project_path(&xs)
-        } else {
-            Vec::new()
-        };
+    for f in paths {
+        let color = Some(plots::planner_color(&f.planner));
+        let planner = Some(f.planner.clone());
+        if let Some(p) = &f.polished {
+            curves.push(Curve {
+                name: format!(
+                    "{} polished: J {:.3}{}",
+                    f.planner,
+                    p.cost,
+                    f.ratio_text(p.cost)
+                ),
+                points: axes.project_path(&p.states),
+                color,
+                planner: planner.clone(),
+                ..Curve::default()
+            });
+        }
+        curves.push(Curve {
+            name: format!(
+                "{}{}: J {:.3}{}, N {}",
+                f.planner,
+                if f.polished.is_some() { " raw" } else { "" },
+                f.cost,
+                f.ratio_text(f.cost),
+                f.steps
+            ),
+            points: axes.project_path(&f.states),
+            color,
+            dashed: f.polished.is_some(),
+            planner: planner.clone(),
+            ..Curve::default()
+        });
+        if f.polished.is_none()
+            && let Some(r) = &f.reference
+        {
+            references.push(Curve {
+                name: format!(
+                    "J*_{kind}({}) = {:.3}, {}'s N",
+                    r.n_steps,
+                    r.cost.unwrap_or(f64::NAN),
+                    f.planner
+                ),
+                points: axes.project_path(&r.states),
+                markers: true,
+                color,
+                planner,
+                ..Curve::default()
+            });
+        }
+    }
+    if let (Some(p), Some(first)) = (
+        refs.pmp_ball.as_ref().filter(|p| p.status.is_solved()),
+        paths.first(),
+    ) && NX == 2
+    {
+        // The Pontryagin samples are of the 2-state oscillator family.
+        let xs: Vec<SVector<f64, 2>> = p.samples.iter().map(|s| s.x).collect();
         references.push(Curve {
             name: format!(
-                "Pontryagin, goal ball (J* = {:.3})",
+                "Pontryagin, T = {:.1} s ({}'s N): J* {:.3}",
+                p.horizon,
+                first.planner,
                 p.cost.unwrap_or(f64::NAN)
             ),
-            points: pts,
-            markers: false,
-            color: None,
+            points: Axes::new(0, 1).with_wrap(axes.wrap).project_path(&xs),
+            color: Some(PONTRYAGIN_COLOR),
+            ..Curve::default()
         });
     }
-    for r in refs.ball.iter().filter(|r| r.solved) {
-        references.push(Curve {
-            name: format!(
-                "{}, goal ball (J* = {:.3})",
-                r.label(),
-                r.cost.unwrap_or(f64::NAN)
-            ),
-            points: axes.project_path(&r.states),
-            markers: true,
-            color: None,
-        });
-    }
-    let best_path = run.result.best.as_ref().map(|b| Curve {
-        name: format!(
-            "tree path {} ({} steps, J = {:.3})",
-            run.name, b.steps, b.cost
-        ),
-        points: axes.project_path(&b.states),
-        markers: false,
-        color: None,
-    });
     let (box_min, box_max) =
         viz::problem::wrapped_box(axes, &problem.state_box.min, &problem.state_box.max);
     let wrapped = |k: usize| if axes.wrap[k] { " (wrapped)" } else { "" };
     let plot = PhasePlot {
-        title: format!(
-            "{}: {} tree ({} nodes), best path and references",
-            problem.system.name(),
-            run.name,
-            tree.len()
-        ),
+        title: format!("{problem_name}: the {} tree, every best path", run.name),
         x_label: format!("{}{}", names[axes.x], wrapped(0)),
         y_label: format!("{}{}", names[axes.y], wrapped(1)),
         state_box: Some(Bounds {
@@ -98,65 +281,105 @@ pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
         }),
         start: Some(axes.project_f64(&tree.node(0).x)),
         edges,
-        best_path,
+        paths: curves,
         references,
+        size: PHASE_SIZE,
         ..PhasePlot::default()
     };
     Ok(plots::phase_portrait(&plot)?)
 }
 
-/// u(t) of the tree paths, Pontryagin and the QP.
+/// u(t) of every planner's best path (polished solid, raw dashed; an unpolished one with its
+/// own-N optimum, thin) and the continuous-time optimum at the first planner's N.
 pub fn controls_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
-    runs: &[PlannerRun<NX, NU>],
+    paths: &[FigurePath<NX, NU>],
     refs: &ShowcaseReferences<NX, NU>,
 ) -> anyhow::Result<String> {
     let dt = problem.dt;
-    let steps = |u: &[f64]| ControlSeries {
+    let kind = ReferenceKind::of(problem).title();
+    let steps = |u: &[SVector<f64, NU>]| ControlSeries {
         times: (0..=u.len()).map(|k| k as f64 * dt).collect(),
-        values: u.to_vec(),
+        values: u.iter().map(|u| u[0]).collect(),
         shape: ControlShape::Steps,
         ..ControlSeries::default()
     };
     let mut series = Vec::new();
-    for run in runs {
-        if let Some(b) = &run.result.best {
+    for f in paths {
+        let color = Some(plots::planner_color(&f.planner));
+        let planner = Some(f.planner.clone());
+        if let Some(p) = &f.polished {
             series.push(ControlSeries {
-                name: format!("tree {} (J = {:.3})", run.name, b.cost),
-                ..steps(&b.controls.iter().map(|u| u[0]).collect::<Vec<_>>())
+                name: format!(
+                    "{} polished: J {:.3}{}",
+                    f.planner,
+                    p.cost,
+                    f.ratio_text(p.cost)
+                ),
+                color,
+                planner: planner.clone(),
+                ..steps(&p.controls)
+            });
+        }
+        series.push(ControlSeries {
+            name: format!(
+                "{}{}: J {:.3}{}, N {}",
+                f.planner,
+                if f.polished.is_some() { " raw" } else { "" },
+                f.cost,
+                f.ratio_text(f.cost),
+                f.steps
+            ),
+            color,
+            dashed: f.polished.is_some(),
+            planner: planner.clone(),
+            ..steps(&f.controls)
+        });
+        if f.polished.is_none()
+            && let Some(r) = &f.reference
+        {
+            series.push(ControlSeries {
+                name: format!(
+                    "J*_{kind}({}) = {:.3}, {}'s N",
+                    r.n_steps,
+                    r.cost.unwrap_or(f64::NAN),
+                    f.planner
+                ),
+                color,
+                thin: true,
+                ..steps(&r.controls)
             });
         }
     }
-    if let Some(p) = refs.pmp_ball.as_ref().filter(|p| p.status.is_solved()) {
+    if let (Some(p), Some(first)) = (
+        refs.pmp_ball.as_ref().filter(|p| p.status.is_solved()),
+        paths.first(),
+    ) {
         series.push(ControlSeries {
             name: format!(
-                "Pontryagin, goal ball (J* = {:.3})",
+                "Pontryagin, T = {:.1} s ({}'s N): J* {:.3}",
+                p.horizon,
+                first.planner,
                 p.cost.unwrap_or(f64::NAN)
             ),
             times: p.samples.iter().map(|s| s.t).collect(),
             values: p.samples.iter().map(|s| s.u).collect(),
             shape: ControlShape::Smooth,
-            color: None,
+            color: Some(PONTRYAGIN_COLOR),
+            thin: true,
+            ..ControlSeries::default()
         });
     }
-    for r in refs.ball.iter().filter(|r| r.solved) {
-        series.push(ControlSeries {
-            name: format!(
-                "{}, goal ball (J* = {:.3})",
-                r.label(),
-                r.cost.unwrap_or(f64::NAN)
-            ),
-            ..steps(&r.controls.iter().map(|u| u[0]).collect::<Vec<_>>())
-        });
-    }
+    let input = if NU == 1 {
+        String::new()
+    } else {
+        format!(" (the first of {NU} inputs)")
+    };
     let plot = ControlsPlot {
-        title: if NU == 1 {
-            "controls u(t)".to_string()
-        } else {
-            format!("controls u(t): the first of {NU} inputs")
-        },
+        title: format!("controls u(t){input}; J* = the optimum at the path's own N ({kind})"),
         series,
         bounds: Some([problem.control_box.min[0], problem.control_box.max[0]]),
+        size: CONTROLS_SIZE,
         ..ControlsPlot::default()
     };
     Ok(plots::controls_plot(&plot)?)
@@ -176,92 +399,4 @@ pub fn push_drawn(
         Err(e) => return Err(e.context(format!("figure {name}"))),
     }
     Ok(())
-}
-
-/// Distribution of the gap ratios, one row per (experiment, planner); `best` picks the
-/// best-horizon ratio instead of the own-horizon one.
-pub fn ratios_svg(
-    rows: &[TrialRow],
-    groups: &[(String, String)],
-    planners: &[&str],
-    best: bool,
-) -> anyhow::Result<String> {
-    let groups = groups
-        .iter()
-        .map(|(exp, planner)| RatioGroup {
-            name: format!("{exp} / {planner}"),
-            ratios: rows
-                .iter()
-                .filter(|r| &r.record.experiment == exp && &r.record.planner == planner)
-                .filter_map(|r| if best { r.ratio_best } else { r.ratio_own })
-                .collect(),
-            color: planner_color(planners, planner),
-        })
-        .collect::<Vec<RatioGroup>>();
-    if groups.iter().all(|g| g.ratios.is_empty()) {
-        // No trial succeeded (or none has a reference): no figure, see `push_drawn`.
-        return Err(plots::PlotError::NoData("no trial has a ratio".into()).into());
-    }
-    let plot = RatioPlot {
-        title: if best {
-            "J_tree / J*_QP at the best horizon N* <= max_iter".into()
-        } else {
-            "J_tree / J*_QP(N) at each path's own N steps".into()
-        },
-        groups,
-        log_x: true,
-        ..RatioPlot::default()
-    };
-    Ok(plots::ratio_distribution(&plot)?)
-}
-
-/// An anytime figure: one median curve with its 95% band per planner (coloured by
-/// [`planner_color`] over `planners`).
-pub fn anytime_svg(
-    planners: &[&str],
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    curves: &[super::anytime::Curve],
-    reference: Option<(String, f64)>,
-    log_y: bool,
-) -> anyhow::Result<String> {
-    let series = curves
-        .iter()
-        .map(|c| plots::AnytimeSeries {
-            name: c.planner.clone(),
-            iterations: c.x.clone(),
-            median: c.median.clone(),
-            lower: c.lower.clone(),
-            upper: c.upper.clone(),
-            color: planner_color(planners, &c.planner),
-        })
-        .collect();
-    Ok(plots::anytime_curves(&plots::AnytimePlot {
-        title: title.to_string(),
-        x_label: x_label.to_string(),
-        y_label: y_label.to_string(),
-        series,
-        reference,
-        log_x: true,
-        log_y,
-        ..Default::default()
-    })?)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::planner_color;
-
-    /// A planner's colour depends on its place in the file, not on the figure's subset.
-    #[test]
-    fn planner_colours_follow_the_file_order() {
-        let all = ["ao-rrt", "paper", "sst"];
-        assert_eq!(planner_color(&all, "sst"), Some(plots::PALETTE[2]));
-        assert_eq!(planner_color(&all, "paper"), Some(plots::PALETTE[1]));
-        assert_eq!(planner_color(&all, "other"), None);
-        let many: Vec<String> = (0..12).map(|i| format!("p{i}")).collect();
-        let names: Vec<&str> = many.iter().map(String::as_str).collect();
-        assert_eq!(planner_color(&names, "p11"), Some(plots::PALETTE[1]));
-    }
 }

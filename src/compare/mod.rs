@@ -24,6 +24,7 @@ mod report;
 mod report_sections;
 mod results;
 mod showcase;
+mod summary_figures;
 
 use std::path::PathBuf;
 
@@ -129,6 +130,7 @@ pub(crate) fn planner_result(
             .count()
     };
     PlannerResult {
+        intervals: results::MedianIntervals::of(&mine),
         checkpoints: checkpoints
             .iter()
             .map(|&k| anytime::checkpoint(&mine, k))

@@ -94,8 +94,9 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
             .and_then(|x| x.planners.iter().find(|r| r.summary.planner == p))
     });
     let mut show = showcase(&ctx, &runs)?;
-    show.svgs.extend(summary_figures(
-        &ctx,
+    show.svgs.extend(super::summary_figures::summary_figures(
+        def,
+        local_ref::ReferenceKind::of(problem),
         &experiments,
         &rows,
         &anytime_figures,
@@ -364,89 +365,18 @@ fn showcase<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
             axes,
         )?;
     }
+    let paths = figures::showcase_paths(&p, &planners, &runs, &refs)?;
     show.svgs.push((
         "phase.svg".into(),
-        figures::phase_svg(&p, axes, &runs[0], &refs)?,
+        figures::phase_svg(&def.name, &p, axes, &runs[0], &paths, &refs)?,
     ));
     show.svgs.push((
         "controls.svg".into(),
-        figures::controls_svg(&p, &runs, &refs)?,
+        figures::controls_svg(&p, &paths, &refs)?,
     ));
     show.description = Some(desc);
     show.recording = rec;
     Ok(show)
-}
-
-/// The ratio and anytime figures.
-fn summary_figures<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
-    ctx: &Ctx<'_, NX, NU, S>,
-    experiments: &[ExperimentResult],
-    rows: &[TrialRow],
-    anytime_figures: &[AnytimeFigures],
-) -> Result<Vec<(String, String)>> {
-    let planner_names = ctx.roster.names();
-    let groups: Vec<(String, String)> = experiments
-        .iter()
-        .flat_map(|e| {
-            e.planners
-                .iter()
-                .map(|p| (e.name.clone(), p.summary.planner.clone()))
-        })
-        .collect();
-    let mut svgs = Vec::new();
-    figures::push_drawn(
-        &mut svgs,
-        "ratios_own.svg".into(),
-        figures::ratios_svg(rows, &groups, &planner_names, false),
-    )?;
-    // A best horizon exists only for linear systems (closed form of J*(N)).
-    if local_ref::ReferenceKind::of(ctx.problem).is_lower_bound() {
-        figures::push_drawn(
-            &mut svgs,
-            "ratios_best.svg".into(),
-            figures::ratios_svg(rows, &groups, &planner_names, true),
-        )?;
-    }
-    for f in anytime_figures {
-        let e = &f.experiment;
-        let figure = |title: &str, x: &str, y: &str, curves, line| {
-            figures::anytime_svg(&planner_names, title, x, y, curves, line, true)
-        };
-        figures::push_drawn(
-            &mut svgs,
-            format!("anytime_{e}.svg"),
-            figure(
-                &format!("{e}: best cost against iterations (median, 95% band over trials)"),
-                "iterations",
-                "best cost J",
-                &f.cost,
-                None,
-            ),
-        )?;
-        figures::push_drawn(
-            &mut svgs,
-            format!("anytime_ratio_{e}.svg"),
-            figure(
-                &format!("{e}: J / J*_QP(N) at the path's own N (median, 95% band)"),
-                "iterations",
-                "ratio to the optimum at the path's N",
-                &f.ratio,
-                Some(("optimum (ratio 1)".into(), 1.0)),
-            ),
-        )?;
-        figures::push_drawn(
-            &mut svgs,
-            format!("anytime_time_{e}.svg"),
-            figure(
-                &format!("{e}: best cost against wall time (median, 95% band)"),
-                "wall time (s)",
-                "best cost J",
-                &f.cost_time,
-                None,
-            ),
-        )?;
-    }
-    Ok(svgs)
 }
 
 /// Stage 5: the figures, the recording and the CSVs, each file whole.

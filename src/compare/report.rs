@@ -7,7 +7,7 @@ use serde::Serialize;
 use super::checks::CheckOutcome;
 use super::results::{ExperimentResult, ShowcaseRun, StageTime, TrialRow};
 use crate::fmt::opt;
-use crate::stats::Summary;
+use crate::stats::{MedianInterval, Summary};
 
 /// Everything summary.json holds (and report.md shows).
 #[derive(Debug, Clone, Serialize)]
@@ -172,17 +172,45 @@ pub fn trials_csv(rows: &[TrialRow]) -> anyhow::Result<Vec<u8>> {
     Ok(w.into_inner()?)
 }
 
-fn summary_cells(s: Option<&Summary>, digits: usize) -> String {
+/// "1.388 [1.210, 1.520]": a median and its 95% bootstrap interval (∞ for an unbounded
+/// end); "-" without one.
+pub fn median_ci(m: Option<&MedianInterval>, digits: usize) -> String {
+    let end = |v: f64| {
+        if v == f64::INFINITY {
+            "∞".to_string()
+        } else {
+            format!("{v:.digits$}")
+        }
+    };
+    match m {
+        Some(m) if m.median.is_finite() => {
+            format!("{} [{}, {}]", end(m.median), end(m.lower), end(m.upper))
+        }
+        _ => "-".into(),
+    }
+}
+
+/// The median with its interval, then q1, q3, min, max.
+fn summary_cells(s: Option<&Summary>, ci: Option<&MedianInterval>, digits: usize) -> String {
     match s {
         Some(s) => format!(
             "{} | {} | {} | {} | {}",
-            opt(Some(s.median), digits),
+            median_ci(ci, digits),
             opt(Some(s.q1), digits),
             opt(Some(s.q3), digits),
             opt(Some(s.min), digits),
             opt(Some(s.max), digits)
         ),
         None => "- | - | - | - | -".into(),
+    }
+}
+
+/// A value of the problem file as its TOML keys, `kind = "oscillator", omega = 1.0`
+/// (not a Rust Debug dump); its Debug text only if it does not serialise to a table.
+fn toml_line<T: Serialize + std::fmt::Debug>(v: &T) -> String {
+    match toml::Table::try_from(v) {
+        Ok(t) => format!("`{}`", crate::roster::table_line(&t)),
+        Err(_) => format!("`{v:?}`"),
     }
 }
 
@@ -203,21 +231,25 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
     let _ = writeln!(md, "## The paper's figures beside ours\n");
     let _ = writeln!(
         md,
-        "Iterations, steps and J are those of the first solution, over successful trials \
-         (mean; median in parentheses). Success is within the iteration budget, with its 95% \
-         Wilson interval.\n"
+        "Iterations, steps and J are those of the first solution, over successful trials: the \
+         mean of the iterations (the paper reports a mean), and medians with their 95% \
+         bootstrap interval in brackets (percentile bootstrap, {} resamples, fixed seed). \
+         Success is within the iteration budget, with its 95% Wilson interval. A polished \
+         planner's polished cost is in the last column (median [95% CI]).\n",
+        crate::stats::BOOTSTRAP_RESAMPLES
     );
     let _ = writeln!(
         md,
-        "| experiment | planner | trials | success (95% CI) | iterations | steps | J |"
+        "| experiment | planner | trials | success (95% CI) | iterations: mean | median [95% CI] | steps: median | J: median [95% CI] | polished J |"
     );
-    let _ = writeln!(md, "|---|---|---:|---|---:|---:|---:|");
+    let _ = writeln!(md, "|---|---|---:|---|---:|---:|---:|---:|---:|");
     for e in &s.experiments {
         for p in &e.planners {
             let m = &p.summary;
+            let ci = &p.intervals;
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {:.1}% ({:.1}–{:.1}) | {} ({}) | {} ({}) | {} ({}) |",
+                "| {} | {} | {} | {:.1}% ({:.1}–{:.1}) | {} | {} | {} | {} | {} |",
                 e.name,
                 m.planner,
                 m.success.trials,
@@ -225,17 +257,20 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
                 100.0 * m.success.lower,
                 100.0 * m.success.upper,
                 opt(m.first_iteration.map(|v| v.mean), 1),
-                opt(m.first_iteration.map(|v| v.median), 0),
-                opt(m.first_steps.map(|v| v.mean), 1),
+                median_ci(ci.first_iteration.as_ref(), 0),
                 opt(m.first_steps.map(|v| v.median), 0),
-                opt(m.first_cost.map(|v| v.mean), 3),
-                opt(m.first_cost.map(|v| v.median), 3),
+                median_ci(ci.first_cost.as_ref(), 3),
+                if p.polish.is_some() {
+                    median_ci(ci.polished_cost.as_ref(), 3)
+                } else {
+                    "-".into()
+                },
             );
         }
         if let Some(p) = &e.paper {
             let _ = writeln!(
                 md,
-                "| {} | **the paper** | {} | {} | {} | {} | {} |",
+                "| {} | **the paper** | {} | {} | {} | - | {} | {} | - |",
                 e.name,
                 p.trials.map_or("-".into(), |t| t.to_string()),
                 p.success_rate
@@ -293,22 +328,43 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
     }
     let _ = writeln!(
         md,
-        "| experiment | planner | horizon | median | q1 | q3 | min | max | n |"
+        "The median's 95% bootstrap interval is in brackets. A polished planner has rows for \
+         its raw paths and for its polished ones (J_polished / J*).\n"
+    );
+    let _ = writeln!(
+        md,
+        "| experiment | planner | horizon | median [95% CI] | q1 | q3 | min | max | n |"
     );
     let _ = writeln!(md, "|---|---|---|---:|---:|---:|---:|---:|---:|");
     for e in &s.experiments {
         for p in &e.planners {
-            for (label, sum) in [
-                ("own N", &p.gaps.ratio_own),
-                ("best N*", &p.gaps.ratio_best),
-            ] {
+            let ci = &p.intervals;
+            let mut lines = vec![
+                ("own N", p.gaps.ratio_own, ci.ratio_own),
+                ("best N*", p.gaps.ratio_best, ci.ratio_best),
+            ];
+            if p.polish.is_some() {
+                lines.push((
+                    "own N, polished",
+                    ci.polished_ratio_own_summary,
+                    ci.polished_ratio_own,
+                ));
+                if !scp {
+                    lines.push((
+                        "best N*, polished",
+                        ci.polished_ratio_best_summary,
+                        ci.polished_ratio_best,
+                    ));
+                }
+            }
+            for (label, sum, m) in lines {
                 let _ = writeln!(
                     md,
                     "| {} | {} | {} | {} | {} |",
                     e.name,
                     p.summary.planner,
                     label,
-                    summary_cells(sum.as_ref(), 3),
+                    summary_cells(sum.as_ref(), m.as_ref(), 3),
                     sum.map_or(0, |s| s.n)
                 );
             }
@@ -330,16 +386,17 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
                 );
             }
             if g.best_unresolved > 0 {
+                let budget = match super::gaps::BEST_HORIZON_QPS {
+                    0 => "uses the closed form only (no QP)".to_string(),
+                    1 => "solves at most one QP beyond the closed form".to_string(),
+                    n => format!("solves at most {n} QPs beyond the closed form"),
+                };
                 let _ = writeln!(
                     md,
                     "\n{} / {}: the best horizon of {} successful trials is not resolved: the \
                      state box is active at the unconstrained optimum, and the per-trial search \
-                     solves at most {} QPs beyond the closed form. They are left out of the \
-                     best-horizon row, not guessed.",
-                    e.name,
-                    p.summary.planner,
-                    g.best_unresolved,
-                    super::gaps::BEST_HORIZON_QPS
+                     {budget}. They are left out of the best-horizon row, not guessed.",
+                    e.name, p.summary.planner, g.best_unresolved,
                 );
             }
             if g.best_zero_optimum > 0 {
@@ -380,14 +437,18 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
             show.seed,
             start.join(", ")
         );
-        let _ = writeln!(md, "| planner | first solution at iteration | steps | J |");
-        let _ = writeln!(md, "|---|---:|---:|---:|");
+        let _ = writeln!(
+            md,
+            "| planner | first solution at iteration | tree nodes at the end | best path: steps | best path: J |"
+        );
+        let _ = writeln!(md, "|---|---:|---:|---:|---:|");
         for p in &show.paths {
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} |",
                 p.planner,
                 cell(p.first_iteration),
+                p.tree_nodes,
                 cell(p.steps),
                 opt(p.cost, 4)
             );
@@ -459,7 +520,12 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
 
     let _ = writeln!(md, "\n## The problem\n");
     let p = &s.spec.problem;
-    let _ = writeln!(md, "- file: `{}`; system: `{:?}`", s.file, s.spec.system);
+    let _ = writeln!(
+        md,
+        "- file: `{}`; system: {}",
+        s.file,
+        toml_line(&s.spec.system)
+    );
     let _ = writeln!(
         md,
         "- x0 = {:?}, goal = {:?}, goal_tol = {}, state box {:?}..{:?}, u in {:?}..{:?}",

@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 use crate::experiment::{PlannerSummary, TrialRecord};
-use crate::stats::Summary;
+use crate::stats::{MedianInterval, Summary, median_ci95};
 
 /// One trial with its gaps to the references.
 #[derive(Debug, Clone, Serialize)]
@@ -112,6 +112,67 @@ pub struct PlannerResult {
     pub checkpoints: Vec<super::anytime::Checkpoint>,
     /// Raw against polished cost, for planners with `polish = true`.
     pub polish: Option<PolishSummary>,
+    /// Medians with their 95% bootstrap intervals.
+    pub intervals: MedianIntervals,
+}
+
+/// Medians over the successful trials of one planner in one experiment, each with its 95%
+/// percentile-bootstrap interval ([`crate::stats::median_ci95`]: 2000 resamples, fixed seed).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct MedianIntervals {
+    /// Iteration of the first solution.
+    pub first_iteration: Option<MedianInterval>,
+    /// Steps N of the first solution.
+    pub first_steps: Option<MedianInterval>,
+    /// Cost of the first solution.
+    pub first_cost: Option<MedianInterval>,
+    /// Wall time to the first solution (s).
+    pub first_seconds: Option<MedianInterval>,
+    /// Final best cost (raw).
+    pub best_cost: Option<MedianInterval>,
+    /// Final cost after polishing (polished planners).
+    pub polished_cost: Option<MedianInterval>,
+    /// Ratio at the path's own N.
+    pub ratio_own: Option<MedianInterval>,
+    /// Ratio at the best horizon.
+    pub ratio_best: Option<MedianInterval>,
+    /// Ratio of the polished path at its own N (polished planners).
+    pub polished_ratio_own: Option<MedianInterval>,
+    /// Ratio of the polished path at the best horizon (polished planners).
+    pub polished_ratio_best: Option<MedianInterval>,
+    /// Quartiles and extremes of `polished_ratio_own`.
+    pub polished_ratio_own_summary: Option<Summary>,
+    /// Quartiles and extremes of `polished_ratio_best`.
+    pub polished_ratio_best_summary: Option<Summary>,
+}
+
+impl MedianIntervals {
+    /// The intervals of `rows` (one planner's trials in one experiment).
+    pub fn of(rows: &[&TrialRow]) -> Self {
+        let values = |f: &dyn Fn(&TrialRow) -> Option<f64>| {
+            rows.iter().filter_map(|r| f(r)).collect::<Vec<_>>()
+        };
+        let col = |f: &dyn Fn(&TrialRow) -> Option<f64>| median_ci95(&values(f));
+        let polished = |r: &TrialRow| r.record.polished.as_ref().map(|p| p.cost);
+        let ratio = |j: Option<f64>, star: Option<f64>| {
+            j.zip(star.filter(|s| *s > super::gaps::ZERO_OPTIMUM))
+                .map(|(j, s)| j / s)
+        };
+        Self {
+            first_iteration: col(&|r| r.record.first_iteration.map(|k| k as f64)),
+            first_steps: col(&|r| r.record.first_steps.map(|k| k as f64)),
+            first_cost: col(&|r| r.record.first_cost),
+            first_seconds: col(&|r| r.anytime.first().map(|p| p.seconds)),
+            best_cost: col(&|r| r.record.best_cost),
+            polished_cost: col(&polished),
+            ratio_own: col(&|r| r.ratio_own),
+            ratio_best: col(&|r| r.ratio_best),
+            polished_ratio_own: col(&|r| ratio(polished(r), r.qp_own)),
+            polished_ratio_best: col(&|r| ratio(polished(r), r.qp_best)),
+            polished_ratio_own_summary: Summary::of(&values(&|r| ratio(polished(r), r.qp_own))),
+            polished_ratio_best_summary: Summary::of(&values(&|r| ratio(polished(r), r.qp_best))),
+        }
+    }
 }
 
 /// One experiment.

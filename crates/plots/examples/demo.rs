@@ -195,6 +195,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 values: path_u,
                 shape: ControlShape::Steps,
                 color: None,
+                ..ControlSeries::default()
             },
             ControlSeries {
                 name: "Pontryagin".to_string(),
@@ -202,6 +203,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 values: pont_u,
                 shape: ControlShape::Smooth,
                 color: None,
+                ..ControlSeries::default()
             },
             ControlSeries {
                 name: "QP (Clarabel)".to_string(),
@@ -209,6 +211,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 values: qp_u,
                 shape: ControlShape::Steps,
                 color: None,
+                ..ControlSeries::default()
             },
         ],
         bounds: Some([-1.0, 1.0]),
@@ -223,6 +226,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             .map(|_| 1.0 + center * (spread * rng.normal()).exp())
             .collect(),
         color: None,
+        planner: None,
     };
     let ratios = RatioPlot {
         title: "Gap to the optimum, 60 trials each".to_string(),
@@ -247,6 +251,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 name: "never solved".to_string(),
                 ratios: vec![f64::INFINITY; 10],
                 color: None,
+                ..RatioGroup::default()
             },
         ],
         log_x: false,
@@ -287,6 +292,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 lower: l1,
                 upper: h1,
                 color: None,
+                planner: None,
             },
             AnytimeSeries {
                 name: "rrt-control discrete".to_string(),
@@ -295,9 +301,10 @@ fn main() -> Result<(), Box<dyn Error>> {
                 lower: l2,
                 upper: h2,
                 color: None,
+                planner: None,
             },
         ],
-        reference: Some(("J* (Pontryagin)".to_string(), 3.0)),
+        references: vec![("J* (Pontryagin)".to_string(), 3.0)],
         ..AnytimePlot::default()
     };
     write(&out, "anytime.svg", &anytime_curves(&anytime)?)?;

@@ -177,6 +177,8 @@ impl Axis {
                     }
                 }
             }
+            cover_ends(&mut major, lo, hi);
+            minor.retain(|v| !major.iter().any(|m| (m / v - 1.0).abs() < 1e-9));
             (major, minor)
         } else {
             // Less than a decade: linear ticks read better, and they are still exact positions.
@@ -239,6 +241,47 @@ impl Axis {
         match self.decimals {
             Some(d) if v.abs() < 1e6 => format!("{v:.d$}"),
             _ => format_general(v),
+        }
+    }
+}
+
+/// Adds a labelled tick near an end of a log axis that has none within 8% of its span
+/// (e.g. 0.3 on 0.24..3.2, where the 1-2-5 ticks start at 0.5): the value with one
+/// significant digit nearest to the end inside the range, if it is at least 6% of the span
+/// from the next tick (so labels do not collide).
+fn cover_ends(major: &mut Vec<f64>, lo: f64, hi: f64) {
+    let (llo, lhi) = (lo.log10(), hi.log10());
+    let span = lhi - llo;
+    let one_digit = |v: f64, up: bool| {
+        let k = v.log10().floor() as i32;
+        // Divide by a positive power of ten where possible: 3 / 10 is 0.3, 3 * 0.1 is not.
+        let m = if k < 0 {
+            v * 10f64.powi(-k)
+        } else {
+            v / 10f64.powi(k)
+        };
+        let m = if up {
+            (m * (1.0 - 1e-12)).ceil()
+        } else {
+            (m * (1.0 + 1e-12)).floor()
+        };
+        if k < 0 {
+            m / 10f64.powi(-k)
+        } else {
+            m * 10f64.powi(k)
+        }
+    };
+    let far = |a: f64, b: f64| (a.log10() - b.log10()).abs() >= 0.06 * span;
+    if major.first().is_none_or(|m| m.log10() - llo > 0.08 * span) {
+        let c = one_digit(lo, true);
+        if c <= hi && major.first().is_none_or(|m| far(*m, c)) {
+            major.insert(0, c);
+        }
+    }
+    if major.last().is_none_or(|m| lhi - m.log10() > 0.08 * span) {
+        let c = one_digit(hi, false);
+        if c >= lo && major.last().is_none_or(|m| far(*m, c)) {
+            major.push(c);
         }
     }
 }
@@ -346,6 +389,17 @@ mod tests {
         assert_eq!(a.label(1e4), "10⁴");
         assert_eq!(a.label(1.0), "10⁰");
         assert_eq!(Axis::log(1e-3, 1.0).label(1e-2), "10⁻²");
+        // 1-2-5 ticks alone would start at 0.5 on 0.24..3.2: an end tick covers the data.
+        let c = Axis::log(0.24, 3.2);
+        assert_eq!(c.major_ticks().first(), Some(&0.3), "{:?}", c.major_ticks());
+        assert_eq!(c.label(0.3), "0.3");
+        let d = Axis::log(0.016, 3.4);
+        assert!(d.major_ticks()[0] <= 0.02, "{:?}", d.major_ticks());
+        assert!(
+            *d.major_ticks().last().unwrap() >= 3.0,
+            "{:?}",
+            d.major_ticks()
+        );
         let b = Axis::log(0.95, 1.6);
         assert!(b.major_ticks().len() >= 3, "{:?}", b.major_ticks());
     }

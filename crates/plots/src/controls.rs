@@ -2,11 +2,11 @@
 //! control bounds as dashed lines.
 
 use crate::axis::{Axis, pad_linear};
-use crate::frame::{
-    Labels, build_chart, draw_curve, draw_frame, finish_legend, plot_area, split_for_legend,
-};
+use crate::frame::{Labels, build_chart, draw_frame, finish_legend, plot_area, split_for_legend};
 use crate::geom::Extent;
 use crate::legend::{Entry, Swatch, rgb};
+use crate::lines::{Stroke, draw_line};
+use crate::slots::Slots;
 use crate::{PlotError, Rendered, Rgb, check_size, pick_color};
 use plotters::prelude::*;
 
@@ -37,6 +37,23 @@ pub struct ControlSeries {
     pub shape: ControlShape,
     /// Line colour; `None` takes colour `index` of [`crate::PALETTE`].
     pub color: Option<Rgb>,
+    /// Dashed (e.g. a raw path beside its polished one).
+    pub dashed: bool,
+    /// Drawn thin (e.g. a reference on top of a path).
+    pub thin: bool,
+    /// The planner the series belongs to, written as `data-planner` on its line.
+    pub planner: Option<String>,
+}
+
+/// Line width of series `i`: the first a little thicker, thin ones thinner.
+fn width(s: &ControlSeries, i: usize) -> f64 {
+    if s.thin {
+        1.5
+    } else if i == 0 {
+        3.0
+    } else {
+        2.0
+    }
 }
 
 /// Everything [`controls_plot`] draws.
@@ -164,8 +181,8 @@ pub(crate) fn render(plot: &ControlsPlot) -> Result<Rendered, PlotError> {
                 s.name.clone(),
                 Swatch::Line {
                     color: pick_color(s.color, i),
-                    width: if i == 0 { 3 } else { 2 },
-                    dashed: false,
+                    width: width(s, i).round() as u32,
+                    dashed: s.dashed,
                     marker: false,
                 },
             )
@@ -184,6 +201,7 @@ pub(crate) fn render(plot: &ControlsPlot) -> Result<Rendered, PlotError> {
     }
 
     let mut svg = String::new();
+    let mut slots = Slots::default();
     let plot_px;
     let view;
     {
@@ -219,17 +237,21 @@ pub(crate) fn render(plot: &ControlsPlot) -> Result<Rendered, PlotError> {
             ))?;
         }
         for (i, (s, line)) in plot.series.iter().zip(&lines).enumerate() {
-            let width = if i == 0 { 3 } else { 2 };
-            draw_curve(
-                &mut chart,
-                line,
-                rgb(pick_color(s.color, i)).stroke_width(width),
-            )?;
+            let class = if s.planner.is_some() {
+                "path"
+            } else {
+                "reference"
+            };
+            let stroke = Stroke::solid(class, pick_color(s.color, i), width(s, i))
+                .of(s.planner.as_deref())
+                .dashed_if(s.dashed);
+            draw_line(&chart, &root, &mut slots, line, &stroke)?;
         }
         draw_frame(&chart)?;
         finish_legend(&chart, legend_area.as_ref(), &entries)?;
         root.present()?;
     }
+    slots.splice(&mut svg)?;
     Ok(Rendered {
         svg,
         plot_area: plot_px,

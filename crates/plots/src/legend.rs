@@ -13,6 +13,45 @@ const ROW: i32 = 24;
 /// Labels longer than this are shortened with an ellipsis.
 const MAX_CHARS: usize = 40;
 
+/// The shape of a point marker.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MarkerShape {
+    /// A circle.
+    #[default]
+    Circle,
+    /// A triangle, point up.
+    Triangle,
+    /// A square.
+    Square,
+    /// A diamond (a square on its corner).
+    Diamond,
+}
+
+impl MarkerShape {
+    /// The shapes in the order they are handed out.
+    pub const ALL: [MarkerShape; 4] = [
+        MarkerShape::Triangle,
+        MarkerShape::Square,
+        MarkerShape::Diamond,
+        MarkerShape::Circle,
+    ];
+
+    /// The polygon's vertices around (0, 0) in pixels for radius `r` (None for a circle).
+    pub(crate) fn vertices(self, r: f64) -> Option<Vec<(f64, f64)>> {
+        match self {
+            MarkerShape::Circle => None,
+            MarkerShape::Triangle => Some(vec![(0.0, -r), (0.9 * r, 0.6 * r), (-0.9 * r, 0.6 * r)]),
+            MarkerShape::Square => Some(vec![
+                (-0.8 * r, -0.8 * r),
+                (0.8 * r, -0.8 * r),
+                (0.8 * r, 0.8 * r),
+                (-0.8 * r, 0.8 * r),
+            ]),
+            MarkerShape::Diamond => Some(vec![(0.0, -r), (r, 0.0), (0.0, r), (-r, 0.0)]),
+        }
+    }
+}
+
 /// What the sample in front of a legend label looks like.
 #[derive(Debug, Clone)]
 pub(crate) enum Swatch {
@@ -23,8 +62,14 @@ pub(crate) enum Swatch {
         dashed: bool,
         marker: bool,
     },
-    /// A round marker alone.
-    Marker { color: Rgb, radius: u32 },
+    /// A marker alone (filled for a circle, hollow for the other shapes).
+    Marker {
+        color: Rgb,
+        radius: u32,
+        shape: MarkerShape,
+    },
+    /// No sample: a line of explanation under the entry above.
+    Blank,
     /// A filled patch (a band, a region), optionally outlined.
     Patch {
         color: Rgb,
@@ -117,13 +162,28 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
                     area.draw(&Circle::new(((x0 + x1) / 2, y), 3, rgb(color).filled()))?;
                 }
             }
-            Swatch::Marker { color, radius } => {
-                area.draw(&Circle::new(
-                    ((x0 + x1) / 2, y),
-                    radius,
-                    rgb(color).filled(),
-                ))?;
+            Swatch::Marker {
+                color,
+                radius,
+                shape,
+            } => {
+                let c = ((x0 + x1) / 2, y);
+                match shape.vertices(f64::from(radius)) {
+                    None => area.draw(&Circle::new(c, radius, rgb(color).filled()))?,
+                    Some(v) => {
+                        let mut pts: Vec<(i32, i32)> = v
+                            .iter()
+                            .map(|(dx, dy)| (c.0 + dx.round() as i32, c.1 + dy.round() as i32))
+                            .collect();
+                        pts.push(pts[0]);
+                        area.draw(&PathElement::new(
+                            pts,
+                            ShapeStyle::from(rgb(color)).stroke_width(2),
+                        ))?;
+                    }
+                }
             }
+            Swatch::Blank => {}
             Swatch::Patch {
                 color,
                 alpha,

@@ -26,6 +26,7 @@ mod controls;
 mod frame;
 mod geom;
 mod legend;
+mod lines;
 #[cfg(test)]
 mod mapping_tests;
 mod phase;
@@ -36,8 +37,9 @@ mod svgcheck;
 
 use plotters::drawing::DrawingAreaErrorKind;
 
-pub use anytime::{AnytimePlot, AnytimeSeries, anytime_curves};
+pub use anytime::{AnytimePlot, AnytimeSeries, PointSet, anytime_curves};
 pub use controls::{ControlSeries, ControlShape, ControlsPlot, controls_plot};
+pub use legend::MarkerShape;
 pub use phase::{Curve, Goal, PhasePlot, phase_portrait};
 pub use ratio::{RatioGroup, RatioPlot, ratio_distribution};
 
@@ -58,6 +60,53 @@ pub const PALETTE: [Rgb; 10] = [
     [188, 189, 34],
     [23, 190, 207],
 ];
+
+/// The colours of the planners the repository ships, by name: the same planner has the
+/// same colour in every figure of every report. Other names get [`planner_color`]'s hash.
+pub const PLANNER_COLORS: [(&str, Rgb); 9] = [
+    ("paper", PALETTE[0]),
+    ("ao-rrt", PALETTE[1]),
+    ("sst", PALETTE[2]),
+    ("ao-rrt-ih", PALETTE[3]),
+    ("sst-connect", PALETTE[4]),
+    ("ao-rrt-T18", PALETTE[5]),
+    ("sst-T18", PALETTE[6]),
+    ("paper-c2f", PALETTE[8]),
+    ("paper-polished", PALETTE[9]),
+];
+
+/// The colours [`planner_color`] picks from for a name it does not know (matplotlib's
+/// "tab20b", distinct from [`PALETTE`]).
+pub const HASHED_COLORS: [Rgb; 12] = [
+    [57, 59, 121],
+    [82, 84, 163],
+    [107, 110, 207],
+    [99, 121, 57],
+    [140, 162, 82],
+    [140, 109, 49],
+    [189, 158, 57],
+    [132, 60, 57],
+    [173, 73, 74],
+    [123, 65, 115],
+    [165, 81, 148],
+    [206, 109, 189],
+];
+
+/// The colour of planner `name` in every figure: a fixed colour for the shipped planners
+/// ([`PLANNER_COLORS`]), otherwise one of [`HASHED_COLORS`] chosen by a hash of the name
+/// (FNV-1a), so a researcher's planner also keeps its colour across figures and reports.
+/// Grey ([`PALETTE`] 7) is left to references.
+pub fn planner_color(name: &str) -> Rgb {
+    if let Some((_, c)) = PLANNER_COLORS.iter().find(|(n, _)| *n == name) {
+        return *c;
+    }
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in name.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    HASHED_COLORS[(h % HASHED_COLORS.len() as u64) as usize]
+}
 
 /// The smallest figure size accepted, in pixels (width, height).
 pub const MIN_SIZE: (u32, u32) = (200, 150);
@@ -135,6 +184,31 @@ pub(crate) fn check_size(size: (u32, u32)) -> Result<(), PlotError> {
 /// The colour of series `index` when it has none of its own.
 pub(crate) fn pick_color(own: Option<Rgb>, index: usize) -> Rgb {
     own.unwrap_or(PALETTE[index % PALETTE.len()])
+}
+
+#[cfg(test)]
+mod color_tests {
+    use super::*;
+
+    #[test]
+    fn planner_colours_are_fixed_for_shipped_names_and_stable_for_others() {
+        assert_eq!(planner_color("paper"), PALETTE[0]);
+        assert_eq!(planner_color("sst-T18"), PALETTE[6]);
+        let shipped: Vec<Rgb> = PLANNER_COLORS.iter().map(|(_, c)| *c).collect();
+        for (i, a) in shipped.iter().enumerate() {
+            assert!(
+                !shipped[i + 1..].contains(a),
+                "two shipped planners share {a:?}"
+            );
+            assert_ne!(*a, PALETTE[7], "grey is for references");
+        }
+        // An unknown name: a hashed colour, the same every time, never a shipped one.
+        let c = planner_color("my-planner");
+        assert_eq!(c, planner_color("my-planner"));
+        assert!(HASHED_COLORS.contains(&c) && !shipped.contains(&c));
+        // FNV-1a of "a" is 0xaf63dc4c8601ec8c (the published test vector), 4 mod 12.
+        assert_eq!(planner_color("a"), HASHED_COLORS[4]);
+    }
 }
 
 /// A figure and where its plotting area ended up, for the tests of coordinate mapping.

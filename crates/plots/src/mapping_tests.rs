@@ -94,7 +94,7 @@ fn controls_points_map_linearly() {
             times: vec![0.0, 1.0, 2.0],
             values: vec![-1.0, 1.0],
             shape: ControlShape::Steps,
-            color: None,
+            ..ControlSeries::default()
         }],
         ..ControlsPlot::default()
     };

@@ -8,6 +8,7 @@ use crate::frame::{
 };
 use crate::geom::{Extent, finite};
 use crate::legend::{Entry, Swatch, rgb};
+use crate::lines::{Stroke, draw_line};
 use crate::slots::{SegmentStyle, Slots, segments_svg};
 use crate::{Bounds, PlotError, Rendered, Rgb, check_size, pick_color};
 use plotters::prelude::*;
@@ -35,6 +36,10 @@ pub struct Curve {
     /// Line colour; `None` takes the next colour of [`crate::PALETTE`] (the best path takes
     /// the first, references the following ones in order).
     pub color: Option<Rgb>,
+    /// Dashed (e.g. a raw path beside its polished one).
+    pub dashed: bool,
+    /// The planner the curve belongs to, written as `data-planner` on its line.
+    pub planner: Option<String>,
 }
 
 /// The goal ball, projected on the plot's plane.
@@ -66,6 +71,9 @@ pub struct PhasePlot {
     pub edges: Vec<[[f64; 2]; 2]>,
     /// The best tree path (drawn thick, above the edges); `None` if the tree found none.
     pub best_path: Option<Curve>,
+    /// More paths (e.g. other planners' best paths, or raw and polished), drawn above the
+    /// best path and below the references, a little thinner (dashed ones thinner still).
+    pub paths: Vec<Curve>,
     /// Reference trajectories (Pontryagin, QP, …), drawn above the best path and thinner,
     /// so both stay visible where they coincide.
     pub references: Vec<Curve>,
@@ -87,6 +95,7 @@ impl Default for PhasePlot {
             start: None,
             edges: Vec::new(),
             best_path: None,
+            paths: Vec::new(),
             references: Vec::new(),
             view: None,
             size: (900, 650),
@@ -157,12 +166,22 @@ fn extent(plot: &PhasePlot) -> Extent {
         e.add(*a);
         e.add(*b);
     }
-    for c in plot.best_path.iter().chain(&plot.references) {
+    for c in plot
+        .best_path
+        .iter()
+        .chain(&plot.paths)
+        .chain(&plot.references)
+    {
         for p in &c.points {
             e.add(*p);
         }
     }
     e
+}
+
+/// Width of one of [`PhasePlot::paths`].
+fn path_width(c: &Curve) -> f64 {
+    if c.dashed { 2.0 } else { 3.0 }
 }
 
 fn legend_entries(plot: &PhasePlot, edges_drawn: bool) -> Vec<Entry> {
@@ -199,7 +218,18 @@ fn legend_entries(plot: &PhasePlot, edges_drawn: bool) -> Vec<Entry> {
             Swatch::Line {
                 color: pick_color(c.color, 0),
                 width: 4,
-                dashed: false,
+                dashed: c.dashed,
+                marker: c.markers,
+            },
+        ));
+    }
+    for (i, c) in plot.paths.iter().enumerate() {
+        entries.push(Entry::new(
+            c.name.clone(),
+            Swatch::Line {
+                color: pick_color(c.color, i + 1),
+                width: path_width(c) as u32,
+                dashed: c.dashed,
                 marker: c.markers,
             },
         ));
@@ -208,9 +238,9 @@ fn legend_entries(plot: &PhasePlot, edges_drawn: bool) -> Vec<Entry> {
         entries.push(Entry::new(
             c.name.clone(),
             Swatch::Line {
-                color: pick_color(c.color, i + 1),
+                color: pick_color(c.color, i + 1 + plot.paths.len()),
                 width: 2,
-                dashed: false,
+                dashed: c.dashed,
                 marker: c.markers,
             },
         ));
@@ -221,6 +251,7 @@ fn legend_entries(plot: &PhasePlot, edges_drawn: bool) -> Vec<Entry> {
             Swatch::Marker {
                 color: [0, 0, 0],
                 radius: 5,
+                shape: crate::MarkerShape::Circle,
             },
         ));
     }
@@ -353,21 +384,37 @@ pub(crate) fn render(plot: &PhasePlot) -> Result<Rendered, PlotError> {
             )?;
         }
 
-        // 4. The best tree path, thick.
+        // 4. The best tree path, thick; then the other paths.
         if let Some(c) = &plot.best_path {
-            let color = rgb(pick_color(c.color, 0));
-            draw_curve(&mut chart, &c.points, color.stroke_width(4))?;
+            let color = pick_color(c.color, 0);
+            let stroke = Stroke::solid("path", color, 4.0)
+                .of(c.planner.as_deref())
+                .dashed_if(c.dashed);
+            draw_line(&chart, &root, &mut slots, &c.points, &stroke)?;
             if c.markers {
-                draw_markers(&mut chart, &c.points, color.filled(), 3)?;
+                draw_markers(&mut chart, &c.points, rgb(color).filled(), 3)?;
+            }
+        }
+        for (i, c) in plot.paths.iter().enumerate() {
+            let color = pick_color(c.color, i + 1);
+            let stroke = Stroke::solid("path", color, path_width(c))
+                .of(c.planner.as_deref())
+                .dashed_if(c.dashed);
+            draw_line(&chart, &root, &mut slots, &c.points, &stroke)?;
+            if c.markers {
+                draw_markers(&mut chart, &c.points, rgb(color).filled(), 3)?;
             }
         }
 
         // 5. References on top, thinner.
         for (i, c) in plot.references.iter().enumerate() {
-            let color = rgb(pick_color(c.color, i + 1));
-            draw_curve(&mut chart, &c.points, color.stroke_width(2))?;
+            let color = pick_color(c.color, i + 1 + plot.paths.len());
+            let stroke = Stroke::solid("reference", color, 2.0)
+                .of(c.planner.as_deref())
+                .dashed_if(c.dashed);
+            draw_line(&chart, &root, &mut slots, &c.points, &stroke)?;
             if c.markers {
-                draw_markers(&mut chart, &c.points, color.filled(), 3)?;
+                draw_markers(&mut chart, &c.points, rgb(color).filled(), 3)?;
             }
         }
 

@@ -6,6 +6,8 @@ use crate::axis::{Axis, format_general, pad_linear, pad_log};
 use crate::frame::{Labels, build_chart, draw_frame, finish_legend, plot_area, split_for_legend};
 use crate::geom::quantile;
 use crate::legend::{Entry, Swatch, rgb};
+use crate::lines::{Fill, draw_area};
+use crate::slots::Slots;
 use crate::{PlotError, Rendered, Rgb, check_size, pick_color};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -27,6 +29,8 @@ pub struct RatioGroup {
     pub ratios: Vec<f64>,
     /// Colour of the row's dots and box; `None` takes colour `index` of [`crate::PALETTE`].
     pub color: Option<Rgb>,
+    /// The planner of the row, written as `data-planner` on its box.
+    pub planner: Option<String>,
 }
 
 /// Everything [`ratio_distribution`] draws.
@@ -40,6 +44,12 @@ pub struct RatioPlot {
     pub groups: Vec<RatioGroup>,
     /// A logarithmic ratio axis.
     pub log_x: bool,
+    /// A vertical dashed line with its legend text (by default ratio 1, the optimum); `None`
+    /// for none (e.g. a box plot of iterations).
+    pub reference: Option<(String, f64)>,
+    /// The word for left-out values in the row labels ("n = 8 (2 dropped)"), e.g.
+    /// "unsolved" where +inf marks a trial without a solution.
+    pub dropped: String,
     /// Figure size in pixels; `None` is 900 wide and tall enough for the rows.
     pub size: Option<(u32, u32)>,
 }
@@ -51,6 +61,8 @@ impl Default for RatioPlot {
             x_label: "J_tree / J*".to_string(),
             groups: Vec::new(),
             log_x: false,
+            reference: Some(("ratio 1 (J_tree = J*)".to_string(), 1.0)),
+            dropped: "dropped".to_string(),
             size: None,
         }
     }
@@ -116,8 +128,12 @@ pub(crate) fn render(plot: &RatioPlot) -> Result<Rendered, PlotError> {
     check_size(size)?;
     let rows: Vec<Row> = plot.groups.iter().map(|g| row(g, plot.log_x)).collect();
 
-    // The x range: all usable ratios and 1.
-    let (mut lo, mut hi) = (1.0f64, 1.0f64);
+    // The x range: all usable values and the reference line.
+    let reference = plot
+        .reference
+        .as_ref()
+        .filter(|(_, v)| v.is_finite() && (!plot.log_x || *v > 0.0));
+    let (mut lo, mut hi) = reference.map_or((f64::INFINITY, f64::NEG_INFINITY), |(_, v)| (*v, *v));
     for r in &rows {
         if let (Some(a), Some(b)) = (r.sorted.first(), r.sorted.last()) {
             lo = lo.min(*a);
@@ -133,12 +149,13 @@ pub(crate) fn render(plot: &RatioPlot) -> Result<Rendered, PlotError> {
     };
     let y_axis = Axis::linear(-0.5, n as f64 - 0.5).without_ticks();
 
-    let entries = vec![
+    let mut entries = vec![
         Entry::new(
             "trial",
             Swatch::Marker {
                 color: pick_color(plot.groups[0].color, 0),
                 radius: 3,
+                shape: crate::MarkerShape::Circle,
             },
         ),
         Entry::new(
@@ -158,18 +175,21 @@ pub(crate) fn render(plot: &RatioPlot) -> Result<Rendered, PlotError> {
                 marker: false,
             },
         ),
-        Entry::new(
-            "ratio 1 (J_tree = J*)",
+    ];
+    if let Some((name, _)) = reference {
+        entries.push(Entry::new(
+            name.clone(),
             Swatch::Line {
                 color: MARK_COLOR,
                 width: 1,
                 dashed: true,
                 marker: false,
             },
-        ),
-    ];
+        ));
+    }
 
     let mut svg = String::new();
+    let mut slots = Slots::default();
     let plot_px;
     let view;
     {
@@ -197,13 +217,15 @@ pub(crate) fn render(plot: &RatioPlot) -> Result<Rendered, PlotError> {
         );
         let x_lo = chart.x_range().start;
 
-        // The optimum line, under the data.
-        chart.draw_series(DashedLineSeries::new(
-            vec![(1.0, -0.5), (1.0, n as f64 - 0.5)],
-            6,
-            4,
-            ShapeStyle::from(rgb(MARK_COLOR)).stroke_width(1),
-        ))?;
+        // The reference line, under the data.
+        if let Some((_, v)) = reference {
+            chart.draw_series(DashedLineSeries::new(
+                vec![(*v, -0.5), (*v, n as f64 - 0.5)],
+                6,
+                4,
+                ShapeStyle::from(rgb(MARK_COLOR)).stroke_width(1),
+            ))?;
+        }
 
         let name_style = TextStyle::from(("sans-serif", 14.0).into_font())
             .color(&BLACK)
@@ -222,7 +244,7 @@ pub(crate) fn render(plot: &RatioPlot) -> Result<Rendered, PlotError> {
             // Row label left of the plot.
             let (px, py) = chart.backend_coord(&(x_lo, y));
             let count = if r.dropped > 0 {
-                format!("n = {} ({} dropped)", r.values.len(), r.dropped)
+                format!("n = {} ({} {})", r.values.len(), r.dropped, plot.dropped)
             } else if r.values.is_empty() {
                 "no data".to_string()
             } else {
@@ -243,10 +265,19 @@ pub(crate) fn render(plot: &RatioPlot) -> Result<Rendered, PlotError> {
             let med = quantile(&r.sorted, 0.5).unwrap_or(min);
             let q3 = quantile(&r.sorted, 0.75).unwrap_or(max);
 
-            chart.draw_series(std::iter::once(Rectangle::new(
-                [(q1, y - BOX_HALF), (q3, y + BOX_HALF)],
-                color.mix(0.18).filled(),
-            )))?;
+            let fill = Fill {
+                class: "quartiles",
+                planner: g.planner.as_deref(),
+                color: pick_color(g.color, i),
+                opacity: 0.18,
+            };
+            let corners = [
+                [q1, y - BOX_HALF],
+                [q3, y - BOX_HALF],
+                [q3, y + BOX_HALF],
+                [q1, y + BOX_HALF],
+            ];
+            draw_area(&chart, &root, &mut slots, &corners, &fill)?;
             chart.draw_series(r.values.iter().enumerate().map(|(k, v)| {
                 Circle::new(
                     (*v, y + JITTER_HALF * jitter(k)),
@@ -282,6 +313,7 @@ pub(crate) fn render(plot: &RatioPlot) -> Result<Rendered, PlotError> {
         finish_legend(&chart, legend_area.as_ref(), &entries)?;
         root.present()?;
     }
+    slots.splice(&mut svg)?;
     Ok(Rendered {
         svg,
         plot_area: plot_px,

@@ -89,6 +89,7 @@ fn full_phase(edges: Vec<[[f64; 2]; 2]>) -> PhasePlot {
                     .collect(),
                 markers: true,
                 color: Some([0, 128, 0]),
+                ..Curve::default()
             },
         ],
         ..PhasePlot::default()
@@ -298,7 +299,7 @@ fn steps(name: &str, n: usize) -> ControlSeries {
         times: (0..=n).map(|k| k as f64 * 0.1).collect(),
         values: (0..n).map(|k| (k as f64 * 0.7).sin()).collect(),
         shape: ControlShape::Steps,
-        color: None,
+        ..ControlSeries::default()
     }
 }
 
@@ -309,7 +310,7 @@ fn smooth(name: &str, n: usize) -> ControlSeries {
         values: times.iter().map(|t| (3.0 * t).cos()).collect(),
         times,
         shape: ControlShape::Smooth,
-        color: None,
+        ..ControlSeries::default()
     }
 }
 
@@ -430,11 +431,13 @@ fn ratio_distribution_marks_median_and_one() {
                 name: "p=0.5".into(),
                 ratios: vec![1.0, 1.5, 2.0, 1.25, 1.75],
                 color: Some([200, 0, 0]),
+                ..RatioGroup::default()
             },
             RatioGroup {
                 name: "discrete".into(),
                 ratios: vec![1.1, f64::NAN, 1.3, f64::INFINITY, 1.2],
                 color: Some([0, 0, 200]),
+                ..RatioGroup::default()
             },
         ],
         ..RatioPlot::default()
@@ -491,11 +494,13 @@ fn ratio_distribution_degenerate_inputs() {
                 name: "a".into(),
                 ratios: vec![0.0, -1.0, 2.0, 20.0],
                 color: None,
+                ..RatioGroup::default()
             },
             RatioGroup {
                 name: "empty".into(),
                 ratios: vec![],
                 color: None,
+                ..RatioGroup::default()
             },
         ],
         log_x: true,
@@ -510,6 +515,7 @@ fn ratio_distribution_degenerate_inputs() {
             name: "exact".into(),
             ratios: vec![1.0; 10],
             color: None,
+            ..RatioGroup::default()
         }],
         ..RatioPlot::default()
     };
@@ -551,6 +557,7 @@ fn anytime_series(name: &str, first: usize) -> AnytimeSeries {
         iterations,
         median,
         color: None,
+        planner: Some(name.into()),
     }
 }
 
@@ -559,7 +566,7 @@ fn anytime_curves_draw_bands_and_medians() {
     let plot = AnytimePlot {
         title: "Anytime".into(),
         series: vec![anytime_series("a", 0), anytime_series("b", 5)],
-        reference: Some(("J*".into(), 3.0)),
+        references: vec![("J*".into(), 3.0)],
         ..AnytimePlot::default()
     };
     let els = check(&anytime_curves(&plot).expect("renders"));
@@ -569,8 +576,8 @@ fn anytime_curves_draw_bands_and_medians() {
             "Anytime",
             "iterations",
             "best cost J",
-            "a (median)",
-            "b (band)",
+            "a",
+            "shaded: band",
             "J*",
         ],
     );
@@ -596,7 +603,7 @@ fn anytime_curves_degenerate_inputs() {
     let plot = AnytimePlot {
         series: vec![s, t],
         log_y: true,
-        reference: Some(("J* (negative, not drawn)".into(), -3.0)),
+        references: vec![("J* (negative, not drawn)".into(), -3.0)],
         ..AnytimePlot::default()
     };
     let els = check(&anytime_curves(&plot).expect("renders"));
@@ -677,6 +684,7 @@ fn extreme_finite_values_do_not_break_the_layout() {
                     name: "r".into(),
                     ratios: vec![a, b],
                     color: None,
+                    ..RatioGroup::default()
                 }],
                 log_x,
                 ..RatioPlot::default()
@@ -691,6 +699,7 @@ fn extreme_finite_values_do_not_break_the_layout() {
                 lower: vec![a, a],
                 upper: vec![b, b],
                 color: None,
+                planner: None,
             }],
             log_x: false,
             ..AnytimePlot::default()
