@@ -118,6 +118,7 @@ pub struct PlannerResult {
 
 /// Medians over the successful trials of one planner in one experiment, each with its 95%
 /// percentile-bootstrap interval ([`crate::stats::median_ci95`]: 2000 resamples, fixed seed).
+/// Only numbers that a rerun with the same seeds reproduces (no wall times).
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct MedianIntervals {
     /// Iteration of the first solution.
@@ -126,8 +127,6 @@ pub struct MedianIntervals {
     pub first_steps: Option<MedianInterval>,
     /// Cost of the first solution.
     pub first_cost: Option<MedianInterval>,
-    /// Wall time to the first solution (s).
-    pub first_seconds: Option<MedianInterval>,
     /// Final best cost (raw).
     pub best_cost: Option<MedianInterval>,
     /// Final cost after polishing (polished planners).
@@ -162,7 +161,6 @@ impl MedianIntervals {
             first_iteration: col(&|r| r.record.first_iteration.map(|k| k as f64)),
             first_steps: col(&|r| r.record.first_steps.map(|k| k as f64)),
             first_cost: col(&|r| r.record.first_cost),
-            first_seconds: col(&|r| r.anytime.first().map(|p| p.seconds)),
             best_cost: col(&|r| r.record.best_cost),
             polished_cost: col(&polished),
             ratio_own: col(&|r| r.ratio_own),
