@@ -47,11 +47,32 @@ pub struct FigurePath<const NX: usize, const NU: usize> {
     pub cost: f64,
     /// The polished path, for a planner with `polish = true` whose polish was accepted.
     pub polished: Option<PolishedPath<NX, NU>>,
+    /// A planner with `polish = true` whose polished path was not accepted (the raw path is
+    /// its result, and the legend says so).
+    pub polish_rejected: bool,
     /// The optimum at the path's own N with the goal ball (the QP, or the better SCP run).
     pub reference: Option<DiscreteRef<NX, NU>>,
 }
 
 impl<const NX: usize, const NU: usize> FigurePath<NX, NU> {
+    /// The legend text of the raw path: "ao-rrt raw: J 0.275 (1.79 J*), N 106".
+    fn raw_label(&self) -> String {
+        let what = if self.polished.is_some() {
+            " raw"
+        } else if self.polish_rejected {
+            " (polish rejected)"
+        } else {
+            ""
+        };
+        format!(
+            "{}{what}: J {:.3}{}, N {}",
+            self.planner,
+            self.cost,
+            self.ratio_text(self.cost),
+            self.steps
+        )
+    }
+
     /// J / J*(N) of a cost `j` of this path, when the reference is solved and positive.
     fn ratio(&self, j: f64) -> Option<f64> {
         self.reference
@@ -112,8 +133,10 @@ pub fn showcase_paths<const NX: usize, const NU: usize, S: System<NX, NU>>(
         let Some(best) = run.result.best.as_ref() else {
             continue;
         };
+        let mut polish_rejected = false;
         let polished = if entry.entry.polish {
             let p = crate::polish::polish(problem, best);
+            polish_rejected = !p.accepted;
             if p.accepted {
                 let controls: Vec<SVector<f64, NU>> = p
                     .controls
@@ -149,6 +172,7 @@ pub fn showcase_paths<const NX: usize, const NU: usize, S: System<NX, NU>>(
             controls: best.controls.clone(),
             cost: best.cost,
             polished,
+            polish_rejected,
             reference,
         });
     }
@@ -211,14 +235,7 @@ pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
             });
         }
         curves.push(Curve {
-            name: format!(
-                "{}{}: J {:.3}{}, N {}",
-                f.planner,
-                if f.polished.is_some() { " raw" } else { "" },
-                f.cost,
-                f.ratio_text(f.cost),
-                f.steps
-            ),
+            name: f.raw_label(),
             points: axes.project_path(&f.states),
             color,
             dashed: f.polished.is_some(),
@@ -252,8 +269,7 @@ pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
         let xs: Vec<SVector<f64, 2>> = p.samples.iter().map(|s| s.x).collect();
         references.push(Curve {
             name: format!(
-                "Pontryagin, T = {:.1} s ({}'s N): J* {:.3}",
-                p.horizon,
+                "Pontryagin at {}'s T: J* {:.3}",
                 first.planner,
                 p.cost.unwrap_or(f64::NAN)
             ),
@@ -322,14 +338,7 @@ pub fn controls_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
             });
         }
         series.push(ControlSeries {
-            name: format!(
-                "{}{}: J {:.3}{}, N {}",
-                f.planner,
-                if f.polished.is_some() { " raw" } else { "" },
-                f.cost,
-                f.ratio_text(f.cost),
-                f.steps
-            ),
+            name: f.raw_label(),
             color,
             dashed: f.polished.is_some(),
             planner: planner.clone(),
@@ -357,8 +366,7 @@ pub fn controls_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
     ) {
         series.push(ControlSeries {
             name: format!(
-                "Pontryagin, T = {:.1} s ({}'s N): J* {:.3}",
-                p.horizon,
+                "Pontryagin at {}'s T: J* {:.3}",
                 first.planner,
                 p.cost.unwrap_or(f64::NAN)
             ),

@@ -424,6 +424,7 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
     super::report_sections::anytime(&mut md, s);
     super::report_sections::polish(&mut md, s);
     super::report_sections::coarse_to_fine(&mut md, s);
+    super::report_sections::arena(&mut md, s);
 
     if let Some(show) = &s.showcase {
         let _ = writeln!(md, "\n## The showcase run and its references\n");

@@ -173,8 +173,13 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
         let _ = writeln!(
             md,
             "\nCurves: `anytime_{0}.svg` (cost), `anytime_ratio_{0}.svg` (ratio), \
-             `anytime_time_{0}.svg` (cost against wall time).\n",
-            e.name
+             `anytime_time_{0}.svg` (cost against wall time): the median over the trials, \
+             shaded with its 95% bootstrap confidence interval ({1} resamples, fixed seed; \
+             open to the top where more than a few resamples have no solution yet), the \
+             optimum as a dashed line where there is one, and the peers' published points as \
+             hollow markers. A planner that stops at its first solution runs flat to the end.\n",
+            e.name,
+            crate::stats::BOOTSTRAP_RESAMPLES
         );
     }
 }
@@ -308,5 +313,47 @@ pub fn coarse_to_fine(md: &mut String, s: &CompareSummary) {
     let _ = writeln!(md, "|---|---|---|---:|---:|---:|---:|---:|");
     for l in lines {
         let _ = writeln!(md, "{l}");
+    }
+}
+
+/// `## Per planner: time, iterations, cost and success` — the Planner-Arena-style figures of
+/// every experiment that has them.
+pub fn arena(md: &mut String, s: &CompareSummary) {
+    let has = |f: &str| s.files.iter().any(|x| x == f);
+    let with: Vec<&str> = s
+        .experiments
+        .iter()
+        .map(|e| e.name.as_str())
+        .filter(|e| has(&format!("success_{e}.svg")))
+        .collect();
+    if with.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "\n## Per planner: iterations, time and cost, and success over iterations\n"
+    );
+    let _ = writeln!(
+        md,
+        "In the style of Planner Arena: per experiment, box plots over the trials (every trial \
+         a dot, the quartile box, min–max whiskers, the median marked) of the iterations and \
+         the wall time to the first solution and of the final cost (a polished planner with a \
+         second row for its polished cost), and the fraction of trials solved by each \
+         iteration count with its 95% Wilson interval. Trials without a solution are counted \
+         in the row labels as unsolved.\n"
+    );
+    for e in with {
+        let figs: Vec<String> = [
+            "first_solution_iterations",
+            "first_solution_time",
+            "final_cost",
+            "success",
+        ]
+        .iter()
+        .map(|f| format!("{f}_{e}.svg"))
+        .filter(|f| has(f))
+        .map(|f| format!("`{f}`"))
+        .collect();
+        let _ = writeln!(md, "- `{e}`: {}", figs.join(", "));
     }
 }

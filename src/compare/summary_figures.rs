@@ -208,16 +208,13 @@ fn series(curves: &[Curve]) -> Vec<AnytimeSeries> {
         .collect()
 }
 
-/// The optimum lines of an experiment's cost figures: J* at its fixed horizon, or (from a
-/// single start) J*_QP at the best horizon.
-fn optimum_lines(
-    e: &ExperimentResult,
-    rows: &[TrialRow],
-    kind: ReferenceKind,
-) -> Vec<(String, f64)> {
+/// The optimum lines of an experiment's cost figures: J* at its fixed horizon. A free
+/// horizon has no line: with the energy cost the optimum over N <= max_iter is at the
+/// longest N (J* falls like 2/T) and would only squash the curves (its ratio is in the gap
+/// table and `ratios_best.svg`).
+fn optimum_lines(e: &ExperimentResult, kind: ReferenceKind) -> Vec<(String, f64)> {
     let k = kind.title();
-    let fixed: Vec<(String, f64)> = e
-        .fixed_horizon_references
+    e.fixed_horizon_references
         .iter()
         .filter(|r| r.solver != "pmp" && r.status == "solved")
         .filter_map(|r| {
@@ -228,26 +225,7 @@ fn optimum_lines(
                 )
             })
         })
-        .collect();
-    if !fixed.is_empty() {
-        return fixed;
-    }
-    let mine: Vec<&TrialRow> = rows
-        .iter()
-        .filter(|r| r.record.experiment == e.name)
-        .collect();
-    let same_start = mine
-        .windows(2)
-        .all(|w| w[0].record.start == w[1].record.start);
-    match mine
-        .iter()
-        .find_map(|r| r.qp_best.zip(r.best_horizon_steps))
-    {
-        Some((j, n)) if same_start && e.starts == "x0" && j > super::gaps::ZERO_OPTIMUM => {
-            vec![(format!("J*_QP(N* = {n}) = {j:.4}, best horizon"), j)]
-        }
-        _ => Vec::new(),
-    }
+        .collect()
 }
 
 /// The peers' published points of experiment `e` (`ratio` or cost), one set per peer.
@@ -329,7 +307,7 @@ pub fn summary_figures(
         let Some(exp) = experiments.iter().find(|x| &x.name == e) else {
             continue;
         };
-        let optimum = optimum_lines(exp, rows, kind);
+        let optimum = optimum_lines(exp, kind);
         let n = exp.trials;
         push_drawn(
             &mut svgs,
