@@ -11,7 +11,7 @@ const FONT: f64 = 14.0;
 /// Vertical distance between entries.
 const ROW: i32 = 24;
 /// Labels longer than this are shortened with an ellipsis.
-const MAX_CHARS: usize = 40;
+const MAX_CHARS: usize = 48;
 
 /// The shape of a point marker.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -113,7 +113,7 @@ pub(crate) fn legend_width(entries: &[Entry]) -> u32 {
         .max()
         .unwrap_or(0) as u32;
     // 0.7 em a character, as plotters' font-free layout estimates it.
-    (60 + (longest as f64 * FONT / 1.24 * 0.75).ceil() as u32).clamp(110, 340)
+    (60 + (longest as f64 * FONT / 1.24 * 0.75).ceil() as u32).clamp(110, 400)
 }
 
 pub(crate) fn rgb(c: Rgb) -> RGBColor {
