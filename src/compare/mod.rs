@@ -25,6 +25,7 @@ mod report;
 mod report_sections;
 mod results;
 mod showcase;
+mod summary_figures;
 mod unfinished;
 
 use std::path::PathBuf;
@@ -163,6 +164,7 @@ pub(crate) fn planner_result(
             .count()
     };
     PlannerResult {
+        intervals: results::MedianIntervals::of(&mine),
         checkpoints: checkpoints
             .iter()
             .map(|&k| anytime::checkpoint(&mine, k))
