@@ -201,8 +201,9 @@ fn assert_same_report(whole: &Path, merged: &Path, what: &str) {
             log_without_timings(&a) == log_without_timings(&b)
         } else if name.ends_with(".db") {
             db_without_timings(&a) == db_without_timings(&b)
-        } else if name.starts_with("anytime_time_") {
-            // Best cost against wall time: a figure of timings.
+        } else if name.starts_with("anytime_time_") || name.starts_with("first_solution_time_") {
+            // Best cost against wall time, and the box plot of the wall time to the first
+            // solution: figures of timings.
             continue;
         } else {
             std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap()
