@@ -335,15 +335,19 @@ fn blueprint_is_present_and_active() {
     assert!(c.rrd.blueprint_activated);
     assert!(c.rrd.blueprint_entities.contains("/viewport"));
     // Phase plane, static controls plot, control series, gap, cost, anytime cost and ratio,
-    // summary.
+    // anytime cost over wall time, summary.
     let views = c
         .rrd
         .blueprint_entities
         .iter()
         .filter(|e| e.starts_with("/view/") && e.matches('/').count() == 2)
         .count();
-    assert_eq!(views, 8, "{:?}", c.rrd.blueprint_entities);
-    for name in ["Anytime cost (median, 95% band)", "Anytime ratio J / J*(N)"] {
+    assert_eq!(views, 9, "{:?}", c.rrd.blueprint_entities);
+    for name in [
+        "Anytime cost (median, 95% band)",
+        "Anytime ratio J / J*(N)",
+        "Anytime cost over wall time (timeline plan_time)",
+    ] {
         assert!(
             c.rrd.views.contains_key(name),
             "no view {name}: {:?}",
@@ -363,4 +367,81 @@ fn blueprint_is_present_and_active() {
         }
     }
     assert!(c.rrd.footer_manifests >= 1, "the file ends with its footer");
+}
+
+/// Whether a row carries something a view draws (not only a style or a transform).
+fn has_data(row: &viz::readback::Row) -> bool {
+    !row.strips.is_empty()
+        || !row.points.is_empty()
+        || !row.scalars.is_empty()
+        || row.text.is_some()
+}
+
+/// Every view of the blueprint shows data, on the timeline it is meant for, and every entity
+/// with data is in a view (or left out of one by name, on purpose): a view whose filter names
+/// no logged entity, or a curve logged where no view looks (as `/anytime/cost_time` once was,
+/// beside a view on `/anytime/cost`), fails here.
+#[test]
+fn every_view_shows_data_and_all_data_is_in_a_view() {
+    let c = compare();
+    let rrd = &c.rrd;
+    let layout = &rrd.view_layout;
+    assert_eq!(layout.len(), rrd.views.len(), "every view has a name");
+    let data: BTreeSet<&str> = rrd
+        .rows
+        .iter()
+        .filter(|r| has_data(r))
+        .map(|r| r.entity.as_str())
+        .collect();
+    for (name, view) in layout {
+        let shown: Vec<&str> = data.iter().copied().filter(|e| view.matches(e)).collect();
+        match view.class.as_str() {
+            "TimeSeries" => {
+                // A time-series view plots scalars against the active timeline: its series
+                // must be temporal, all on one timeline (so no part of it is empty whenever
+                // the other is selected), and say which.
+                let mut timelines = BTreeSet::new();
+                for e in &shown {
+                    let on: BTreeSet<&str> = rrd
+                        .rows_of(e)
+                        .filter(|r| !r.is_static && !r.scalars.is_empty())
+                        .flat_map(|r| r.times.keys().map(String::as_str))
+                        .collect();
+                    assert!(!on.is_empty(), "{name}: {e} has no temporal scalars");
+                    timelines.extend(on);
+                }
+                assert!(
+                    !shown.is_empty(),
+                    "{name} ({view:?}) shows no series of {data:?}"
+                );
+                assert_eq!(
+                    timelines.len(),
+                    1,
+                    "{name}: series on {timelines:?}, a view is empty on all but one"
+                );
+            }
+            "2D" => assert!(
+                shown.iter().any(|e| rrd
+                    .rows_of(e)
+                    .any(|r| !r.strips.is_empty() || !r.points.is_empty())),
+                "{name} ({view:?}) shows no strips or points"
+            ),
+            "TextDocument" => assert!(
+                shown
+                    .iter()
+                    .any(|e| rrd.rows_of(e).any(|r| r.text.is_some())),
+                "{name} ({view:?}) shows no text"
+            ),
+            other => panic!("{name}: a view class {other} this test does not know"),
+        }
+    }
+    let nowhere: Vec<&str> = data
+        .iter()
+        .copied()
+        .filter(|e| {
+            !layout.values().any(|v| v.matches(e))
+                && !layout.values().any(|v| v.excludes_by_name(e))
+        })
+        .collect();
+    assert!(nowhere.is_empty(), "data in no view: {nowhere:?}");
 }

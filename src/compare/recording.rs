@@ -102,9 +102,9 @@ pub fn log_static<const NX: usize, const NU: usize, S: System<NX, NU>>(
 /// The anytime curves of one experiment (median and band lines per planner).
 pub fn log_anytime(rec: &RecordingStream, f: &super::AnytimeFigures) -> anyhow::Result<()> {
     for (kind, curves) in [
-        ("cost", &f.cost),
-        ("ratio", &f.ratio),
-        ("cost_time", &f.cost_time),
+        (viz::paths::ANYTIME_COST, &f.cost),
+        (viz::paths::ANYTIME_RATIO, &f.ratio),
+        (viz::paths::ANYTIME_COST_TIME, &f.cost_time),
     ] {
         for c in curves {
             for (stat, values) in [

@@ -14,14 +14,16 @@ pub fn comparison_blueprint() -> Blueprint {
 
 /// Phase plane (`phase/**`, wide) | tabs of the static u(t) plot (`controls_plane/**`, without
 /// the entity paths of `hidden_controls`) and the u(t) series (`control/**`) | gap (`gap/**`)
-/// over tabs of best cost (`cost/**`), the anytime curves over trials (`anytime/cost/**`,
-/// `anytime/ratio/**`; the wall-time curves `anytime/cost_time/**` are on `plan_time`) and
-/// the summary.
+/// over tabs of best cost (`cost/**`), the anytime curves over trials (`anytime/cost/**` and
+/// `anytime/ratio/**` on `iteration`, and in a view of their own the wall-time curves
+/// `anytime/cost_time/**`, on `plan_time`) and the summary.
 ///
-/// The time panel opens on the `iteration` timeline, which a time-series view cannot be
-/// pinned away from: the `control/**` series show once it is switched to `time`, the static
-/// plot (the first tab) on every timeline. The phase plane's static scene stays visible too;
-/// the tree and best path are only on `iteration`.
+/// Each time-series view holds series of one timeline only, and its title names the timeline
+/// when it is not `iteration`: a time-series view plots against the active timeline and
+/// cannot be pinned to another. The time panel opens on `iteration`; the `control/**` series
+/// show once it is switched to `time`, the wall-time anytime curves on `plan_time`, the
+/// static plot (the first tab) on every timeline. The phase plane's static scene stays
+/// visible too; the tree and best path are only on `iteration`.
 pub fn comparison_blueprint_hiding(hidden_controls: &[String]) -> Blueprint {
     // Origin `/` so the transforms logged at `phase` (see `scene::log_phase_frame`) and at
     // `controls_plane` (see `control_plane`) apply.
@@ -33,21 +35,24 @@ pub fn comparison_blueprint_hiding(hidden_controls: &[String]) -> Blueprint {
     let controls_plane = Spatial2DView::new("Controls u(t) (static)")
         .with_origin("/")
         .with_contents(plane_contents);
-    let controls = TimeSeriesView::new("Controls u(t)").with_origin(paths::CONTROL);
+    let controls = TimeSeriesView::new("Controls u(t) (timeline time)").with_origin(paths::CONTROL);
     let middle = Tabs::new([controls_plane.into(), controls.into()]);
     let gap = TimeSeriesView::new("Gap to reference").with_origin(paths::GAP);
     let cost = TimeSeriesView::new("Best cost").with_origin(paths::COST);
     let summary = TextDocumentView::new("Summary").with_origin(paths::SUMMARY);
     let anytime_cost = TimeSeriesView::new("Anytime cost (median, 95% band)")
-        .with_origin(format!("{}/cost", paths::ANYTIME));
+        .with_origin(paths::anytime_root(paths::ANYTIME_COST));
     let anytime_ratio = TimeSeriesView::new("Anytime ratio J / J*(N)")
-        .with_origin(format!("{}/ratio", paths::ANYTIME));
+        .with_origin(paths::anytime_root(paths::ANYTIME_RATIO));
+    let anytime_cost_time = TimeSeriesView::new("Anytime cost over wall time (timeline plan_time)")
+        .with_origin(paths::anytime_root(paths::ANYTIME_COST_TIME));
     let right = Vertical::new([
         gap.into(),
         Tabs::new([
             cost.into(),
             anytime_cost.into(),
             anytime_ratio.into(),
+            anytime_cost_time.into(),
             summary.into(),
         ])
         .into(),

@@ -30,8 +30,19 @@ pub const GAP: &str = "gap";
 pub const SUMMARY: &str = "summary";
 /// Root of the anytime curves (median and band over trials, per experiment and planner).
 pub const ANYTIME: &str = "anytime";
+/// Anytime kind (see [`anytime`]): best cost against iteration.
+pub const ANYTIME_COST: &str = "cost";
+/// Anytime kind (see [`anytime`]): ratio J / J*(N) against iteration.
+pub const ANYTIME_RATIO: &str = "ratio";
+/// Anytime kind (see [`anytime`]): best cost against wall time, on [`PLAN_TIME`].
+pub const ANYTIME_COST_TIME: &str = "cost_time";
 /// Timeline of the wall-time anytime curves (seconds since the start of a plan).
 pub const PLAN_TIME: &str = "plan_time";
+
+/// `anytime/<kind>`: the root of one kind of anytime curve, the origin of its view.
+pub fn anytime_root(kind: &str) -> EntityPath {
+    join(&[ANYTIME], kind)
+}
 
 fn join(prefix: &[&str], name: &str) -> EntityPath {
     let mut parts: Vec<EntityPathPart> = prefix.iter().map(|p| EntityPathPart::new(*p)).collect();
@@ -40,8 +51,8 @@ fn join(prefix: &[&str], name: &str) -> EntityPath {
 }
 
 /// `anytime/<kind>/<experiment>/<planner>/<stat>`: one line of an anytime curve; `kind` is
-/// `cost`, `ratio` (both on `iteration`) or `cost_time` (on `plan_time`), `stat` is `median`,
-/// `p2.5` or `p97.5`.
+/// [`ANYTIME_COST`], [`ANYTIME_RATIO`] (both on `iteration`) or [`ANYTIME_COST_TIME`] (on
+/// `plan_time`), `stat` is `median`, `p2.5` or `p97.5`.
 pub fn anytime(kind: &str, experiment: &str, planner: &str, stat: &str) -> EntityPath {
     join(&[ANYTIME, kind, experiment, planner], stat)
 }

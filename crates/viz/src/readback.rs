@@ -10,7 +10,7 @@ use std::io::BufReader;
 use std::path::Path;
 
 use re_log_encoding::DecoderApp;
-use rerun::blueprint::components::QueryExpression;
+use rerun::blueprint::components::{QueryExpression, ViewClass, ViewOrigin};
 use rerun::components::{LineStrip2D, Name, Position2D, Scalar, Scale3D, Text};
 use rerun::log::{Chunk, LogMsg};
 use rerun::{LineStrips2D, Points2D, Scalars, StoreKind, TextDocument, Transform3D};
@@ -51,6 +51,8 @@ pub struct Rrd {
     pub blueprint_entities: BTreeSet<String>,
     /// The blueprint's views: display name -> contents (query expressions, e.g. `+ /phase/**`).
     pub views: BTreeMap<String, Vec<String>>,
+    /// The blueprint's views with their class and origin: display name -> view.
+    pub view_layout: BTreeMap<String, View>,
     /// Distinct recording stores announced.
     pub recordings: usize,
     /// Distinct blueprint stores announced.
@@ -59,6 +61,75 @@ pub struct Rrd {
     pub blueprint_activated: bool,
     /// RRD footers (manifests) found: a complete file ends with one per store.
     pub footer_manifests: usize,
+}
+
+/// One view of the blueprint, as the viewer reads it.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct View {
+    /// View class, e.g. `2D`, `TimeSeries`, `TextDocument`.
+    pub class: String,
+    /// Space origin, e.g. `/` or `/gap` (what `$origin` in the contents stands for).
+    pub origin: String,
+    /// Contents: query expressions, e.g. `+ $origin/**` or `- /controls_plane/qp`.
+    pub contents: Vec<String>,
+}
+
+impl View {
+    /// The contents' rules with `$origin` substituted: `(include, path, recursive)`.
+    fn rules(&self) -> Vec<(bool, String, bool)> {
+        let origin = self.origin.trim_end_matches('/');
+        self.contents
+            .iter()
+            .filter_map(|q| {
+                let q = q.trim();
+                let (include, rest) = match q.split_at_checked(1) {
+                    Some(("+", rest)) => (true, rest.trim()),
+                    Some(("-", rest)) => (false, rest.trim()),
+                    _ => (true, q),
+                };
+                if rest.is_empty() {
+                    return None;
+                }
+                let rest = rest.replace("$origin", origin);
+                let (path, recursive) = match rest.strip_suffix("/**") {
+                    Some(p) => (p.to_owned(), true),
+                    None if rest == "**" => (String::new(), true),
+                    None => (rest, false),
+                };
+                let path = format!("/{}", path.trim_matches('/'));
+                Some((include, path, recursive))
+            })
+            .collect()
+    }
+
+    /// Whether the view's entity filter takes `entity` (e.g. `/gap/paper`), with Rerun's rule
+    /// that the most specific matching rule decides: a longer path over a shorter one, an
+    /// exact rule over a recursive one on the same path, an exclusion over an inclusion.
+    pub fn matches(&self, entity: &str) -> bool {
+        let entity = format!("/{}", entity.trim_matches('/'));
+        self.rules()
+            .into_iter()
+            .filter(|(_, path, recursive)| {
+                entity == *path
+                    || (*recursive && (path == "/" || entity.starts_with(&format!("{path}/"))))
+            })
+            .max_by_key(|(include, path, recursive)| {
+                let depth = if path == "/" {
+                    0
+                } else {
+                    path.matches('/').count()
+                };
+                (depth, !recursive, !include)
+            })
+            .is_some_and(|(include, _, _)| include)
+    }
+
+    /// Whether the contents name `entity` in an exclusion (it is hidden on purpose).
+    pub fn excludes_by_name(&self, entity: &str) -> bool {
+        self.rules()
+            .iter()
+            .any(|(include, path, recursive)| !include && !recursive && path == entity)
+    }
 }
 
 /// Decodes the `.rrd` file at `path`.
@@ -71,6 +142,8 @@ pub fn read(path: &Path) -> Result<Rrd, VizError> {
     let mut rrd = Rrd::default();
     let mut store_ids = BTreeSet::new();
     let mut view_names: BTreeMap<String, String> = BTreeMap::new();
+    let mut view_classes: BTreeMap<String, String> = BTreeMap::new();
+    let mut view_origins: BTreeMap<String, String> = BTreeMap::new();
     let mut view_contents: BTreeMap<String, Vec<String>> = BTreeMap::new();
     let mut messages = DecoderApp::decode_lazy(BufReader::new(file));
     for msg in messages.by_ref() {
@@ -97,6 +170,19 @@ pub fn read(path: &Path) -> Result<Rrd, VizError> {
                     if let Some(name) = names.into_iter().flatten().last() {
                         view_names.insert(entity.clone(), name);
                     }
+                    let classes =
+                        column(&chunk, "ViewBlueprint:class_identifier", |c: &ViewClass| {
+                            c.0.as_str().to_owned()
+                        });
+                    if let Some(class) = classes.into_iter().flatten().last() {
+                        view_classes.insert(entity.clone(), class);
+                    }
+                    let origins = column(&chunk, "ViewBlueprint:space_origin", |o: &ViewOrigin| {
+                        o.0.as_str().to_owned()
+                    });
+                    if let Some(origin) = origins.into_iter().flatten().last() {
+                        view_origins.insert(entity.clone(), origin);
+                    }
                     let queries = column(&chunk, "ViewContents:query", |q: &QueryExpression| {
                         q.0.as_str().to_owned()
                     });
@@ -110,12 +196,24 @@ pub fn read(path: &Path) -> Result<Rrd, VizError> {
             }
         }
     }
-    rrd.views = view_names
+    rrd.view_layout = view_names
         .into_iter()
         .map(|(entity, name)| {
             let contents = view_contents.remove(&format!("{entity}/ViewContents"));
-            (name, contents.unwrap_or_default())
+            let view = View {
+                class: view_classes.remove(&entity).unwrap_or_default(),
+                origin: view_origins
+                    .remove(&entity)
+                    .unwrap_or_else(|| "/".to_owned()),
+                contents: contents.unwrap_or_default(),
+            };
+            (name, view)
         })
+        .collect();
+    rrd.views = rrd
+        .view_layout
+        .iter()
+        .map(|(name, view)| (name.clone(), view.contents.clone()))
         .collect();
     rrd.footer_manifests = messages
         .rrd_manifests()
@@ -298,5 +396,36 @@ impl Rrd {
             }
         }
         latest.into_values().map(|(_, r)| r).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn view(origin: &str, contents: &[&str]) -> View {
+        View {
+            class: "TimeSeries".into(),
+            origin: origin.into(),
+            contents: contents.iter().map(|q| q.to_string()).collect(),
+        }
+    }
+
+    #[test]
+    fn filter_follows_the_most_specific_rule() {
+        let v = view("/anytime/cost", &["+ $origin/**"]);
+        assert!(v.matches("/anytime/cost"));
+        assert!(v.matches("/anytime/cost/e/paper/median"));
+        assert!(!v.matches("/anytime/cost_time/e/paper/median"));
+        let v = view("/", &["+ /controls_plane/**", "- /controls_plane/qp"]);
+        assert!(v.matches("/controls_plane/paper"));
+        assert!(!v.matches("/controls_plane/qp"));
+        assert!(v.matches("/controls_plane/qp/u0"));
+        assert!(v.excludes_by_name("/controls_plane/qp"));
+        assert!(!v.matches("/phase/best/paper"));
+        let v = view("/", &["+ /**", "- /phase/**", "+ /phase/best/**"]);
+        assert!(v.matches("/summary"));
+        assert!(!v.matches("/phase/tree/paper"));
+        assert!(v.matches("/phase/best/paper"));
     }
 }

@@ -96,7 +96,7 @@ pub fn log_gap_series(
 }
 
 /// One line of an anytime curve (see [`paths::anytime`]) as `(iteration, value)` samples on
-/// `iteration`, or `(seconds, value)` on `plan_time` when `kind` is `cost_time`; non-finite
+/// `iteration`, or `(seconds, value)` on `plan_time` when `kind` is [`paths::ANYTIME_COST_TIME`]; non-finite
 /// samples (no median yet) are left out. Styled with the planner's colour; the band's lines
 /// are thin.
 pub fn log_anytime_series(
@@ -128,7 +128,7 @@ pub fn log_anytime_series(
         .with_widths([width])
         .with_interpolation_mode(Interpolation::StepAfter);
     rec.log_static(entity.clone(), &style)?;
-    let times = if kind == "cost_time" {
+    let times = if kind == paths::ANYTIME_COST_TIME {
         TimeColumn::new_duration_secs(paths::PLAN_TIME, kept.iter().map(|(t, _)| *t))
     } else {
         TimeColumn::new_sequence(

@@ -120,23 +120,24 @@ fn blueprint_is_stored_and_activated() {
     assert_eq!(rrd.blueprints, 1);
     assert!(rrd.blueprint_activated);
     // Views of the layout: phase plane, static controls plot, control series, gap, cost,
-    // anytime cost and ratio, summary; plus containers.
+    // anytime cost and ratio, anytime cost over wall time, summary; plus containers.
     let views = rrd
         .blueprint_entities
         .iter()
         .filter(|e| e.starts_with("/view/") && e.matches('/').count() == 2)
         .count();
-    assert_eq!(views, 8, "{:?}", rrd.blueprint_entities);
+    assert_eq!(views, 9, "{:?}", rrd.blueprint_entities);
     assert!(rrd.blueprint_entities.contains("/viewport"));
     let names: Vec<&str> = rrd.views.keys().map(String::as_str).collect();
     assert_eq!(
         names,
         [
             "Anytime cost (median, 95% band)",
+            "Anytime cost over wall time (timeline plan_time)",
             "Anytime ratio J / J*(N)",
             "Best cost",
-            "Controls u(t)",
             "Controls u(t) (static)",
+            "Controls u(t) (timeline time)",
             "Gap to reference",
             "Phase plane",
             "Summary"
@@ -146,6 +147,15 @@ fn blueprint_is_stored_and_activated() {
     assert_eq!(
         rrd.views["Controls u(t) (static)"],
         ["+ /controls_plane/**"]
+    );
+    // The wall-time curves have a view of their own, on their root (not `anytime/cost`).
+    let wall = &rrd.view_layout["Anytime cost over wall time (timeline plan_time)"];
+    assert_eq!(wall.class, "TimeSeries");
+    assert_eq!(wall.origin, "/anytime/cost_time");
+    assert!(wall.matches("/anytime/cost_time/e/paper/median"));
+    assert!(
+        !rrd.view_layout["Anytime cost (median, 95% band)"]
+            .matches("/anytime/cost_time/e/paper/median")
     );
 }
 
