@@ -335,14 +335,15 @@ fn blueprint_is_present_and_active() {
     assert!(c.rrd.blueprint_activated);
     assert!(c.rrd.blueprint_entities.contains("/viewport"));
     // Phase plane, static controls plot, control series, gap, cost, anytime cost and ratio,
-    // anytime cost over wall time, summary.
+    // anytime cost over wall time, summary; and the best-horizon reference's phase plane and
+    // control series, in tabs of their own.
     let views = c
         .rrd
         .blueprint_entities
         .iter()
         .filter(|e| e.starts_with("/view/") && e.matches('/').count() == 2)
         .count();
-    assert_eq!(views, 9, "{:?}", c.rrd.blueprint_entities);
+    assert_eq!(views, 11, "{:?}", c.rrd.blueprint_entities);
     for name in [
         "Anytime cost (median, 95% band)",
         "Anytime ratio J / J*(N)",
@@ -354,7 +355,28 @@ fn blueprint_is_present_and_active() {
             c.rrd.views.keys()
         );
     }
-    assert_eq!(c.rrd.views["Phase plane"], ["+ /phase/**"]);
+    // The best-horizon reference (1000 steps over 100 s) would set the scale of the phase
+    // plane and of u(t): it is logged, but shown only in views of its own.
+    let best = "qp_best_horizon";
+    assert!(
+        c.rrd
+            .entities()
+            .contains(&format!("/phase/reference/{best}"))
+    );
+    assert_eq!(
+        c.rrd.views["Phase plane"],
+        [
+            "+ /phase/**".to_owned(),
+            format!("- /phase/reference/{best}/**")
+        ]
+    );
+    let layout = &c.rrd.view_layout;
+    assert!(!layout["Controls u(t) (timeline time)"].matches(&format!("/control/{best}")));
+    assert!(layout["Best-horizon reference"].matches(&format!("/phase/reference/{best}")));
+    assert!(!layout["Best-horizon reference"].matches("/phase/tree/paper/00000"));
+    assert!(
+        layout["Best-horizon control u(t) (timeline time)"].matches(&format!("/control/{best}"))
+    );
     // The static u(t) plot shows every planner; it may leave out only controls that exist.
     let plane = &c.rrd.views["Controls u(t) (static)"];
     assert_eq!(plane[0], "+ /controls_plane/**");

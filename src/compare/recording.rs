@@ -93,7 +93,14 @@ pub fn log_static<const NX: usize, const NU: usize, S: System<NX, NU>>(
         viz::references::log_discrete(rec, &name, &r.states, &r.controls, r.dt, axes)?;
     }
     if let Some(q) = &refs.qp_best {
-        viz::references::log_discrete(rec, "qp_best_horizon", &q.states, &q.controls, q.dt, axes)?;
+        viz::references::log_discrete(
+            rec,
+            viz::paths::BEST_HORIZON_REFERENCE,
+            &q.states,
+            &q.controls,
+            q.dt,
+            axes,
+        )?;
     }
     viz::scene::log_summary(rec, summary_markdown)?;
     Ok(())

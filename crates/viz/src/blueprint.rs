@@ -25,18 +25,54 @@ pub fn comparison_blueprint() -> Blueprint {
 /// static plot (the first tab) on every timeline. The phase plane's static scene stays
 /// visible too; the tree and best path are only on `iteration`.
 pub fn comparison_blueprint_hiding(hidden_controls: &[String]) -> Blueprint {
+    comparison_layout(hidden_controls, false)
+}
+
+/// [`comparison_blueprint_hiding`]; with `best_horizon`, the reference
+/// [`paths::BEST_HORIZON_REFERENCE`] (the QP at the best horizon, e.g. a 1000-step spiral
+/// over 100 s beside 1.4 s paths) is left out of the phase plane and the u(t) series, which
+/// it would scale to itself, and shown in tabs of its own behind them: "Best-horizon
+/// reference" (with the state box, goal and start) and "Best-horizon control u(t)".
+pub fn comparison_layout(hidden_controls: &[String], best_horizon: bool) -> Blueprint {
+    let best_phase = paths::reference(paths::BEST_HORIZON_REFERENCE);
+    let best_control = paths::control(paths::BEST_HORIZON_REFERENCE);
     // Origin `/` so the transforms logged at `phase` (see `scene::log_phase_frame`) and at
     // `controls_plane` (see `control_plane`) apply.
+    let mut phase_contents = vec![format!("+ /{}/**", paths::PHASE)];
+    let mut control_contents = vec!["+ $origin/**".to_owned()];
+    if best_horizon {
+        phase_contents.push(format!("- {best_phase}/**"));
+        control_contents.push(format!("- {best_control}/**"));
+    }
     let phase = Spatial2DView::new("Phase plane")
         .with_origin("/")
-        .with_contents([format!("+ /{}/**", paths::PHASE)]);
+        .with_contents(phase_contents);
     let plane_contents = std::iter::once(format!("+ /{}/**", paths::CONTROLS_PLANE))
         .chain(hidden_controls.iter().map(|e| format!("- {e}")));
     let controls_plane = Spatial2DView::new("Controls u(t) (static)")
         .with_origin("/")
         .with_contents(plane_contents);
-    let controls = TimeSeriesView::new("Controls u(t) (timeline time)").with_origin(paths::CONTROL);
-    let middle = Tabs::new([controls_plane.into(), controls.into()]);
+    let controls = TimeSeriesView::new("Controls u(t) (timeline time)")
+        .with_origin(paths::CONTROL)
+        .with_contents(control_contents);
+    let mut left = vec![phase.into()];
+    let mut middle = vec![controls_plane.into(), controls.into()];
+    if best_horizon {
+        let scene = [paths::STATE_BOX, paths::GOAL, paths::START].map(|e| format!("+ /{e}"));
+        left.push(
+            Spatial2DView::new("Best-horizon reference")
+                .with_origin("/")
+                .with_contents(scene.into_iter().chain([format!("+ {best_phase}/**")]))
+                .into(),
+        );
+        middle.push(
+            TimeSeriesView::new("Best-horizon control u(t) (timeline time)")
+                .with_origin(best_control)
+                .into(),
+        );
+    }
+    let left = Tabs::new(left);
+    let middle = Tabs::new(middle);
     let gap = TimeSeriesView::new("Gap to reference").with_origin(paths::GAP);
     let cost = TimeSeriesView::new("Best cost").with_origin(paths::COST);
     let summary = TextDocumentView::new("Summary").with_origin(paths::SUMMARY);
@@ -58,7 +94,7 @@ pub fn comparison_blueprint_hiding(hidden_controls: &[String]) -> Blueprint {
         .into(),
     ]);
     Blueprint::new(
-        Horizontal::new([phase.into(), middle.into(), right.into()])
+        Horizontal::new([left.into(), middle.into(), right.into()])
             .with_column_shares([2.0, 1.0, 1.0]),
     )
     .with_time_panel(TimePanel::new().with_timeline(paths::ITERATION))

@@ -88,6 +88,15 @@ impl PlaneExtents {
         order
     }
 
+    /// Whether a control of `solver` was logged (its strip or a component's).
+    pub fn has_solver(&self, solver: &str) -> bool {
+        let entity = crate::paths::controls_plane(solver).to_string();
+        let below = format!("{entity}/");
+        self.series
+            .keys()
+            .any(|e| *e == entity || e.starts_with(&below))
+    }
+
     /// The median horizon (the lower one of an even count), 0 without series.
     pub fn typical_horizon(&self) -> f64 {
         let mut h: Vec<f64> = self.series.values().map(SeriesExtent::horizon).collect();

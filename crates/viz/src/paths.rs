@@ -18,6 +18,10 @@ pub const STATE_BOX: &str = "phase/state_box";
 pub const GOAL: &str = "phase/goal";
 /// The start state, as a point.
 pub const START: &str = "phase/start";
+/// The reference solver name of the QP at the best horizon (`phase/reference/<it>`,
+/// `control/<it>`): logged, but kept out of the main views, whose scale it would set (see
+/// [`crate::blueprint::comparison_layout`]).
+pub const BEST_HORIZON_REFERENCE: &str = "qp_best_horizon";
 /// Root of all control series.
 pub const CONTROL: &str = "control";
 /// Root of the static 2-D plots of u(t) (see [`crate::control_plane`]).

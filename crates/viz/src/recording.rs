@@ -109,8 +109,9 @@ impl ComparisonRecording {
     /// temporary path and the target is untouched.
     pub fn finish(mut self) -> Result<PathBuf, VizError> {
         if self.comparison_layout {
-            let hidden = crate::control_plane::extents(&self.stream).outliers();
-            crate::blueprint::comparison_blueprint_hiding(&hidden)
+            let extents = crate::control_plane::extents(&self.stream);
+            let best_horizon = extents.has_solver(crate::paths::BEST_HORIZON_REFERENCE);
+            crate::blueprint::comparison_layout(&extents.outliers(), best_horizon)
                 .send(&self.stream, BlueprintActivation::default())?;
         }
         self.stream
