@@ -18,6 +18,10 @@ pub const STATE_BOX: &str = "phase/state_box";
 pub const GOAL: &str = "phase/goal";
 /// The start state, as a point.
 pub const START: &str = "phase/start";
+/// The reference solver name of the QP at the best horizon (`phase/reference/<it>`,
+/// `control/<it>`): logged, but kept out of the main views, whose scale it would set (see
+/// [`crate::blueprint::comparison_layout`]).
+pub const BEST_HORIZON_REFERENCE: &str = "qp_best_horizon";
 /// Root of all control series.
 pub const CONTROL: &str = "control";
 /// Root of the static 2-D plots of u(t) (see [`crate::control_plane`]).
@@ -30,8 +34,19 @@ pub const GAP: &str = "gap";
 pub const SUMMARY: &str = "summary";
 /// Root of the anytime curves (median and band over trials, per experiment and planner).
 pub const ANYTIME: &str = "anytime";
+/// Anytime kind (see [`anytime`]): best cost against iteration.
+pub const ANYTIME_COST: &str = "cost";
+/// Anytime kind (see [`anytime`]): ratio J / J*(N) against iteration.
+pub const ANYTIME_RATIO: &str = "ratio";
+/// Anytime kind (see [`anytime`]): best cost against wall time, on [`PLAN_TIME`].
+pub const ANYTIME_COST_TIME: &str = "cost_time";
 /// Timeline of the wall-time anytime curves (seconds since the start of a plan).
 pub const PLAN_TIME: &str = "plan_time";
+
+/// `anytime/<kind>`: the root of one kind of anytime curve, the origin of its view.
+pub fn anytime_root(kind: &str) -> EntityPath {
+    join(&[ANYTIME], kind)
+}
 
 fn join(prefix: &[&str], name: &str) -> EntityPath {
     let mut parts: Vec<EntityPathPart> = prefix.iter().map(|p| EntityPathPart::new(*p)).collect();
@@ -40,8 +55,8 @@ fn join(prefix: &[&str], name: &str) -> EntityPath {
 }
 
 /// `anytime/<kind>/<experiment>/<planner>/<stat>`: one line of an anytime curve; `kind` is
-/// `cost`, `ratio` (both on `iteration`) or `cost_time` (on `plan_time`), `stat` is `median`,
-/// `p2.5` or `p97.5`.
+/// [`ANYTIME_COST`], [`ANYTIME_RATIO`] (both on `iteration`) or [`ANYTIME_COST_TIME`] (on
+/// `plan_time`), `stat` is `median`, `p2.5` or `p97.5`.
 pub fn anytime(kind: &str, experiment: &str, planner: &str, stat: &str) -> EntityPath {
     join(&[ANYTIME, kind, experiment, planner], stat)
 }
