@@ -10,12 +10,15 @@
 //! linear), [`VanDerPol`], [`Pendulum`], [`Duffing`], the kinematic [`Unicycle`] (3 states,
 //! 2 controls) and the frictionless [`CartPole`] (4 states). Each gives analytic Jacobians and
 //! marks its angle coordinates ([`System::angle_coordinates`]), which plots wrap with
-//! [`wrap_angle`]. A validated file resolves to an [`AnyProblem`]; [`with_problem!`] runs
-//! generic code on whichever system it holds.
+//! [`wrap_angle`]. A file may instead write its own dynamics (`kind = "expression"`, see
+//! [`expression`]): an [`ExpressionSystem`], linear (with the same [`LinearForm`] as a
+//! built-in linear system) when every Jacobian entry is a constant. A validated file resolves
+//! to an [`AnyProblem`]; [`with_problem!`] runs generic code on whichever system it holds.
 
 pub mod bounds;
 pub mod cost;
 pub mod error;
+pub mod expression;
 pub mod integrator;
 pub mod limits;
 pub mod problem;
@@ -27,8 +30,12 @@ mod validate;
 pub use bounds::BoxBounds;
 pub use cost::RunningCost;
 pub use error::{SpecError, SpecErrorKind};
+pub use expression::{ExpressionModel, ExpressionSystem};
 pub use integrator::{IntegrationFailure, IntegratorKind, Propagator};
-pub use problem::{AnyProblem, Problem, ProblemDefinition, load_problem, parse_problem};
+pub use problem::{
+    AnyProblem, EXPRESSION_DIMS, ExpressionProblem, Problem, ProblemDefinition, load_problem,
+    parse_problem,
+};
 pub use system::{LinearForm, System, wrap_angle};
 pub use systems::{CartPole, DampedOscillator, Duffing, Oscillator, Pendulum, Unicycle, VanDerPol};
 

@@ -7,6 +7,7 @@ use nalgebra::SVector;
 use crate::bounds::BoxBounds;
 use crate::cost::RunningCost;
 use crate::error::{SpecError, SpecErrorKind};
+use crate::expression::ExpressionSystem;
 use crate::integrator::{IntegratorKind, NotLinear, Propagator};
 use crate::spec::ProblemFile;
 use crate::system::System;
@@ -88,7 +89,47 @@ pub enum AnyProblem {
     Unicycle(Problem<3, 2, Unicycle>),
     /// The cart-pole (4 states, 1 control).
     CartPole(Problem<4, 1, CartPole>),
+    /// A system written in the problem file (`kind = "expression"`).
+    Expression(ExpressionProblem),
 }
+
+/// Calls `$callback! { Variant NX NU, ... }` with every (states, controls) pair an
+/// expression system may have: each pair is one more instantiation of everything
+/// [`with_problem!`] runs (planners, references, reports), so the list is a subset of
+/// 1..=8 x 1..=4 (see [`EXPRESSION_DIMS`]).
+macro_rules! expression_dims {
+    ($callback:ident) => {
+        $callback! {
+            X1U1 1 1,
+            X2U1 2 1,
+            X2U2 2 2,
+            X3U1 3 1,
+            X3U2 3 2,
+            X4U1 4 1,
+            X4U2 4 2,
+            X6U2 6 2
+        }
+    };
+}
+pub(crate) use expression_dims;
+
+macro_rules! define_expression_problem {
+    ($($variant:ident $nx:literal $nu:literal),*) => {
+        /// A validated problem of an expression system, by its (states, controls).
+        #[derive(Debug, Clone)]
+        pub enum ExpressionProblem {
+            $(
+                #[doc = concat!("An expression system of ", $nx, " state(s) and ", $nu, " control(s).")]
+                $variant(Problem<$nx, $nu, ExpressionSystem<$nx, $nu>>),
+            )*
+        }
+
+        /// The (states, controls) pairs an expression system may have (each compiles the
+        /// whole pipeline once more, so not every pair up to (8, 4) is built).
+        pub const EXPRESSION_DIMS: &[(usize, usize)] = &[$(($nx, $nu)),*];
+    };
+}
+expression_dims!(define_expression_problem);
 
 impl AnyProblem {
     /// The system's name (`system.kind`).
@@ -97,7 +138,7 @@ impl AnyProblem {
     }
 
     /// The system's state names.
-    pub fn state_names(&self) -> Vec<&'static str> {
+    pub fn state_names(&self) -> Vec<&str> {
         crate::with_problem!(self, p => p.system.state_names().to_vec())
     }
 
@@ -109,8 +150,9 @@ impl AnyProblem {
 
 /// Run `$body` with `$p` bound to the typed problem inside an [`AnyProblem`].
 ///
-/// `$body` is compiled once per system, so whatever it calls must accept every built-in
-/// system (e.g. be generic over `S: System<NX, NU>`).
+/// `$body` is compiled once per system (each built-in, and each (states, controls) pair of
+/// [`EXPRESSION_DIMS`]), so whatever it calls must accept every system (e.g. be generic over
+/// `S: System<NX, NU>`).
 #[macro_export]
 macro_rules! with_problem {
     ($any:expr, $p:ident => $body:expr) => {
@@ -122,6 +164,16 @@ macro_rules! with_problem {
             $crate::AnyProblem::Duffing($p) => $body,
             $crate::AnyProblem::Unicycle($p) => $body,
             $crate::AnyProblem::CartPole($p) => $body,
+            $crate::AnyProblem::Expression(e) => match e {
+                $crate::ExpressionProblem::X1U1($p) => $body,
+                $crate::ExpressionProblem::X2U1($p) => $body,
+                $crate::ExpressionProblem::X2U2($p) => $body,
+                $crate::ExpressionProblem::X3U1($p) => $body,
+                $crate::ExpressionProblem::X3U2($p) => $body,
+                $crate::ExpressionProblem::X4U1($p) => $body,
+                $crate::ExpressionProblem::X4U2($p) => $body,
+                $crate::ExpressionProblem::X6U2($p) => $body,
+            },
         }
     };
 }

@@ -33,8 +33,9 @@ pub trait System<const NX: usize, const NU: usize>: Clone + Send + Sync + std::f
         self.linear_form().map(|l| (l.a, l.b))
     }
 
-    /// Names of the state coordinates, for tables and plots.
-    fn state_names(&self) -> [&'static str; NX];
+    /// Names of the state coordinates, for tables and plots (borrowed from the system: an
+    /// expression system's names come from its problem file).
+    fn state_names(&self) -> [&str; NX];
 
     /// Which state coordinates are angles (radians), which plots wrap to (-pi, pi] with
     /// [`wrap_angle`]. Default: none. The planner itself never wraps: its goal ball and

@@ -113,6 +113,21 @@ pub enum SystemSpec {
         /// Gravitational acceleration (> 0).
         g: f64,
     },
+    /// Dynamics written in the file: one expression per state (see [`crate::expression`]).
+    Expression {
+        /// State names, in order.
+        states: Vec<String>,
+        /// Control names, in order.
+        controls: Vec<String>,
+        /// Named constants the expressions use.
+        #[serde(default)]
+        parameters: BTreeMap<String, f64>,
+        /// The time derivative of each state, in the order of `states`.
+        dynamics: Vec<String>,
+        /// State names that are angles (plots wrap them to (-pi, pi]).
+        #[serde(default)]
+        angles: Vec<String>,
+    },
 }
 
 /// The `[problem]` table.

@@ -1,15 +1,17 @@
 //! Validation of a parsed problem file into a typed problem.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use nalgebra::SVector;
 
 use crate::bounds::BoxBounds;
 use crate::cost::RunningCost;
 use crate::error::SpecError;
+use crate::expression::{ExpressionModel, ExpressionSource, ExpressionSystem};
 use crate::integrator::IntegratorKind;
 use crate::limits;
-use crate::problem::{AnyProblem, Problem};
+use crate::problem::{AnyProblem, EXPRESSION_DIMS, ExpressionProblem, Problem, expression_dims};
 use crate::spec::{ProblemFile, ProblemSection, SystemSpec};
 use crate::system::System;
 use crate::systems::{
@@ -174,6 +176,25 @@ pub(crate) fn validate(
             };
             AnyProblem::CartPole(typed(&ctx, system, spec)?)
         }
+        SystemSpec::Expression {
+            states,
+            controls,
+            parameters,
+            dynamics,
+            angles,
+        } => {
+            let parameters: Vec<(String, f64)> =
+                parameters.iter().map(|(k, v)| (k.clone(), *v)).collect();
+            let model = ExpressionModel::new(ExpressionSource {
+                states,
+                controls,
+                parameters: &parameters,
+                dynamics,
+                angles,
+            })
+            .map_err(|e| ctx.err(format!("system.{}", e.key), e.reason))?;
+            AnyProblem::Expression(expression_problem(&ctx, Arc::new(model), spec)?)
+        }
     };
     let plane = validate_plot(&ctx, spec, &problem.state_names())?;
     validate_experiments(&ctx, spec)?;
@@ -181,12 +202,44 @@ pub(crate) fn validate(
     Ok((problem, plane))
 }
 
-/// `[plot] plane`: two distinct state names, resolved to indices (default the first two).
-fn validate_plot(
+/// The typed problem of an expression system, by its dimensions.
+fn expression_problem(
     ctx: &Ctx,
+    model: Arc<ExpressionModel>,
     spec: &ProblemFile,
-    names: &[&'static str],
-) -> Result<[usize; 2], SpecError> {
+) -> Result<ExpressionProblem, SpecError> {
+    let (nx, nu) = (model.nx(), model.nu());
+    let unsupported = || {
+        let dims = EXPRESSION_DIMS
+            .iter()
+            .map(|(x, u)| format!("({x}, {u})"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        ctx.err(
+            "system.states",
+            format!(
+                "an expression system of {nx} state(s) and {nu} control(s) is not built: the \
+                 (states, controls) pairs built are {dims} (each pair compiles every planner \
+                 and reference once more; see ocp::EXPRESSION_DIMS)"
+            ),
+        )
+    };
+    macro_rules! dispatch {
+        ($($variant:ident $x:literal $u:literal),*) => {
+            match (nx, nu) {
+                $(($x, $u) => {
+                    let system = ExpressionSystem::<$x, $u>::new(model).ok_or_else(unsupported)?;
+                    Ok(ExpressionProblem::$variant(typed(ctx, system, spec)?))
+                })*
+                _ => Err(unsupported()),
+            }
+        };
+    }
+    expression_dims!(dispatch)
+}
+
+/// `[plot] plane`: two distinct state names, resolved to indices (default the first two).
+fn validate_plot(ctx: &Ctx, spec: &ProblemFile, names: &[&str]) -> Result<[usize; 2], SpecError> {
     let default = [0, 1.min(names.len().saturating_sub(1))];
     let Some(plane) = spec.plot.as_ref().and_then(|p| p.plane.as_ref()) else {
         return Ok(default);
@@ -434,12 +487,16 @@ fn validate_integrator<const NX: usize, const NU: usize, S: System<NX, NU>>(
         }
         IntegratorKind::Exact => {
             if system.linear_form().is_none() {
+                let why = if system.name() == "expression" {
+                    "this expression system is not linear (a Jacobian entry depends on the \
+                     state or the control, or the dynamics do not vanish at x = 0, u = 0)"
+                        .to_string()
+                } else {
+                    format!("`{}` is not linear", system.name())
+                };
                 return Err(ctx.err(
                     "integrator.kind",
-                    format!(
-                        "`exact` needs a linear system; `{}` is not linear",
-                        system.name()
-                    ),
+                    format!("`exact` needs a linear system; {why}"),
                 ));
             }
         }
