@@ -1,7 +1,8 @@
 //! Which systems have a Pontryagin reference: the oscillator family has one; others do not.
 
 use ocp::{
-    CartPole, DampedOscillator, Duffing, Oscillator, Pendulum, Problem, System, Unicycle, VanDerPol,
+    CartPole, DampedOscillator, Duffing, ExpressionSystem, Oscillator, Pendulum, Problem, System,
+    Unicycle, VanDerPol,
 };
 use reference::{PmpSolution, ReferenceError, Terminal};
 
@@ -36,3 +37,4 @@ impl PontryaginReference<2, 1> for Pendulum {}
 impl PontryaginReference<2, 1> for Duffing {}
 impl PontryaginReference<3, 2> for Unicycle {}
 impl PontryaginReference<4, 1> for CartPole {}
+impl<const NX: usize, const NU: usize> PontryaginReference<NX, NU> for ExpressionSystem<NX, NU> {}

@@ -75,7 +75,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S
     ) -> PlanResult<NX, NU> {
         if self.uses_search() {
             let exec = Executor::new(*termination);
-            return dispatch_dim!(self.core.dim(), D => exec.run(
+            return dispatch_dim!(NX, self.core.dim(), D => exec.run(
                 &PaperOptions::<NX, NU, S, D> { core: &self.core },
                 x0,
                 seed,

@@ -76,45 +76,32 @@ pub(crate) enum NodeStatus {
 }
 
 /// Run `$body` with `const D` set to `$d` (1..=8): the metric-space dimension as a const
-/// generic.
+/// generic. `$nx` is the state dimension NX in scope: D is NX plus at most two extra
+/// coordinates (time, cost), so only D in NX..=NX + 2 is instantiated; the other arms are
+/// `if const { false }` blocks, which the compiler does not generate code for (this keeps
+/// the build time of every system to 3 instantiations of each planner instead of 8).
 macro_rules! dispatch_dim {
-    ($d:expr, $D:ident => $body:expr) => {
+    ($nx:expr, $d:expr, $D:ident => $body:expr) => {
         match $d {
-            1 => {
-                const $D: usize = 1;
-                $body
-            }
-            2 => {
-                const $D: usize = 2;
-                $body
-            }
-            3 => {
-                const $D: usize = 3;
-                $body
-            }
-            4 => {
-                const $D: usize = 4;
-                $body
-            }
-            5 => {
-                const $D: usize = 5;
-                $body
-            }
-            6 => {
-                const $D: usize = 6;
-                $body
-            }
-            7 => {
-                const $D: usize = 7;
-                $body
-            }
-            8 => {
-                const $D: usize = 8;
-                $body
-            }
+            1 => crate::search::dispatch_dim!(@arm $nx, 1, $D => $body),
+            2 => crate::search::dispatch_dim!(@arm $nx, 2, $D => $body),
+            3 => crate::search::dispatch_dim!(@arm $nx, 3, $D => $body),
+            4 => crate::search::dispatch_dim!(@arm $nx, 4, $D => $body),
+            5 => crate::search::dispatch_dim!(@arm $nx, 5, $D => $body),
+            6 => crate::search::dispatch_dim!(@arm $nx, 6, $D => $body),
+            7 => crate::search::dispatch_dim!(@arm $nx, 7, $D => $body),
+            8 => crate::search::dispatch_dim!(@arm $nx, 8, $D => $body),
             _ => unreachable!("dimension checked by Core::check_dim"),
         }
     };
+    (@arm $nx:expr, $k:literal, $D:ident => $body:expr) => {{
+        const $D: usize = $k;
+        if const { $nx <= $k && $k <= $nx + 2 } {
+            $body
+        } else {
+            unreachable!("the metric dimension is NX plus at most 2")
+        }
+    }};
 }
 pub(crate) use dispatch_dim;
 
@@ -188,7 +175,7 @@ macro_rules! search_planner {
                 observer: &mut O,
             ) -> PlanResult<NX, NU> {
                 let exec = Executor::new(*termination);
-                crate::search::dispatch_dim!(self.core.dim(), D => exec.run(
+                crate::search::dispatch_dim!(NX, self.core.dim(), D => exec.run(
                     &$inner::<NX, NU, S, D> { core: &self.core },
                     x0,
                     seed,

@@ -13,10 +13,15 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use exmex::prelude::*;
 
 use super::syntax::Expr;
+use super::tape::Tape;
 
 /// Operands (numbers and variables) exmex evaluates on the stack; an expression with more
 /// spills its operand list to the heap on every evaluation.
 pub const STACK_OPERANDS: usize = 32;
+
+/// Stack of the thread that parses and differentiates (reserved address space, touched only
+/// as deep as exmex recurses).
+const COMPILE_STACK_BYTES: usize = 256 << 20;
 
 /// Most variable slots (states plus controls) of one system.
 pub const MAX_SLOTS: usize = 12;
@@ -33,7 +38,10 @@ pub enum Partial {
 /// An expression with its partial derivatives by every slot.
 #[derive(Debug, Clone)]
 pub struct Compiled {
+    /// The value, as exmex parsed it (its variables define `slots`).
     value: FlatEx<f64>,
+    /// The value as a tape (what [`Compiled::eval`] runs: no allocation at any size).
+    tape: Tape,
     /// exmex's variable k is slot `slots[k]`.
     slots: Vec<usize>,
     /// d/d slot j, for every slot.
@@ -91,7 +99,33 @@ fn count_operands(text: &str) -> usize {
 
 impl Compiled {
     /// Compile `expr` over the slots named `names`, with its derivatives by every slot.
+    ///
+    /// exmex parses and differentiates recursively (a long expression needs megabytes of
+    /// stack in a debug build), so this runs on a thread of its own with a large stack.
     pub fn new(expr: &Expr, names: &[&str]) -> Result<Self, ExmexFailure> {
+        let expr = expr.clone();
+        let names: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+        let worker = std::thread::Builder::new()
+            .name("exmex".into())
+            .stack_size(COMPILE_STACK_BYTES)
+            .spawn(move || {
+                let names: Vec<&str> = names.iter().map(String::as_str).collect();
+                Self::compile(&expr, &names)
+            })
+            .map_err(|e| ExmexFailure(format!("cannot start the exmex thread: {e}")))?;
+        worker
+            .join()
+            .unwrap_or_else(|_| Err(ExmexFailure("exmex panicked".into())))
+    }
+
+    fn compile(expr: &Expr, names: &[&str]) -> Result<Self, ExmexFailure> {
+        let tape = Tape::new(expr).ok_or_else(|| {
+            ExmexFailure(format!(
+                "the expression nests too deeply to evaluate on a stack of {} \
+                 (TAPE_STACK)",
+                super::tape::TAPE_STACK
+            ))
+        })?;
         let text = expr.canonical(names);
         let value = guarded("parse", &text, || FlatEx::<f64>::parse(&text))?;
         let slots = value
@@ -128,6 +162,7 @@ impl Compiled {
         }
         Ok(Self {
             value,
+            tape,
             slots,
             partials,
             operands,
@@ -162,10 +197,15 @@ impl Compiled {
         vars
     }
 
-    /// The value at the slot values `all` (NaN if exmex refuses, which it does only for a
-    /// wrong number of variables: never here).
+    /// The value at the slot values `all` (by the tape).
     #[inline]
     pub fn eval(&self, all: &[f64; MAX_SLOTS]) -> f64 {
+        self.tape.eval(all)
+    }
+
+    /// The value at `all` as exmex evaluates it (NaN if exmex refuses, which it does only
+    /// for a wrong number of variables: never here); for tests of the tape.
+    pub fn eval_exmex(&self, all: &[f64; MAX_SLOTS]) -> f64 {
         let vars = self.gather(all);
         self.value
             .eval(&vars[..self.slots.len()])
@@ -210,6 +250,7 @@ mod tests {
         let c = compile("-w^2*x + u*sin(y)");
         let a = slots(0.5, 0.3, 2.0);
         assert_eq!(c.eval(&a), -4.0 * 0.5 + 2.0 * 0.3f64.sin());
+        assert_eq!(c.eval_exmex(&a), c.eval(&a));
         let mut d = [0.0; 3];
         c.eval_partials(&a, &mut d);
         assert_eq!(d[0], -4.0);

@@ -15,13 +15,16 @@
 //! ([`compiled`]); [`ExpressionModel`] checks the names and finds whether the system is linear;
 //! [`ExpressionSystem`] is the typed [`crate::System`].
 //!
-//! Evaluation allocates nothing for expressions (and derivatives) of at most
-//! [`STACK_OPERANDS`] numbers and variables: exmex keeps them on the stack.
+//! The dynamics are evaluated by a postfix [`tape::Tape`] over a fixed-size stack (no
+//! allocation at any size); the Jacobians by exmex's compiled derivatives, which allocate
+//! nothing up to [`STACK_OPERANDS`] numbers and variables (exmex keeps them on the stack;
+//! the Jacobians are evaluated by SCP, not in the planners' loop).
 
 pub mod compiled;
 mod model;
 pub mod syntax;
 mod system;
+pub mod tape;
 
 pub use compiled::STACK_OPERANDS;
 pub use model::{

@@ -27,7 +27,7 @@ use std::fmt::Write as _;
 pub const MAX_EXPRESSION_DEPTH: usize = 64;
 
 /// Longest expression, in characters.
-pub const MAX_EXPRESSION_CHARS: usize = 4096;
+pub const MAX_EXPRESSION_CHARS: usize = 2000;
 
 /// A syntax or name error in one expression, at a 1-based character column.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -109,7 +109,7 @@ impl Func {
     }
 
     /// f(a), as exmex computes it.
-    fn apply(self, a: f64) -> f64 {
+    pub(crate) fn apply(self, a: f64) -> f64 {
         match self {
             Func::Sin => a.sin(),
             Func::Cos => a.cos(),
@@ -157,7 +157,8 @@ impl BinOp {
     }
 
     /// a op b, as exmex computes it.
-    fn apply(self, a: f64, b: f64) -> f64 {
+    #[inline]
+    pub(crate) fn apply(self, a: f64, b: f64) -> f64 {
         match self {
             BinOp::Add => a + b,
             BinOp::Sub => a - b,
