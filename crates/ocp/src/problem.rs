@@ -73,6 +73,9 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Problem<NX, NU, S> {
 }
 
 /// A validated problem of any built-in system (state and control dimensions resolved).
+// One value per loaded file: the size difference between variants costs nothing, and boxing
+// would make `with_problem!` bodies see `Box<Problem>` instead of `Problem`.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum AnyProblem {
     /// The oscillator (2 states, 1 control).
@@ -116,6 +119,7 @@ pub(crate) use expression_dims;
 macro_rules! define_expression_problem {
     ($($variant:ident $nx:literal $nu:literal),*) => {
         /// A validated problem of an expression system, by its (states, controls).
+        #[allow(clippy::large_enum_variant)] // one per file, as AnyProblem
         #[derive(Debug, Clone)]
         pub enum ExpressionProblem {
             $(
