@@ -418,3 +418,25 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn shipped_expression_problem_files_load() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems");
+    for (file, nx, nu, linear) in [
+        ("double_integrator", 2, 1, true),
+        ("cart_pole_kelly", 4, 1, false),
+        ("planar_quadrotor", 6, 2, false),
+    ] {
+        let def =
+            ocp::load_problem(&dir.join(format!("{file}.toml"))).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(def.problem.system_name(), "expression", "{file}");
+        assert_eq!(def.problem.state_names().len(), nx, "{file}");
+        ocp::with_problem!(&def.problem, p => {
+            assert_eq!(p.control_box.min.len(), nu, "{file}");
+            assert_eq!(p.system.linear_form().is_some(), linear, "{file}");
+            assert!(p.system.jacobians(&p.x0, &p.control_box.max).is_some());
+            assert!(p.propagator().is_ok(), "{file}");
+            assert!(!p.goal_reached(&p.x0), "{file}");
+        });
+    }
+}

@@ -2,7 +2,8 @@
 //! growing a tree to 10^5 nodes (iterations per second printed), the paper's planner at 10^6
 //! iterations on one core (`cargo bench -p planners --bench planner -- paper_1e6`), and the
 //! anytime planners (ao-rrt, sst, free and fixed horizon) at 10^3, 10^4 and 10^5 iterations
-//! (`cargo bench -p planners --bench planner -- anytime`).
+//! (`cargo bench -p planners --bench planner -- anytime`), and the paper's planner on
+//! expression systems against the built-in ones (`-- expression_vs_builtin`).
 //!
 //! Every row names its integrator and sets it on the problem (the problem file's integrator
 //! is `exact`; the `dopri5` rows run dopri5 at rtol 1e-8, atol 1e-10).
@@ -324,5 +325,70 @@ fn anytime_planners(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, paper_1000, grow_1e5, paper_1e6, anytime_planners);
+/// `file` with its `[system]` table replaced by `system` (an expression system).
+fn with_expression_system(file: &str, system: &str) -> ocp::AnyProblem {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../problems")
+        .join(file);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let start = text.find("[system]").unwrap();
+    let end = start + text[start..].find("\n[problem]").unwrap();
+    let text = format!("{}{system}{}", &text[..start], &text[end..]);
+    ocp::parse_problem(&path, &text)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .problem
+}
+
+/// 1000 iterations of the paper's planner (kd-tree, rk4) on a built-in system and on the
+/// same system written as an expression (`kind = "expression"`): the cost of evaluating the
+/// dynamics from the problem file (target: at most 3x the built-in's iteration).
+fn expression_systems(c: &mut Criterion) {
+    let mut group = c.benchmark_group("expression_vs_builtin_1000_iterations");
+    group.throughput(Throughput::Elements(1000));
+    let rk4 = IntegratorKind::Rk4 { steps: 1 };
+    let oscillator_expr = with_expression_system(
+        "oscillator.toml",
+        "[system]\nkind = \"expression\"\nstates = [\"x1\", \"x2\"]\ncontrols = [\"u\"]\n\
+         parameters = { omega = 1.0 }\ndynamics = [\"x2\", \"-omega^2 * x1 + u\"]\n",
+    );
+    let pendulum_expr = with_expression_system(
+        "pendulum.toml",
+        "[system]\nkind = \"expression\"\nstates = [\"theta\", \"omega\"]\ncontrols = [\"u\"]\n\
+         parameters = { g = 9.81, l = 1.0, b = 0.1 }\n\
+         dynamics = [\"omega\", \"-g / l * sin(theta) - b * omega + u\"]\n",
+    );
+    let pendulum_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/pendulum.toml");
+    let pendulum = ocp::load_problem(&pendulum_path).unwrap().problem;
+    let oscillator = ocp::AnyProblem::Oscillator(oscillator_with(rk4));
+    let termination = Termination::iterations(1000);
+    let settings = PlannerSettings::default().with_nearest(NearestKind::KdTree);
+    for (name, any) in [
+        ("oscillator/built-in", oscillator),
+        ("oscillator/expression", oscillator_expr),
+        ("pendulum/built-in", pendulum),
+        ("pendulum/expression", pendulum_expr),
+    ] {
+        ocp::with_problem!(&any, p => {
+            let problem = Problem { integrator: rk4, ..p.clone() };
+            let planner = PaperPlanner::new(&problem, &settings).expect("valid");
+            let mut seed = 0;
+            group.bench_function(name, |b| {
+                b.iter(|| {
+                    seed += 1;
+                    black_box(planner.plan(seed % 64, &termination, &mut NoObserver))
+                })
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    paper_1000,
+    grow_1e5,
+    paper_1e6,
+    anytime_planners,
+    expression_systems
+);
 criterion_main!(benches);
