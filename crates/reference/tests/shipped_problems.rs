@@ -1,4 +1,4 @@
-//! Every problem file in problems/: the `paper` planner's first path re-simulates feasibly,
+//! Every problem file in problems/ with a `paper` planner: its first path re-simulates feasibly,
 //! and SCP from that path converges
 //! (status solved), to a path that re-simulates feasibly — states equal the propagator's
 //! rollout, inside the state and control boxes, ending in the goal ball — and costs no more
@@ -146,7 +146,12 @@ fn scp_converges_from_the_planners_path_on_every_shipped_problem() {
     let registry = Registry::shipped();
     for file in files {
         let def = ocp::load_problem(&file).unwrap_or_else(|e| panic!("{e}"));
-        let table = &def.spec.planners["paper"];
+        // A file without the paper's planner (e.g. a fixed-horizon problem that only the
+        // anytime planners solve) is covered by its own `compare --check`.
+        let Some(table) = def.spec.planners.get("paper") else {
+            eprintln!("{}: no `paper` planner, skipped", def.name);
+            continue;
+        };
         with_problem!(&def.problem, p => {
             let entry = PlannerEntry::parse(table, p.max_iter())
                 .unwrap_or_else(|e| panic!("{}: {e}", def.name));
