@@ -305,6 +305,12 @@ fn bad_expressions_name_the_key_the_expression_and_the_column() {
         "system.parameters.omega",
         &["finite"],
     );
+    assert_refused(
+        &OSCILLATOR.replace("{ omega = 1.0 }", "{ omega = 1.0, mass = 2.0 }"),
+        2,
+        "system.parameters.mass",
+        &["not used"],
+    );
     let e = refused(
         &OSCILLATOR.replace("omega = 1.0 }", "omega = 1.0 }\nmass = 2.0"),
         2,
@@ -380,7 +386,9 @@ proptest! {
                 let _ = p.system.jacobians(&p.x0, &SVector::from_element(0.5));
             }),
             Err(e) => prop_assert!(
-                e.key == "system.dynamics[1]" || e.kind == SpecErrorKind::Parse,
+                e.key == "system.dynamics[1]"
+                    || e.key == "system.parameters.omega"
+                    || e.kind == SpecErrorKind::Parse,
                 "{e}"
             ),
         }
@@ -396,7 +404,7 @@ proptest! {
         u in -1.0f64..1.0,
     ) {
         let text = format!(
-            "{} * sin(x1 * {}) + x2^2 * {} - exp({} * u) * cos(x2) / (2 + x1^2)",
+            "{} * sin(x1 * {}) + x2^2 * {} - exp({} * u) * cos(x2) / (2 + x1^2) + 0 * omega",
             c[0], c[1], c[2], c[3]
         );
         let system = OSCILLATOR.replace("\"-omega^2 * x1 + u\"", &format!("{text:?}"));

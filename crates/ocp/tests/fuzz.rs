@@ -421,7 +421,7 @@ fn mutant(files: &[(String, String)], genes: &[u64; 8]) -> (String, String) {
 #[test]
 fn fuzz_the_loader() {
     let files = shipped();
-    assert_eq!(files.len(), 8, "the campaign covers every shipped file");
+    assert_eq!(files.len(), 11, "the campaign covers every shipped file");
     let config = Config {
         cases: CASES,
         failure_persistence: None,

@@ -225,6 +225,16 @@ impl ExpressionModel {
             let row = Compiled::new(&expr, &variables).map_err(|e| error(&key, e.0))?;
             rows.push(row);
         }
+        // A parameter no expression names is a typo or a leftover: refused, as an unknown
+        // key is elsewhere.
+        for (name, _) in src.parameters {
+            if !src.dynamics.iter().any(|text| names_identifier(text, name)) {
+                return Err(error(
+                    format!("parameters.{name}"),
+                    format!("`{name}` is not used by any expression of `dynamics`"),
+                ));
+            }
+        }
         let mut angles = vec![false; nx];
         for (k, name) in src.angles.iter().enumerate() {
             let Some(i) = src.states.iter().position(|s| s == name) else {
@@ -313,6 +323,16 @@ impl ExpressionModel {
     pub fn max_operands(&self) -> usize {
         self.rows.iter().map(Compiled::operands).max().unwrap_or(0)
     }
+}
+
+/// Whether `text` has `name` as a whole identifier.
+fn names_identifier(text: &str, name: &str) -> bool {
+    let is_ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    text.match_indices(name).any(|(i, _)| {
+        let before = text[..i].chars().next_back();
+        let after = text[i + name.len()..].chars().next();
+        !before.is_some_and(is_ident) && !after.is_some_and(is_ident)
+    })
 }
 
 fn quoted(names: &[String]) -> String {
