@@ -8,7 +8,7 @@ file names; trials.csv and anytime.csv equal without their wall-time columns; su
 equal without timing keys; report.md equal without the last cell of timing rows; the .db
 equal table by table without its time, date and total-time columns; the .log files equal
 without their date, collection time and `time` fields; every other file byte for byte, but
-the wall-time figure (anytime_time_*.svg). Exits 1 naming the first files that differ.
+the wall-time figures (anytime_time_*.svg, first_solution_time_*.svg). Exits 1 naming the first files that differ.
 """
 
 import csv
@@ -113,7 +113,7 @@ def main():
         return 1
     differing, compared = [], 0
     for name in names:
-        if name.startswith("anytime_time_"):
+        if name.startswith(("anytime_time_", "first_solution_time_")):
             continue
         compared += 1
         if not same(name, os.path.join(whole, name), os.path.join(merged, name)):
