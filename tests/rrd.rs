@@ -230,9 +230,10 @@ fn last_iteration_shows_every_tree_edge_of_each_planner() {
 }
 
 /// The trees have a timeline of their own that ends where the longest showcase run ends;
-/// the viewer opens on it, paused, with the span from the first solution to the end
-/// selected; every cost and gap series reaches that end, and a planner that stopped at its
-/// first solution (one improvement) still shows: as a marker.
+/// the viewer opens on it, replaying the trees to the earliest first solution and holding
+/// there (a loop on that one iteration); every time-series view spans its whole timeline;
+/// every cost and gap series reaches the end, and a planner that stopped at its first
+/// solution (one improvement) still shows: as a marker.
 #[test]
 fn the_trees_timeline_ends_with_the_trees_and_every_series_is_visible() {
     let c = compare();
@@ -257,10 +258,24 @@ fn the_trees_timeline_ends_with_the_trees_and_every_series_is_visible() {
         c.rrd.time_panel,
         viz::readback::TimePanel {
             timeline: Some(TREE_ITERATION.to_owned()),
-            paused: Some(true),
-            selection: Some((first, end)),
+            paused: Some(false),
+            selection: Some((first, first)),
+            loops_selection: Some(true),
+            speed: Some(viz::blueprint::opening_speed(first as u64)),
         }
     );
+    for (name, view) in &c.rrd.view_layout {
+        use viz::readback::AxisEnd::{Absolute, Infinite};
+        let expected = match name.as_str() {
+            "Best cost" | "Gap to reference" => {
+                Some((Absolute(0), Absolute(end + (end / 50).max(1))))
+            }
+            "Controls u(t) (timeline time)" => None,
+            _ if view.class == "TimeSeries" => Some((Infinite, Infinite)),
+            _ => None,
+        };
+        assert_eq!(view.time_axis, expected, "{name}");
+    }
     for path in &paths {
         let p = &path.planner;
         for root in ["cost", "gap"] {
@@ -292,6 +307,53 @@ fn the_trees_timeline_ends_with_the_trees_and_every_series_is_visible() {
     assert!(order(&format!("/phase/best/{p}")) > order(batch));
 }
 
+/// `paper-polished` (polish = true in problems/oscillator.toml) is shown polished from its
+/// last iteration on: the polished path (N + 1 points, from the start to the goal ball) above
+/// its raw best path, its controls, and cost and gap markers. Polishing re-solves the path's
+/// N with the QP and is accepted only if cheaper, so the polished cost is below the raw one,
+/// and the gap (to the QP at N with the goal ball, a lower bound) is 1 up to solver accuracy.
+/// The unpolished planners have none of it.
+#[test]
+fn a_polished_planner_is_shown_polished() {
+    let c = compare();
+    let paths = showcase_paths(&c.summary);
+    let end = c.rrd.last_time(TREE_ITERATION).expect("tree timeline");
+    for path in &paths {
+        let p = &path.planner;
+        let entity = format!("/phase/polished/{p}");
+        if p != "paper-polished" {
+            assert!(!c.rrd.entities().contains(&entity), "{entity}");
+            continue;
+        }
+        let strips = c.rrd.strips_at(&entity, TREE_ITERATION, end);
+        assert_eq!(strips.len(), 1, "{entity}");
+        assert_eq!(strips[0].len(), path.steps + 1, "{entity}");
+        let raw = c
+            .rrd
+            .strips_at(&format!("/phase/best/{p}"), TREE_ITERATION, end);
+        assert_eq!(raw[0][0], strips[0][0], "both start at the start");
+        let order = |e: &str| c.rrd.rows_of(e).find_map(|r| r.draw_order);
+        assert!(order(&entity) > order(&format!("/phase/best/{p}")));
+        let cost = c
+            .rrd
+            .scalar_series(&format!("/cost/{p}/polished"), TREE_ITERATION);
+        assert_eq!(cost.len(), 1, "{cost:?}");
+        assert!(
+            cost[0].1 < path.cost,
+            "polished {} >= raw {}",
+            cost[0].1,
+            path.cost
+        );
+        let gap = c
+            .rrd
+            .scalar_series(&format!("/gap/{p}/polished"), TREE_ITERATION);
+        assert_eq!(gap.len(), 1, "{gap:?}");
+        assert!((gap[0].1 - 1.0).abs() < 1e-4, "gap {}", gap[0].1);
+        let u = c.rrd.scalar_series(&format!("/control/{p}/polished"), TIME);
+        assert_eq!(u.len(), path.steps + 1, "ZOH samples, the last held");
+    }
+}
+
 #[test]
 fn exactly_one_control_series_per_solver() {
     let c = compare();
@@ -299,7 +361,16 @@ fn exactly_one_control_series_per_solver() {
         .into_iter()
         .map(|p| p.planner)
         .collect();
-    let solvers = c.rrd.entities_under("/control");
+    let all = c.rrd.entities_under("/control");
+    // A polished planner's result is the child `polished` of its series.
+    let (polished, solvers): (BTreeSet<String>, BTreeSet<String>) =
+        all.into_iter().partition(|e| e.ends_with("/polished"));
+    for e in &polished {
+        let planner = e
+            .trim_start_matches("/control/")
+            .trim_end_matches("/polished");
+        assert!(planners.iter().any(|p| p == planner), "{e}: not a planner");
+    }
     // Every series belongs to a planner or to a reference drawn on the phase plane; no
     // per-component children for a single-input problem.
     for e in &solvers {
@@ -330,7 +401,7 @@ fn exactly_one_control_series_per_solver() {
         .into_iter()
         .map(|e| e.replacen("/controls_plane/", "/control/", 1))
         .collect();
-    assert_eq!(plane, solvers);
+    assert_eq!(plane, &solvers | &polished);
 
     for e in &solvers {
         // One series: one value per time stamp, in one sweep of increasing times, starting at
@@ -368,9 +439,12 @@ fn exactly_one_control_series_per_solver() {
         assert!(u.iter().all(|&(_, v)| (u_min..=u_max).contains(&v)), "{p}");
         let samples: Vec<(f64, f64)> = u.iter().map(|&(t, v)| (t as f64 * 1e-9, v)).collect();
         let staircase = viz::control_plane::strip_of(&samples, Interpolation::StepAfter);
-        let shown = c
+        // Its own strip (a polished planner's `polished` child is another).
+        let shown: Vec<Vec<[f32; 2]>> = c
             .rrd
-            .strips_at(&format!("/controls_plane/{p}"), ITERATION, 0);
+            .rows_of(&format!("/controls_plane/{p}"))
+            .flat_map(|r| r.strips.clone())
+            .collect();
         assert_eq!(shown.len(), 1, "{p}");
         assert_eq!(shown[0].len(), staircase.len(), "{p}");
         for (a, b) in shown[0].iter().zip(&staircase) {
@@ -436,7 +510,7 @@ fn blueprint_is_present_and_active() {
         .count();
     assert_eq!(views, 11, "{:?}", c.rrd.blueprint_entities);
     for name in [
-        "Anytime cost (median, 95% band) (timeline iteration)",
+        viz::blueprint::ANYTIME_COST_VIEW,
         "Anytime ratio J / J*(N) (timeline iteration)",
         "Anytime cost over wall time (timeline plan_time)",
     ] {

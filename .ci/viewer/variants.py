@@ -6,6 +6,8 @@
 * `tab-NN.rbl`: the recording's own blueprint with one tab made active in its tab container
   (the other containers on their default tab), the time panel on the timeline that tab's
   view is meant for, the side panels collapsed and the time panel down to its bar;
+* `open.rbl` (first): the recording's own blueprint as it opens (its time panel untouched:
+  the replay to the first solution, held there), the side panels collapsed;
 * `view-NN.rbl`: the same blueprint with one view maximized (it fills the viewport), its
   legend hidden (a legend alone is not data), every panel collapsed;
 * `plan.json`: the shots in order, with the view, its class and its timeline.
@@ -57,11 +59,15 @@ def collapse(stream: RecordingStream) -> None:
 
 
 def set_timeline(stream: RecordingStream, timeline: str | None) -> None:
-    """The time panel on `timeline`, following its end (the whole tree, every sample), so
-    the picture does not depend on how long the page took to load."""
+    """The time panel on `timeline`, following its end (the whole tree, every sample), with
+    the recording's opening loop turned off, so the picture does not depend on how long the
+    page took to load."""
     if timeline is not None:
         stream.log("time_panel", rrb.archetypes.TimePanelBlueprint.from_fields(timeline=timeline))
-    stream.log("time_panel", rrb.archetypes.TimePanelBlueprint.from_fields(play_state="following"))
+    stream.log(
+        "time_panel",
+        rrb.archetypes.TimePanelBlueprint.from_fields(play_state="following", loop_mode="off"),
+    )
 
 
 def main(rrd: str, workdir: str) -> int:
@@ -104,6 +110,11 @@ def main(rrd: str, workdir: str) -> int:
             }
         )
 
+    # The layout as it opens, its time panel as the recording sets it.
+    views = layout.views_in_order()
+    if views:
+        add("open", views[0], collapse)
+
     # One screenshot of the whole layout per tab of every tab container.
     for container in layout.tab_containers():
         for child in container.children:
@@ -124,8 +135,7 @@ def main(rrd: str, workdir: str) -> int:
 
             add("tab", view, tab_overrides, tab_of=container.path)
 
-    if not shots:  # a layout without tabs: one screenshot of it as it opens
-        views = layout.views_in_order()
+    if all(s["kind"] == "open" for s in shots):  # a layout without tabs
         if views:
 
             def layout_overrides(stream):
@@ -148,7 +158,8 @@ def main(rrd: str, workdir: str) -> int:
 
     plan = {"application_id": layout.application_id, "recording": "recording.rrd", "shots": shots}
     (out / "plan.json").write_text(json.dumps(plan, indent=2) + "\n")
-    print(f"viewer check: {len(shots)} shots planned ({sum(s['kind'] == 'tab' for s in shots)} tabs, "
+    print(f"viewer check: {len(shots)} shots planned (the layout as it opens, "
+          f"{sum(s['kind'] == 'tab' for s in shots)} tabs, "
           f"{sum(s['kind'] == 'view' for s in shots)} views)")
     return 0
 

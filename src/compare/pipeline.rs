@@ -414,6 +414,9 @@ fn showcase<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         )?;
     }
     let paths = figures::showcase_paths(&p, &planners, &runs, &refs)?;
+    if let Some(rec) = &rec {
+        recording::log_polished(rec.stream(), &paths, &runs, p.dt, axes)?;
+    }
     show.svgs.push((
         "phase.svg".into(),
         figures::phase_svg(def, &p, axes, &runs[0], &paths, &refs)?,

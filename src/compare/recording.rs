@@ -81,6 +81,42 @@ pub fn recorder<'a, const NX: usize, const NU: usize, S: System<NX, NU>>(
         })
 }
 
+/// The polished result of each showcase planner that polishes (`paths` from
+/// [`super::figures::showcase_paths`], `runs` the showcase runs in the same order): its path
+/// on the phase plane, its controls, and its cost and gap (to the optimum at its own N) as
+/// markers, all from the planner's last iteration on (see `viz::tree::log_polished_path`).
+pub fn log_polished<const NX: usize, const NU: usize>(
+    rec: &RecordingStream,
+    paths: &[super::figures::FigurePath<NX, NU>],
+    runs: &[super::showcase::PlannerRun<NX, NU>],
+    dt: f64,
+    axes: Axes,
+) -> anyhow::Result<()> {
+    for path in paths {
+        let Some(polished) = &path.polished else {
+            continue;
+        };
+        let iteration = runs
+            .iter()
+            .find(|r| r.name == path.planner)
+            .map_or(0, |r| r.result.iterations) as u64;
+        let points = axes.project_path(&polished.states);
+        viz::tree::log_polished_path(rec, &path.planner, iteration, &points)?;
+        let components: Vec<Vec<f64>> = (0..NU)
+            .map(|k| polished.controls.iter().map(|u| u[k]).collect())
+            .collect();
+        viz::series::log_polished_control_series(rec, &path.planner, &components, dt)?;
+        let gap = path
+            .reference
+            .as_ref()
+            .and_then(|r| r.cost)
+            .filter(|j| *j > 0.0)
+            .map(|j| polished.cost / j);
+        viz::series::log_polished_markers(rec, &path.planner, iteration, polished.cost, gap)?;
+    }
+    Ok(())
+}
+
 /// Log the static scene and the reference trajectories and controls.
 pub fn log_static<const NX: usize, const NU: usize, S: System<NX, NU>>(
     rec: &RecordingStream,

@@ -188,6 +188,19 @@ pub(crate) fn log_strip(
     samples: &[(f64, f64)],
     interpolation: Interpolation,
 ) -> Result<(), VizError> {
+    let color = style::color_for(color_key);
+    log_strip_colored(rec, entity, label, color, samples, interpolation)
+}
+
+/// [`log_strip`] in `color`.
+pub(crate) fn log_strip_colored(
+    rec: &RecordingStream,
+    entity: EntityPath,
+    label: &str,
+    color: rerun::Color,
+    samples: &[(f64, f64)],
+    interpolation: Interpolation,
+) -> Result<(), VizError> {
     if samples.is_empty() {
         return Ok(());
     }
@@ -198,7 +211,6 @@ pub(crate) fn log_strip(
         let order = extents.add(&entity.to_string(), samples);
         (order, extents.clone())
     });
-    let color = style::color_for(color_key);
     let lines = LineStrips2D::new([strip_of(samples, interpolation)])
         .with_colors([color])
         .with_radii([style::path_radius()]);

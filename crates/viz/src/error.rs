@@ -45,6 +45,9 @@ pub enum VizError {
     /// Rerun refuses an empty application id.
     #[error("invalid Rerun application id {0:?}")]
     InvalidAppId(String),
+    /// The comparison layout could not be put together from the SDK's blueprint messages.
+    #[error("blueprint: {0}")]
+    Blueprint(String),
     /// The Rerun SDK refused to set up the recording stream.
     #[error("rerun: {0}")]
     Stream(#[from] rerun::RecordingStreamError),

@@ -11,7 +11,7 @@
 //! * [`TreeRecorder`] is a `planners::Observer` that logs a planning run as it happens
 //!   (tree growth, best paths, cost and gap); [`problem::scene_of`] projects a problem's
 //!   box, goal and start; [`references`] logs Pontryagin and QP solutions.
-//! * [`blueprint::comparison_blueprint`] lays out the viewer.
+//! * [`blueprint::comparison_layout`] lays out the viewer.
 //! * [`readback`] (feature `readback`) decodes a written `.rrd` for tests.
 //!
 //! Entity layout: `phase` (a static y-flip, stretched for elongated boxes),

@@ -83,6 +83,20 @@ pub fn best(planner: &str) -> EntityPath {
     join(&["phase", "best"], planner)
 }
 
+/// `phase/polished/<planner>`: the polished best path of a planner that polishes its result.
+pub fn polished(planner: &str) -> EntityPath {
+    join(&["phase", "polished"], planner)
+}
+
+/// The child of a planner's `control/<planner>`, `cost/<planner>` and `gap/<planner>` (and
+/// their `controls_plane` strip) that holds its polished result.
+pub const POLISHED: &str = "polished";
+
+/// `<entity>/polished` (see [`POLISHED`]).
+pub fn polished_child(entity: &EntityPath) -> EntityPath {
+    entity.join(&EntityPath::new(vec![EntityPathPart::new(POLISHED)]))
+}
+
 /// `phase/reference/<solver>`: a reference solver's optimal trajectory.
 pub fn reference(solver: &str) -> EntityPath {
     join(&["phase", "reference"], solver)

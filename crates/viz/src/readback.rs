@@ -10,8 +10,10 @@ use std::io::BufReader;
 use std::path::Path;
 
 use re_log_encoding::DecoderApp;
+use re_sdk_types::blueprint::archetypes::TimeAxis;
 use rerun::blueprint::components::{
-    AbsoluteTimeRange, PlayState, QueryExpression, TimelineName, ViewClass, ViewOrigin,
+    AbsoluteTimeRange, LoopMode, PlayState, PlaybackSpeed, QueryExpression, TimelineName,
+    ViewClass, ViewOrigin,
 };
 use rerun::components::{
     DrawOrder, LineStrip2D, MarkerShape, Name, Position2D, Scalar, Scale3D, Text,
@@ -74,7 +76,7 @@ pub struct Rrd {
 }
 
 /// What the blueprint's time panel sets (`None`: left to the viewer).
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct TimePanel {
     /// The active timeline.
     pub timeline: Option<String>,
@@ -82,6 +84,21 @@ pub struct TimePanel {
     pub paused: Option<bool>,
     /// The time selection, inclusive, in raw times of the timeline.
     pub selection: Option<(i64, i64)>,
+    /// Whether playback loops within the time selection.
+    pub loops_selection: Option<bool>,
+    /// The playback speed.
+    pub speed: Option<f64>,
+}
+
+/// One end of a time-series view's x-axis range (`TimeAxis` view range).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AxisEnd {
+    /// The end of the timeline (unbounded).
+    Infinite,
+    /// A raw time of the timeline.
+    Absolute(i64),
+    /// An offset from the time cursor.
+    CursorRelative(i64),
 }
 
 /// One view of the blueprint, as the viewer reads it.
@@ -93,6 +110,9 @@ pub struct View {
     pub origin: String,
     /// Contents: query expressions, e.g. `+ $origin/**` or `- /controls_plane/qp`.
     pub contents: Vec<String>,
+    /// The x-axis range its blueprint sets (`None`: the viewer's default, which for a
+    /// sequence of more than 2000 steps is the cursor ± 1000).
+    pub time_axis: Option<(AxisEnd, AxisEnd)>,
 }
 
 impl View {
@@ -166,6 +186,7 @@ pub fn read(path: &Path) -> Result<Rrd, VizError> {
     let mut view_classes: BTreeMap<String, String> = BTreeMap::new();
     let mut view_origins: BTreeMap<String, String> = BTreeMap::new();
     let mut view_contents: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    let mut view_axes: BTreeMap<String, (AxisEnd, AxisEnd)> = BTreeMap::new();
     let mut messages = DecoderApp::decode_lazy(BufReader::new(file));
     for msg in messages.by_ref() {
         match msg.map_err(|e| error(e.to_string()))? {
@@ -210,6 +231,16 @@ pub fn read(path: &Path) -> Result<Rrd, VizError> {
                     if let Some(row) = queries.into_iter().rfind(|q| !q.is_empty()) {
                         view_contents.insert(entity.clone(), row);
                     }
+                    let axes = column(
+                        &chunk,
+                        TimeAxis::descriptor_view_range().component,
+                        |r: &re_sdk_types::blueprint::components::TimeRange| {
+                            (axis_end(&r.0.start), axis_end(&r.0.end))
+                        },
+                    );
+                    if let Some(range) = axes.into_iter().flatten().last() {
+                        view_axes.insert(entity.clone(), range);
+                    }
                     read_time_panel(&chunk, &mut rrd.time_panel);
                     rrd.blueprint_entities.insert(entity);
                 } else {
@@ -228,6 +259,7 @@ pub fn read(path: &Path) -> Result<Rrd, VizError> {
                     .remove(&entity)
                     .unwrap_or_else(|| "/".to_owned()),
                 contents: contents.unwrap_or_default(),
+                time_axis: view_axes.remove(&format!("{entity}/TimeAxis")),
             };
             (name, view)
         })
@@ -265,6 +297,29 @@ fn read_time_panel(chunk: &Chunk, panel: &mut TimePanel) {
     );
     if let Some(s) = selection.into_iter().flatten().last() {
         panel.selection = Some(s);
+    }
+    let loops = column(chunk, "TimePanelBlueprint:loop_mode", |m: &LoopMode| {
+        *m == LoopMode::Selection
+    });
+    if let Some(l) = loops.into_iter().flatten().last() {
+        panel.loops_selection = Some(l);
+    }
+    let speed = column(
+        chunk,
+        "TimePanelBlueprint:playback_speed",
+        |s: &PlaybackSpeed| s.0.0,
+    );
+    if let Some(v) = speed.into_iter().flatten().last() {
+        panel.speed = Some(v);
+    }
+}
+
+fn axis_end(end: &rerun::datatypes::TimeRangeBoundary) -> AxisEnd {
+    use rerun::datatypes::TimeRangeBoundary as B;
+    match end {
+        B::Infinite => AxisEnd::Infinite,
+        B::Absolute(t) => AxisEnd::Absolute(t.0),
+        B::CursorRelative(t) => AxisEnd::CursorRelative(t.0),
     }
 }
 
@@ -485,6 +540,7 @@ mod tests {
             class: "TimeSeries".into(),
             origin: origin.into(),
             contents: contents.iter().map(|q| q.to_string()).collect(),
+            time_axis: None,
         }
     }
 

@@ -14,7 +14,7 @@ use crate::sink::SharedEncoder;
 /// path by [`ComparisonRecording::finish`].
 ///
 /// The layout of [`Self::create`] is sent by `finish`, when the controls logged are known
-/// (see [`crate::blueprint::comparison_blueprint_hiding`] and [`crate::control_plane`]).
+/// (see [`crate::blueprint::comparison_layout`] and [`crate::control_plane`]).
 ///
 /// Dropping it without `finish` (an error, a panic) deletes the temporary file, so the target
 /// is either the previous file or a complete new one, never a partial one.
@@ -123,7 +123,7 @@ impl ComparisonRecording {
             let extents = crate::control_plane::extents(&self.stream);
             let best_horizon = extents.has_solver(crate::paths::BEST_HORIZON_REFERENCE);
             crate::blueprint::comparison_layout(&extents.outliers(), best_horizon, self.tree_span)
-                .send(&self.stream, BlueprintActivation::default())?;
+                .send(&self.stream)?;
         }
         self.stream
             .flush_blocking()

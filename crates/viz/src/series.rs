@@ -79,6 +79,85 @@ pub fn log_control_component_series(
     log_time_series(rec, entities, &label, solver, samples, interpolation)
 }
 
+/// `control/<planner>/polished` (`…/polished/u<k>` per component of a multi-input control):
+/// u(t) of a planner's polished path, `components[k]` the k-th input per step of `dt`, in the
+/// planner's polished colour, named `<planner> polished`; and the same as static strips under
+/// `controls_plane/<planner>/polished`.
+pub fn log_polished_control_series(
+    rec: &RecordingStream,
+    planner: &str,
+    components: &[Vec<f64>],
+    dt: f64,
+) -> Result<(), VizError> {
+    let series = paths::polished_child(&paths::control(planner));
+    let plane = paths::polished_child(&paths::controls_plane(planner));
+    let label = format!("{planner} polished");
+    let color = style::polished_color(planner);
+    for (k, u) in components.iter().enumerate() {
+        let (entities, label) = match components.len() {
+            1 => ([series.clone(), plane.clone()], label.clone()),
+            _ => {
+                let part = |e: &EntityPath| {
+                    e.join(&EntityPath::new(vec![rerun::EntityPathPart::new(format!(
+                        "u{k}"
+                    ))]))
+                };
+                ([part(&series), part(&plane)], format!("{label} u{k}"))
+            }
+        };
+        let samples = zoh_samples(dt, u);
+        let [entity, strip] = entities;
+        check_finite(&entity, samples.iter().flat_map(|(t, u)| [*t, *u]))?;
+        let style = SeriesLines::new()
+            .with_names([label.as_str()])
+            .with_colors([color])
+            .with_widths([style::SERIES_WIDTH])
+            .with_interpolation_mode(Interpolation::StepAfter);
+        rec.log_static(entity.clone(), &style)?;
+        let times = TimeColumn::new_duration_secs(paths::TIME, samples.iter().map(|(t, _)| *t));
+        let values = Scalars::new(samples.iter().map(|(_, u)| *u)).columns_of_unit_batches()?;
+        rec.send_columns(entity, [times], values)?;
+        control_plane::log_strip_colored(
+            rec,
+            strip,
+            &label,
+            color,
+            &samples,
+            Interpolation::StepAfter,
+        )?;
+    }
+    Ok(())
+}
+
+/// `cost/<planner>/polished` and `gap/<planner>/polished`: the cost and the gap of a planner's
+/// polished path, one diamond each at `iteration` (the planner's last) of `tree_iteration`,
+/// in its polished colour; no gap without one.
+pub fn log_polished_markers(
+    rec: &RecordingStream,
+    planner: &str,
+    iteration: u64,
+    cost: f64,
+    gap: Option<f64>,
+) -> Result<(), VizError> {
+    let series = [
+        (paths::cost(planner), Some(cost)),
+        (paths::gap(planner), gap),
+    ];
+    for (parent, value) in series {
+        let Some(value) = value else { continue };
+        let entity = paths::polished_child(&parent);
+        check_finite(&entity, [value])?;
+        let style = SeriesPoints::new()
+            .with_names([format!("{planner} polished")])
+            .with_colors([style::polished_color(planner)])
+            .with_markers([MarkerShape::Diamond])
+            .with_marker_sizes([style::MARKER_SIZE * 1.5]);
+        rec.log_static(entity.clone(), &style)?;
+        send_tree_iteration_column(rec, entity, &[(iteration, value)])?;
+    }
+    Ok(())
+}
+
 /// `cost/<planner>`: the best cost at each improvement `(iteration, J)`, held as a step plot
 /// to `end` (the end of the tree timeline; ignored if not after the last improvement), on
 /// `tree_iteration`; and a marker per improvement (see [`log_improvement_series`]).
@@ -135,8 +214,10 @@ pub fn log_improvement_series(
 
 /// One line of an anytime curve (see [`paths::anytime`]) as `(iteration, value)` samples on
 /// `iteration`, or `(seconds, value)` on `plan_time` when `kind` is [`paths::ANYTIME_COST_TIME`]; non-finite
-/// samples (no median yet) are left out. Styled with the planner's colour; the band's lines
-/// are thin.
+/// samples (no median yet) are left out. Styled with the planner's colour: the median a
+/// [`style::SERIES_WIDTH`] line, any other `stat` (a percentile of the trials, e.g. `p2.5`) a
+/// thin translucent one named `<planner> <stat> of trials`, so the band's edges do not read
+/// as two more curves.
 pub fn log_anytime_series(
     rec: &RecordingStream,
     kind: &str,
@@ -154,15 +235,19 @@ pub fn log_anytime_series(
     if kept.is_empty() {
         return Ok(());
     }
-    let label = if stat == "median" {
-        planner.to_string()
+    let color = style::color_for(planner);
+    let (label, color, width) = if stat == "median" {
+        (planner.to_string(), color, style::SERIES_WIDTH)
     } else {
-        format!("{planner} {stat}")
+        (
+            format!("{planner} {stat} of trials"),
+            style::with_alpha(color, style::BAND_ALPHA),
+            style::BAND_WIDTH,
+        )
     };
-    let width = if stat == "median" { 2.0 } else { 0.5 };
     let style = SeriesLines::new()
         .with_names([label])
-        .with_colors([style::color_for(planner)])
+        .with_colors([color])
         .with_widths([width])
         .with_interpolation_mode(Interpolation::StepAfter);
     rec.log_static(entity.clone(), &style)?;

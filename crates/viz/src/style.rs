@@ -57,6 +57,8 @@ pub fn tree_radius() -> Radius {
 pub const TREE_DRAW_ORDER: f32 = 5.0;
 /// Draw order of the best paths: above the tree, the references and the outlines.
 pub const BEST_PATH_DRAW_ORDER: f32 = 25.0;
+/// Draw order of a polished path: above the raw best path it was polished from.
+pub const POLISHED_PATH_DRAW_ORDER: f32 = 26.0;
 /// Best-path and reference half-width in UI points.
 pub fn path_radius() -> Radius {
     Radius::new_ui_points(1.5)
@@ -74,6 +76,20 @@ pub const MARKER_SIZE: f32 = 5.0;
 /// Width of the cost, gap and control series lines, in UI points (a 1-point line is drawn
 /// as a faint blend of its colour and the background).
 pub const SERIES_WIDTH: f32 = 2.0;
+
+/// The colour of a planner's polished result: its own colour, darkened by a third, so it
+/// reads as the same planner and stands apart from the raw path under it.
+pub fn polished_color(planner: &str) -> Color {
+    let [r, g, b, a] = color_for(planner).to_array();
+    let dark = |c: u8| u8::try_from(u16::from(c) * 2 / 3).unwrap_or(c);
+    Color::from_unmultiplied_rgba(dark(r), dark(g), dark(b), a)
+}
+
+/// Opacity of an anytime band's edge lines (the percentiles of the trials), out of 255.
+pub const BAND_ALPHA: u8 = 110;
+
+/// Width of an anytime band's edge lines, in UI points.
+pub const BAND_WIDTH: f32 = 1.0;
 /// Colour of the scene outline (state box): a mid grey, visible on the native viewer's dark
 /// background and on the web viewer's light one.
 pub const OUTLINE: Color = Color(Rgba32::from_rgb(128, 128, 128));

@@ -80,6 +80,25 @@ pub fn log_best_path(
     )
 }
 
+/// `phase/polished/<planner>`: the polished best path of a planner that polishes its result,
+/// from `iteration` (the planner's last) on, in its colour, named `<planner> polished`, above
+/// the raw best path.
+pub fn log_polished_path(
+    rec: &RecordingStream,
+    planner: &str,
+    iteration: u64,
+    points: &[Point],
+) -> Result<(), VizError> {
+    let entity = paths::polished(planner);
+    let strip = all_to_f32(&entity.to_string(), points)?;
+    let lines = LineStrips2D::new([strip])
+        .with_colors([style::polished_color(planner)])
+        .with_radii([style::path_radius()])
+        .with_labels([format!("{planner} polished")])
+        .with_draw_order(style::POLISHED_PATH_DRAW_ORDER);
+    send_at(rec, entity, at_tree_iteration(iteration), &lines)
+}
+
 /// `phase/best/<planner>`: each `(iteration, path)` of `improvements` (in order) as one row
 /// of one chunk, with the style of [`log_best_path`] logged once, static.
 pub fn log_best_paths(

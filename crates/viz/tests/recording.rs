@@ -132,7 +132,7 @@ fn blueprint_is_stored_and_activated() {
     assert_eq!(
         names,
         [
-            "Anytime cost (median, 95% band) (timeline iteration)",
+            viz::blueprint::ANYTIME_COST_VIEW,
             "Anytime cost over wall time (timeline plan_time)",
             "Anytime ratio J / J*(N) (timeline iteration)",
             "Best cost",
@@ -154,7 +154,7 @@ fn blueprint_is_stored_and_activated() {
     assert_eq!(wall.origin, "/anytime/cost_time");
     assert!(wall.matches("/anytime/cost_time/e/paper/median"));
     assert!(
-        !rrd.view_layout["Anytime cost (median, 95% band) (timeline iteration)"]
+        !rrd.view_layout[viz::blueprint::ANYTIME_COST_VIEW]
             .matches("/anytime/cost_time/e/paper/median")
     );
     // Opens paused on the trees' timeline; no span was given, so no time selection.
@@ -164,12 +164,34 @@ fn blueprint_is_stored_and_activated() {
             timeline: Some(paths::TREE_ITERATION.to_owned()),
             paused: Some(true),
             selection: None,
+            loops_selection: None,
+            speed: None,
         }
+    );
+    // Without a span: best cost, gap and the anytime curves span their whole timeline
+    // (Rerun's default for a long sequence timeline is a window of the cursor ± 1000); the
+    // tree paths' controls keep the viewer's default (their own span); non-series views set
+    // no x axis.
+    use viz::readback::AxisEnd::Infinite;
+    for (name, view) in &rrd.view_layout {
+        let expected = (view.class == "TimeSeries" && !name.starts_with("Controls u(t)"))
+            .then_some((Infinite, Infinite));
+        assert_eq!(view.time_axis, expected, "{name}");
+    }
+    assert_eq!(
+        rrd.view_layout
+            .values()
+            .filter(|v| v.time_axis.is_some())
+            .count(),
+        5
     );
 }
 
+/// The viewer opens replaying the trees to the first solution and holding there: playing,
+/// looping on a one-iteration selection at the first solution, at a speed that takes
+/// `OPENING_REPLAY_SECONDS` to get there (30 steps per second at speed 1).
 #[test]
-fn the_tree_span_is_the_time_selection() {
+fn the_viewer_opens_at_the_first_solution() {
     let dir = scratch_dir("blueprint-span");
     let target = dir.join("osc.rrd");
     let mut rec = ComparisonRecording::create("rrt-control", &target).expect("create");
@@ -184,7 +206,24 @@ fn the_tree_span_is_the_time_selection() {
         rrd.time_panel.timeline.as_deref(),
         Some(paths::TREE_ITERATION)
     );
-    assert_eq!(rrd.time_panel.selection, Some((83, 1000)));
+    assert_eq!(rrd.time_panel.selection, Some((83, 83)));
+    // Best cost and gap from iteration 0 to 2% past the end of the trees.
+    use viz::readback::AxisEnd::Absolute;
+    for view in ["Best cost", "Gap to reference"] {
+        assert_eq!(
+            rrd.view_layout[view].time_axis,
+            Some((Absolute(0), Absolute(1020))),
+            "{view}"
+        );
+    }
+    assert_eq!(rrd.time_panel.paused, Some(false));
+    assert_eq!(rrd.time_panel.loops_selection, Some(true));
+    let speed = rrd.time_panel.speed.expect("a speed");
+    let seconds = 83.0 / (30.0 * speed);
+    assert!(
+        (seconds - viz::blueprint::OPENING_REPLAY_SECONDS).abs() < 1e-9,
+        "{seconds}"
+    );
     assert_eq!(
         viz::blueprint::open_at_fragment(83),
         "#when=tree_iteration@83"
