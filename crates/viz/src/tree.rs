@@ -81,8 +81,9 @@ pub fn log_best_path(
 }
 
 /// `phase/polished/<planner>`: the polished best path of a planner that polishes its result,
-/// from `iteration` (the planner's last) on, in its colour, named `<planner> polished`, above
-/// the raw best path.
+/// from `iteration` (the planner's last) on, in its polished colour (see
+/// [`style::polished_color`]), above the raw best path. It carries no label: it lies on the
+/// optimum it was polished to, whose label is already there (the entity path names it).
 pub fn log_polished_path(
     rec: &RecordingStream,
     planner: &str,
@@ -94,7 +95,6 @@ pub fn log_polished_path(
     let lines = LineStrips2D::new([strip])
         .with_colors([style::polished_color(planner)])
         .with_radii([style::path_radius()])
-        .with_labels([format!("{planner} polished")])
         .with_draw_order(style::POLISHED_PATH_DRAW_ORDER);
     send_at(rec, entity, at_tree_iteration(iteration), &lines)
 }
