@@ -6,6 +6,8 @@ compare problem="oscillator" *args="":
 
 # Open the comparison's recording in the Rerun viewer (pip install rerun-sdk==0.36.3).
 view problem="oscillator":
+    @command -v rerun >/dev/null || { echo "just view: no rerun on PATH (pip install rerun-sdk==0.36.3)" >&2; exit 127; }
+    @test -f reports/{{problem}}/{{problem}}.rrd || { echo "just view: no reports/{{problem}}/{{problem}}.rrd (run: just compare {{problem}})" >&2; exit 2; }
     rerun reports/{{problem}}/{{problem}}.rrd
 
 # One plan.
@@ -29,12 +31,10 @@ lint:
 bench:
     cargo bench -p planners -p reference
 
-# The benchmarks, then the performance tables of README.md and the BENCHMARKS.md files
-# regenerated from criterion's results (scripts/bench.sh, scripts/bench_table.py).
+# scripts/bench.sh: the benchmarks, then README.md's and BENCHMARKS.md's tables.
 bench-table *args="":
     scripts/bench.sh {{args}}
 
-# OMPL's control::RRT and SST against the project's planners in one run: project/OMPL time
-# ratios (installs Debian's libompl-dev if missing; bench/ompl/run.sh).
+# bench/ompl/run.sh: OMPL's control::RRT and SST against ours in one run (time ratios).
 bench-ompl rounds="3" *args="":
     bench/ompl/run.sh {{rounds}} {{args}}
