@@ -46,23 +46,39 @@ fn a_recording_of_1e5_iteration_trees_holds_every_edge_in_under_5_mb() {
     for path in paths {
         let planner = path["planner"].as_str().expect("planner");
         let nodes = path["tree_nodes"].as_u64().expect("tree_nodes") as usize;
-        let edges = rrd.segment_count_at(&format!("/phase/tree/{planner}"), TREE_ITERATION, end);
-        if planner.starts_with("sst") {
-            // SST removes dominated nodes: its final tree is smaller than what it added, and
-            // the recording shows every edge it added.
+        let tree = format!("/phase/tree/{planner}");
+        let final_tree = format!("/phase/final_tree/{planner}");
+        let edges = if planner.starts_with("sst") {
+            // SST removes dominated nodes: until its last iteration the recording shows every
+            // edge it added, from there on exactly the tree it kept.
+            let added = rrd.segment_count_at(&tree, TREE_ITERATION, end - 1);
             assert!(
-                edges >= nodes - 1,
-                "{planner}: {edges} edges, {nodes} nodes"
+                added > nodes - 1,
+                "{planner}: {added} edges added, {nodes} kept"
             );
+            eprintln!("{planner}: {} nodes added, {nodes} kept", added + 1);
+            assert_eq!(
+                rrd.segment_count_at(&tree, TREE_ITERATION, end),
+                0,
+                "{planner}"
+            );
+            let kept = rrd.segment_count_at(&final_tree, TREE_ITERATION, end);
+            assert_eq!(kept, nodes - 1, "{planner}: the kept tree");
+            added
         } else {
+            let edges = rrd.segment_count_at(&tree, TREE_ITERATION, end);
             assert_eq!(edges, nodes - 1, "{planner}: every edge of the tree");
-        }
+            assert!(!rrd.entities().contains(&final_tree), "{planner}");
+            edges
+        };
         total += edges;
         // The state box is [-2, 2]^2 and every node is inside it, so every segment is too
         // (the box is convex): no edge leaves the drawn outline.
         let outside = rrd
-            .strips_at(&format!("/phase/tree/{planner}"), TREE_ITERATION, end)
+            .strips_at(&tree, TREE_ITERATION, end - 1)
             .iter()
+            .chain(&rrd.strips_at(&tree, TREE_ITERATION, end))
+            .chain(&rrd.strips_at(&final_tree, TREE_ITERATION, end))
             .flatten()
             .filter(|q| q.iter().any(|c| c.abs() > 2.0))
             .count();

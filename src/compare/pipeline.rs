@@ -391,10 +391,7 @@ fn showcase<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
             Ok(())
         },
     )?;
-    let firsts = runs
-        .iter()
-        .filter_map(|r| r.result.first.as_ref().map(|f| f.iteration));
-    let span = recording::finish_recorders(recorders, firsts)?;
+    let span = recording::finish_recorders(recorders, &runs)?;
     if let (Some(r), Some(span)) = (&mut rec, span) {
         r.set_tree_span(span);
     }

@@ -23,19 +23,24 @@ impl<const NX: usize, const NU: usize> Observer<NX, NU> for MaybeRecorder<'_> {
     }
 }
 
-/// Finishes the showcase's recorders together: every cost and gap series is held to the end
-/// of the longest run (the end of the `tree_iteration` timeline). Returns that span, from
-/// the earliest first solution, for the recording's time selection (`None` if none solved).
-pub fn finish_recorders(
+/// Finishes the showcase's recorders together (`recorders[i]` watched `runs[i]`): a planner
+/// that handed back fewer nodes than it added (SST) gets its final tree drawn from its last
+/// iteration on (see `viz::TreeRecorder::log_final_tree`), and every cost and gap series is
+/// held to the end of the longest run (the end of the `tree_iteration` timeline). Returns
+/// that span, from the earliest first solution, for the recording's time selection (`None`
+/// if none solved).
+pub fn finish_recorders<const NX: usize, const NU: usize>(
     recorders: Vec<TreeRecorder<'_>>,
-    first_solutions: impl IntoIterator<Item = usize>,
+    runs: &[super::showcase::PlannerRun<NX, NU>],
 ) -> anyhow::Result<Option<viz::blueprint::TreeSpan>> {
     let end = recorders.iter().map(|r| r.iterations()).max().unwrap_or(0) as u64;
-    for r in recorders {
+    for (mut r, run) in recorders.into_iter().zip(runs) {
+        r.log_final_tree(&run.result.tree)?;
         r.finish_holding_to(end)?;
     }
-    Ok(first_solutions
-        .into_iter()
+    Ok(runs
+        .iter()
+        .filter_map(|r| r.result.first.as_ref().map(|f| f.iteration))
         .min()
         .map(|first| viz::blueprint::TreeSpan {
             first_solution: first as u64,

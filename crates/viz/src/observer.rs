@@ -107,6 +107,27 @@ impl Axes {
         [a, b]
     }
 
+    /// The edge `from -> to` in viewer coordinates, as the tree is drawn: from `from`'s
+    /// projection, to `to`'s own projection unless the edge crosses an angle's wrap (a jump
+    /// of 2 pi), then to `from` plus the true difference. Equal up to rounding otherwise, so
+    /// the strips of `to`'s own edges continue this one.
+    pub fn edge_points<const NX: usize>(
+        &self,
+        from: &SVector<f64, NX>,
+        to: &SVector<f64, NX>,
+    ) -> ([f32; 2], [f32; 2]) {
+        let [a, b] = self.project_edge(from, to);
+        let start = [a[0] as f32, a[1] as f32];
+        let own = self.project(to);
+        let end = [b[0] as f32, b[1] as f32];
+        let end = if (0..2).all(|k| (own[k] - end[k]).abs() < 1.0) {
+            own
+        } else {
+            end
+        };
+        (start, end)
+    }
+
     /// A path: its first state projected, every later one along the true differences.
     pub fn project_path<const NX: usize>(&self, states: &[SVector<f64, NX>]) -> Vec<[f64; 2]> {
         let Some(first) = states.first() else {
@@ -256,6 +277,36 @@ impl<'a> TreeRecorder<'a> {
         Ok(self.summary)
     }
 
+    /// After the run, with the tree the planner handed back: if it holds fewer nodes than
+    /// were added (SST removes dominated nodes), the recording shows that final tree from the
+    /// run's last iteration on: every edge batch under `phase/tree/<planner>` is cleared
+    /// there (`Clear`, recursive) and the final tree's edges are logged as the one entity
+    /// `phase/final_tree/<planner>` (see [`tree::log_final_tree`]). Before that iteration
+    /// the batches show every node added so far, pruned ones included. Returns whether it
+    /// was logged.
+    pub fn log_final_tree<const NX: usize, const NU: usize>(
+        &mut self,
+        final_tree: &planners::Tree<NX, NU>,
+    ) -> Result<bool, VizError> {
+        if let Some(err) = self.error.take() {
+            return Err(err);
+        }
+        if final_tree.len() >= self.summary.edges + 1 {
+            return Ok(false);
+        }
+        let nodes = final_tree.nodes();
+        let mut strips = BranchStrips::new();
+        for (i, node) in nodes.iter().enumerate().skip(1) {
+            let parent = node.parent as usize;
+            let Some(p) = nodes.get(parent) else { continue };
+            let (from, to) = self.axes.edge_points(&p.x, &node.x);
+            strips.push(parent, i, from, to);
+        }
+        let iteration = self.summary.iterations as u64;
+        tree::log_final_tree(self.rec, &self.planner, iteration, &strips.take_strips())?;
+        Ok(true)
+    }
+
     /// Iterations the planner reported at `Finished` so far (0 before).
     pub fn iterations(&self) -> usize {
         self.summary.iterations
@@ -281,18 +332,7 @@ impl<'a> TreeRecorder<'a> {
                     self.flush()?;
                     self.pending_window = window;
                 }
-                let [a, b] = self.axes.project_edge(&parent.x, &node.x);
-                let from = [a[0] as f32, a[1] as f32];
-                // Unless the edge crosses an angle's wrap (a jump of 2 pi), it ends at the
-                // child's own projection (equal up to rounding), where the strips of the
-                // child's own edges start: then they continue this one.
-                let own = self.axes.project(&node.x);
-                let to = [b[0] as f32, b[1] as f32];
-                let to = if (0..2).all(|k| (own[k] - to[k]).abs() < 1.0) {
-                    own
-                } else {
-                    to
-                };
+                let (from, to) = self.axes.edge_points(&parent.x, &node.x);
                 self.pending.push(node.parent as usize, index, from, to);
                 self.pending_iteration = iteration;
                 self.summary.edges += 1;

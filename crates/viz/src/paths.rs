@@ -78,6 +78,12 @@ pub fn tree_batch(planner: &str, batch: usize) -> EntityPath {
     ))]))
 }
 
+/// `phase/final_tree/<planner>`: the tree a planner that removes nodes (SST) hands back, shown
+/// from its last iteration on, when its edge batches are cleared.
+pub fn final_tree(planner: &str) -> EntityPath {
+    join(&["phase", "final_tree"], planner)
+}
+
 /// `phase/best/<planner>`: the planner's best path so far.
 pub fn best(planner: &str) -> EntityPath {
     join(&["phase", "best"], planner)

@@ -50,6 +50,8 @@ pub struct Row {
     pub series_points: bool,
     /// Draw order of a `LineStrips2D`.
     pub draw_order: Option<f32>,
+    /// A `Clear` row: `Some(recursive)`.
+    pub clear: Option<bool>,
 }
 
 /// Everything in a file.
@@ -386,6 +388,11 @@ fn rows_of(chunk: &Chunk) -> Vec<Row> {
         SeriesPoints::descriptor_markers().component,
         |_: &MarkerShape| (),
     );
+    let clears = column(
+        chunk,
+        rerun::Clear::descriptor_is_recursive().component,
+        |c: &rerun::components::ClearIsRecursive| c.0.0,
+    );
     let times: Vec<(String, &[i64])> = chunk
         .timelines()
         .iter()
@@ -408,6 +415,7 @@ fn rows_of(chunk: &Chunk) -> Vec<Row> {
             text: texts.get(i).and_then(|t| t.first().cloned()),
             series_points: markers.get(i).is_some_and(|m| !m.is_empty()),
             draw_order: draw_orders.get(i).and_then(|d| d.first().copied()),
+            clear: clears.get(i).and_then(|c| c.first().copied()),
         })
         .collect()
 }
@@ -503,9 +511,20 @@ impl Rrd {
     }
 
     fn latest_at(&self, prefix: &str, timeline: &str, t: i64) -> Vec<&Row> {
-        let mut latest: BTreeMap<&str, (i64, &Row)> = BTreeMap::new();
+        let mut latest: BTreeMap<&str, (i64, usize, &Row)> = BTreeMap::new();
         let below = format!("{prefix}/");
-        for row in self.rows.iter().filter(|r| {
+        // Clears at or before `t` on `timeline`: (entity, time, file position, recursive).
+        let clears: Vec<(&str, i64, usize, bool)> = self
+            .rows
+            .iter()
+            .enumerate()
+            .filter_map(|(k, r)| {
+                let recursive = r.clear?;
+                let time = *r.times.get(timeline)?;
+                (time <= t).then_some((r.entity.as_str(), time, k, recursive))
+            })
+            .collect();
+        for (k, row) in self.rows.iter().enumerate().filter(|(_, r)| {
             (r.entity == prefix || r.entity.starts_with(&below)) && !r.strips.is_empty()
         }) {
             // Static rows win over temporal ones; among equals, the later write wins.
@@ -517,17 +536,29 @@ impl Rrd {
                     _ => continue,
                 }
             };
-            let entry = latest.entry(row.entity.as_str()).or_insert((time, row));
-            let replace = match (entry.1.is_static, row.is_static) {
+            let entry = latest.entry(row.entity.as_str()).or_insert((time, k, row));
+            let replace = match (entry.2.is_static, row.is_static) {
                 (true, false) => false,
                 (false, true) => true,
                 _ => time >= entry.0,
             };
             if replace {
-                *entry = (time, row);
+                *entry = (time, k, row);
             }
         }
-        latest.into_values().map(|(_, r)| r).collect()
+        // A temporal row is hidden by a later clear of its entity, or of an ancestor when the
+        // clear is recursive (the viewer's rule: the later (time, write) wins).
+        latest.retain(|entity, (time, k, row)| {
+            row.is_static
+                || !clears.iter().any(|&(cleared, at, ck, recursive)| {
+                    let covers = *entity == cleared
+                        || (recursive
+                            && entity.starts_with(cleared)
+                            && entity[cleared.len()..].starts_with('/'));
+                    covers && (at, ck) > (*time, *k)
+                })
+        });
+        latest.into_values().map(|(_, _, r)| r).collect()
     }
 }
 

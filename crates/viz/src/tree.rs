@@ -62,6 +62,35 @@ pub fn log_tree_strips(
     )
 }
 
+/// At `iteration`: a recursive `Clear` of `phase/tree/<planner>` (every edge batch), then
+/// `strips`, the planner's final tree, as the one entity `phase/final_tree/<planner>` in the
+/// tree's style. For a planner that removes nodes (SST): the viewer shows every node added
+/// before `iteration` and the tree the planner kept from then on.
+pub fn log_final_tree(
+    rec: &RecordingStream,
+    planner: &str,
+    iteration: u64,
+    strips: &[Strip],
+) -> Result<(), VizError> {
+    send_at(
+        rec,
+        paths::tree(planner),
+        at_tree_iteration(iteration),
+        &rerun::Clear::recursive(),
+    )?;
+    let color = style::with_alpha(style::color_for(planner), style::TREE_ALPHA);
+    let lines = LineStrips2D::new(strips.iter().cloned())
+        .with_colors([color])
+        .with_radii([style::tree_radius()])
+        .with_draw_order(style::TREE_DRAW_ORDER);
+    send_at(
+        rec,
+        paths::final_tree(planner),
+        at_tree_iteration(iteration),
+        &lines,
+    )
+}
+
 /// `phase/best/<planner>`: the best path found so far, logged at `iteration` (the viewer then
 /// shows the latest improvement at or before the cursor), on top of the tree.
 pub fn log_best_path(

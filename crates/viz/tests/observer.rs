@@ -313,3 +313,70 @@ fn axes_outside_the_state_are_reported_and_log_nothing() {
     let b = plan(&problem, 100, 1, &mut quiet);
     assert_eq!(a, b);
 }
+
+/// SST removes dominated nodes: the tree it hands back is smaller than what it added. The
+/// recording shows every node added until the last iteration and, from there on, exactly the
+/// tree SST kept (the batches cleared, the final tree's edges in `phase/final_tree/sst`).
+/// The paper's planner keeps every node, so nothing is re-logged for it.
+#[test]
+fn sst_shows_the_tree_it_kept_at_its_last_iteration() {
+    let problem = oscillator();
+    let settings = PlannerSettings {
+        sst: Some(planners::settings::SstParams::default()),
+        ..PlannerSettings::default()
+    };
+    let sst = planners::SstPlanner::new(&problem, &settings).expect("valid settings");
+    let max_iter = 3000;
+    let dir = scratch_dir("observer-sst-final");
+    let target = dir.join("osc.rrd");
+    let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
+    let mut recorder = viz::TreeRecorder::new(rec.stream(), "sst", max_iter);
+    let result = sst.plan_from(
+        &problem.x0,
+        7,
+        &Termination::iterations(max_iter),
+        &mut recorder,
+    );
+    let kept = result.tree.len();
+    assert!(recorder.log_final_tree(&result.tree).expect("final tree"));
+    let summary = recorder.finish().expect("recorder");
+    assert!(
+        kept < summary.edges + 1,
+        "SST removed nodes: kept {kept} of {}",
+        summary.edges + 1
+    );
+    // The paper's planner: the tree it hands back is the tree it grew.
+    let paper_result = plan(&problem, 500, 1, &mut NoObserver);
+    let mut paper = viz::TreeRecorder::new(rec.stream(), "paper", 500);
+    let replay = plan(&problem, 500, 1, &mut paper);
+    assert_eq!(replay.tree.len(), paper_result.tree.len());
+    assert!(!paper.log_final_tree(&replay.tree).expect("no final tree"));
+    paper.finish().expect("recorder");
+    rec.finish().expect("finish");
+
+    let rrd = read(&target);
+    let last = result.iterations as i64;
+    let t = paths::TREE_ITERATION;
+    // Before the last iteration: every node added so far, removed ones included.
+    let before = rrd.segment_count_at("/phase/tree/sst", t, last - 1);
+    assert!(
+        before > kept - 1,
+        "{before} edges before the end, {kept} kept"
+    );
+    // At it: only the kept tree, parent -> child.
+    assert_eq!(rrd.segment_count_at("/phase/tree/sst", t, last), 0);
+    let shown = rrd.segments_at("/phase/final_tree/sst", t, last);
+    let expected: Vec<[[f32; 2]; 2]> = result.tree.nodes()[1..]
+        .iter()
+        .map(|n| {
+            let p = result.tree.node(n.parent().expect("non-root"));
+            [Axes::default().project(&p.x), Axes::default().project(&n.x)]
+        })
+        .collect();
+    assert_eq!(sorted(shown), sorted(expected));
+    assert_eq!(
+        rrd.segment_count_at("/phase/final_tree/sst", t, last - 1),
+        0
+    );
+    assert!(!rrd.entities().contains("/phase/final_tree/paper"));
+}
