@@ -16,7 +16,10 @@
 //!
 //! Entity layout: `phase` (a static y-flip, stretched for elongated boxes),
 //! `phase/{state_box,goal,start}` (static), `phase/tree/<planner>/<batch>` (branch strips)
-//! and `phase/best/<planner>` (on `tree_iteration`), `phase/reference/<solver>` (static),
+//! and `phase/best/<planner>` (on `tree_iteration`), `phase/final_tree/<planner>` (the tree
+//! SST kept, from its last iteration on), `phase/polished/<planner>` (a polished result),
+//! `phase/reference/<solver>` (static), each labelled path with its label on a point of its
+//! own ([`labels`]),
 //! `control/<solver>` (on `time`), `controls_plane/<solver>` (the same u(t) as a static
 //! strip; `controls_plane` holds its y-flip, t-stretch and axes), `cost/<planner>` and
 //! `gap/<planner>` (on `tree_iteration`, with `.../improvements` markers; the recorder's gap
@@ -27,13 +30,15 @@
 //! a tree of 100 iterations fills the scrubber), `iteration` for the anytime curves over
 //! trials (up to the experiments' budgets), `plan_time` for their wall-time version, `time`
 //! for controls. A time-series view plots against the viewer's active timeline: the layout
-//! opens paused on `tree_iteration` (tree, best path, cost, gap, and the static controls
-//! plot); the other series appear when their timeline is selected.
+//! opens on `tree_iteration` (tree, best path, cost, gap, and the static controls plot),
+//! replaying the trees to the first solution and holding there ([`blueprint::time_panel`]);
+//! the other series appear when their timeline is selected.
 
 pub mod blueprint;
 pub mod control_plane;
 pub mod error;
 pub mod geometry;
+pub mod labels;
 pub mod observer;
 pub mod paths;
 pub mod problem;

@@ -291,7 +291,7 @@ impl<'a> TreeRecorder<'a> {
         if let Some(err) = self.error.take() {
             return Err(err);
         }
-        if final_tree.len() >= self.summary.edges + 1 {
+        if final_tree.len() > self.summary.edges {
             return Ok(false);
         }
         let nodes = final_tree.nodes();

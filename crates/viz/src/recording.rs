@@ -146,6 +146,7 @@ impl ComparisonRecording {
 impl Drop for ComparisonRecording {
     fn drop(&mut self) {
         crate::control_plane::forget(&self.stream);
+        crate::labels::forget(&self.stream);
         if !self.finished {
             self.encoder.abandon();
             // Nothing to report from a destructor; a leftover would only be a hidden temp file.

@@ -119,11 +119,22 @@ pub fn log_reference_trajectory(
 ) -> Result<(), VizError> {
     let entity = paths::reference(solver);
     let strip = all_to_f32(&entity.to_string(), points)?;
+    let color = style::color_for(solver);
+    let fraction = crate::labels::fraction(rec, solver);
+    let tag = crate::labels::anchor(&strip, fraction).map(|at| {
+        Points2D::new([at])
+            .with_colors([color])
+            .with_radii([style::start_radius()])
+            .with_labels([solver])
+    });
     let lines = LineStrips2D::new([strip])
-        .with_colors([style::color_for(solver)])
-        .with_radii([style::path_radius()])
-        .with_labels([solver]);
-    Ok(rec.log_static(entity, &lines)?)
+        .with_colors([color])
+        .with_radii([style::path_radius()]);
+    rec.log_static(entity.clone(), &lines)?;
+    if let Some(tag) = tag {
+        rec.log_static(entity, &tag)?;
+    }
+    Ok(())
 }
 
 /// `summary`: a Markdown document (problem, costs, gaps), static.

@@ -12,7 +12,7 @@
 //! batch (the tree is faded and drawn behind everything else); the best path is drawn on top.
 
 use rerun::log::TimeColumn;
-use rerun::{LineStrips2D, RecordingStream};
+use rerun::{LineStrips2D, Points2D, RecordingStream};
 
 use crate::error::VizError;
 use crate::geometry::{Point, all_to_f32};
@@ -101,12 +101,7 @@ pub fn log_best_path(
 ) -> Result<(), VizError> {
     let entity = paths::best(planner);
     let strip = all_to_f32(&entity.to_string(), points)?;
-    send_at(
-        rec,
-        entity,
-        at_tree_iteration(iteration),
-        &best_path_lines(planner, strip),
-    )
+    log_best_paths(rec, planner, &[(iteration, &strip)])
 }
 
 /// `phase/polished/<planner>`: the polished best path of a planner that polishes its result,
@@ -139,28 +134,33 @@ pub fn log_best_paths(
     if improvements.is_empty() {
         return Ok(());
     }
+    let color = style::color_for(planner);
     let style = LineStrips2D::update_fields()
-        .with_colors([style::color_for(planner)])
+        .with_colors([color])
         .with_radii([style::path_radius()])
-        .with_labels([planner])
         .with_draw_order(style::BEST_PATH_DRAW_ORDER);
     rec.log_static(entity.clone(), &style)?;
-    let times = TimeColumn::new_sequence(
-        paths::TREE_ITERATION,
-        improvements.iter().map(|(i, _)| saturating_i64(*i)),
-    );
+    // The label on a point of each path (see `crate::labels`), moving with the path.
+    let tag = Points2D::update_fields()
+        .with_colors([color])
+        .with_radii([style::start_radius()])
+        .with_labels([planner]);
+    rec.log_static(entity.clone(), &tag)?;
+    let fraction = crate::labels::fraction(rec, planner);
+    let times = || {
+        TimeColumn::new_sequence(
+            paths::TREE_ITERATION,
+            improvements.iter().map(|(i, _)| saturating_i64(*i)),
+        )
+    };
+    let anchors = improvements
+        .iter()
+        .map(|(_, p)| crate::labels::anchor(p, fraction).unwrap_or_default());
+    let points = Points2D::new(anchors).columns_of_unit_batches()?;
+    rec.send_columns(entity.clone(), [times()], points)?;
     let strips = LineStrips2D::new(improvements.iter().map(|(_, p)| (*p).clone()))
         .columns_of_unit_batches()?;
-    Ok(rec.send_columns(entity, [times], strips)?)
-}
-
-/// The best path of `planner` as it is drawn: its colour, a wide line, its label, on top.
-fn best_path_lines(planner: &str, strip: Strip) -> LineStrips2D {
-    LineStrips2D::new([strip])
-        .with_colors([style::color_for(planner)])
-        .with_radii([style::path_radius()])
-        .with_labels([planner])
-        .with_draw_order(style::BEST_PATH_DRAW_ORDER)
+    Ok(rec.send_columns(entity, [times()], strips)?)
 }
 
 /// Sentinel of [`BranchStrips`]: no edge.

@@ -34,7 +34,28 @@ fn qp_and_pontryagin_solutions_become_trajectories_and_controls() {
     rec.finish().expect("finish");
     let rrd = read(&target);
 
-    let strip = |e: &str| rrd.rows_of(e).next().expect(e).strips[0].clone();
+    let strip = |e: &str| {
+        rrd.rows_of(e)
+            .find(|r| !r.strips.is_empty())
+            .expect(e)
+            .strips[0]
+            .clone()
+    };
+    // Each carries its label on a point of its own, a vertex of the path, at its own
+    // fraction of the way along (1/6 for the first labelled, 2/6 for the second).
+    for (k, (e, solver)) in [
+        ("/phase/reference/qp", "qp"),
+        ("/phase/reference/pontryagin", "pontryagin"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let tag = rrd.rows_of(e).find(|r| !r.points.is_empty()).expect(e);
+        assert_eq!(tag.point_labels, [solver]);
+        let path = strip(e);
+        let at = viz::labels::anchor(&path, viz::labels::fraction_of(k)).expect("a vertex");
+        assert_eq!(tag.points, [at], "{e}");
+    }
     let qp_strip = strip("/phase/reference/qp");
     assert_eq!(qp_strip.len(), n + 1, "x_0 .. x_N");
     let last = qp.states[n];
