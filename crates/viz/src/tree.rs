@@ -49,17 +49,21 @@ pub fn log_tree_strips(
     iteration: u64,
     strips: &[Strip],
 ) -> Result<(), VizError> {
-    let color = style::with_alpha(style::color_for(planner), style::TREE_ALPHA);
-    let lines = LineStrips2D::new(strips.iter().cloned())
-        .with_colors([color])
-        .with_radii([style::tree_radius()])
-        .with_draw_order(style::TREE_DRAW_ORDER);
     send_at(
         rec,
         paths::tree_batch(planner, batch),
         at_tree_iteration(iteration),
-        &lines,
+        &tree_lines(planner, strips),
     )
+}
+
+/// `strips` of `planner`'s tree as they are drawn: its colour faded, thin, behind the rest.
+fn tree_lines(planner: &str, strips: &[Strip]) -> LineStrips2D {
+    let color = style::with_alpha(style::color_for(planner), style::TREE_ALPHA);
+    LineStrips2D::new(strips.iter().cloned())
+        .with_colors([color])
+        .with_radii([style::tree_radius()])
+        .with_draw_order(style::TREE_DRAW_ORDER)
 }
 
 /// At `iteration`: a recursive `Clear` of `phase/tree/<planner>` (every edge batch), then
@@ -78,16 +82,11 @@ pub fn log_final_tree(
         at_tree_iteration(iteration),
         &rerun::Clear::recursive(),
     )?;
-    let color = style::with_alpha(style::color_for(planner), style::TREE_ALPHA);
-    let lines = LineStrips2D::new(strips.iter().cloned())
-        .with_colors([color])
-        .with_radii([style::tree_radius()])
-        .with_draw_order(style::TREE_DRAW_ORDER);
     send_at(
         rec,
         paths::final_tree(planner),
         at_tree_iteration(iteration),
-        &lines,
+        &tree_lines(planner, strips),
     )
 }
 
