@@ -6,9 +6,10 @@
 //! One `compare` run (20 trials) is shared by the tests of this file; its files are read into
 //! memory and the temporary directory is deleted before the first test looks at them.
 
+mod common;
+
 use std::collections::BTreeSet;
 use std::path::Path;
-use std::process::Command;
 use std::sync::OnceLock;
 
 use ocp::AnyProblem;
@@ -27,19 +28,7 @@ fn compare() -> &'static Compare {
     static RUN: OnceLock<Compare> = OnceLock::new();
     RUN.get_or_init(|| {
         let dir = tempfile::tempdir().expect("temp dir");
-        let out = Command::new(env!("CARGO_BIN_EXE_rrt-control"))
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .args(["compare", "oscillator", "--quiet", "--trials", "20"])
-            .arg("--out")
-            .arg(dir.path())
-            .output()
-            .expect("rrt-control runs");
-        assert!(
-            out.status.success(),
-            "compare failed ({:?}):\n{}",
-            out.status,
-            String::from_utf8_lossy(&out.stderr)
-        );
+        common::compare("oscillator", dir.path(), &["--trials", "20"]);
         let rrd = viz::readback::read(&dir.path().join("oscillator.rrd"))
             .unwrap_or_else(|e| panic!("{e}"));
         let json = std::fs::read_to_string(dir.path().join("summary.json")).expect("summary.json");

@@ -5,7 +5,7 @@
 //! One trial per experiment keeps the run short; the showcase re-runs one trial of each
 //! planner with the recorder attached, as with the problem file's 10 trials.
 
-use std::process::Command;
+mod common;
 
 use serde_json::Value;
 use viz::paths::TREE_ITERATION;
@@ -16,19 +16,7 @@ const MAX_BYTES: u64 = 5_000_000;
 #[test]
 fn a_recording_of_1e5_iteration_trees_holds_every_edge_in_under_5_mb() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let out = Command::new(env!("CARGO_BIN_EXE_rrt-control"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["compare", "oscillator_u2", "--quiet", "--trials", "1"])
-        .arg("--out")
-        .arg(dir.path())
-        .output()
-        .expect("rrt-control runs");
-    assert!(
-        out.status.success(),
-        "compare failed ({:?}):\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::compare("oscillator_u2", dir.path(), &["--trials", "1"]);
     let file = dir.path().join("oscillator_u2.rrd");
     let bytes = std::fs::metadata(&file).expect("the .rrd").len();
     let rrd = viz::readback::read(&file).unwrap_or_else(|e| panic!("{e}"));

@@ -11,6 +11,8 @@ import dataclasses
 import uuid
 
 import rerun.experimental as rrx
+import rerun_bindings as bindings
+from rerun.recording_stream import RecordingStream
 
 # rerun.blueprint.components.ContainerKind, as stored.
 CONTAINER_KINDS = {1: "tabs", 2: "horizontal", 3: "vertical", 4: "grid"}
@@ -198,3 +200,18 @@ def view_timeline(view: View, timelines: dict[str, set[str]], default: str | Non
     if not counts or (default is not None and default in counts):
         return default
     return max(sorted(counts), key=lambda name: counts[name])
+
+
+def blueprint_stream(reader: rrx.RrdReader, store) -> RecordingStream:
+    """A new blueprint stream (of `store`'s application, not made default) holding every
+    chunk of the blueprint store `store` of `reader`, to add overrides to or send on."""
+    stream = RecordingStream._from_native(
+        bindings.new_blueprint(
+            application_id=store.application_id,
+            make_default=False,
+            make_thread_default=False,
+            default_enabled=True,
+        )
+    )
+    rrx.send_chunks(reader.stream(store=store), recording=stream)
+    return stream

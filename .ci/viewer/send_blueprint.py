@@ -12,7 +12,8 @@ import sys
 
 import rerun.experimental as rrx
 import rerun_bindings as bindings
-from rerun.recording_stream import RecordingStream
+
+import layout
 
 
 def send(url: str, rbl: str) -> None:
@@ -20,16 +21,7 @@ def send(url: str, rbl: str) -> None:
     blueprints = reader.blueprints()
     if not blueprints:
         raise ValueError("no blueprint store")
-    store = blueprints[0]
-    stream = RecordingStream._from_native(
-        bindings.new_blueprint(
-            application_id=store.application_id,
-            make_default=False,
-            make_thread_default=False,
-            default_enabled=True,
-        )
-    )
-    rrx.send_chunks(reader.stream(store=store), recording=stream)
+    stream = layout.blueprint_stream(reader, blueprints[0])
     # Sends what the stream holds, then its activation (make_active, not make_default).
     bindings.connect_grpc_blueprint(url, True, False, stream.to_native())
 

@@ -37,15 +37,7 @@ def slug(text: str) -> str:
 
 def write_variant(reader: rrx.RrdReader, store, path: Path, overrides) -> None:
     """The stored blueprint of `store`, then `overrides(stream)` at blueprint time 1."""
-    stream = RecordingStream._from_native(
-        bindings.new_blueprint(
-            application_id=store.application_id,
-            make_default=False,
-            make_thread_default=False,
-            default_enabled=True,
-        )
-    )
-    rrx.send_chunks(reader.stream(store=store), recording=stream)
+    stream = lay.blueprint_stream(reader, store)
     stream.set_time("blueprint", sequence=1)
     overrides(stream)
     bindings.save_blueprint(str(path), stream.to_native())

@@ -10,9 +10,14 @@
 //!
 //! `cargo bench -p planners` (add `-- --quick` for a shorter run).
 
+#[path = "support/cpu_time.rs"]
+mod cpu_time;
+
 use std::hint::black_box;
 use std::path::Path;
 use std::time::{Duration, Instant};
+
+use cpu_time::cpu_time;
 
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
@@ -105,19 +110,6 @@ fn growth_planner(
 /// Until the tree has [`NODES`] nodes (the iteration budget is never reached).
 fn growth() -> Termination {
     Termination::iterations(100 * NODES).with_max_nodes(NODES)
-}
-
-/// Time this thread has spent on a CPU, so figures taken on a busy machine are not inflated
-/// by waiting for a core (`CLOCK_THREAD_CPUTIME_ID`: exact to the
-/// nanosecond, unlike /proc/thread-self/schedstat, which lags by up to a scheduler tick).
-fn cpu_time() -> Option<Duration> {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec through a valid pointer.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    (rc == 0).then(|| Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32))
 }
 
 /// Best-of-`runs` wall and on-CPU time of `f`.

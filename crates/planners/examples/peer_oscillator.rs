@@ -11,9 +11,14 @@
 //! (`CLOCK_THREAD_CPUTIME_ID`) times over REPEATS runs (seeds 1..=REPEATS), and the nodes
 //! and best cost of the last run.
 
+#[path = "../benches/support/cpu_time.rs"]
+mod cpu_time;
+
 use std::hint::black_box;
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Instant;
+
+use cpu_time::cpu_time;
 
 use ocp::{IntegratorKind, Oscillator, Problem};
 use planners::{
@@ -21,18 +26,6 @@ use planners::{
 };
 
 const USAGE: &str = "usage: peer_oscillator rrt|sst exact|rk4 ITERATIONS REPEATS";
-
-/// Time this thread has spent on a CPU (`CLOCK_THREAD_CPUTIME_ID`: exact to the
-/// nanosecond, unlike /proc/thread-self/schedstat, which lags by up to a scheduler tick).
-fn cpu_time() -> Option<Duration> {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec through a valid pointer.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    (rc == 0).then(|| Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32))
-}
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

@@ -90,11 +90,6 @@ pub struct ComparisonLayout {
 }
 
 impl ComparisonLayout {
-    /// The layout without its view properties.
-    pub fn blueprint(&self) -> &Blueprint {
-        &self.blueprint
-    }
-
     /// Sends the layout to `stream`, made active and default, as one blueprint store: the
     /// SDK's messages with the view properties added before the activation command.
     pub fn send(&self, stream: &RecordingStream) -> Result<(), VizError> {
