@@ -16,11 +16,13 @@
 //! to an [`AnyProblem`]; [`with_problem!`] runs generic code on whichever system it holds.
 
 pub mod bounds;
+pub mod collision;
 pub mod cost;
 pub mod error;
 pub mod expression;
 pub mod integrator;
 pub mod limits;
+pub mod obstacles;
 pub mod problem;
 pub mod spec;
 pub mod system;
@@ -28,10 +30,12 @@ pub mod systems;
 mod validate;
 
 pub use bounds::BoxBounds;
+pub use collision::CollisionChecker;
 pub use cost::RunningCost;
 pub use error::{SpecError, SpecErrorKind};
 pub use expression::{ExpressionModel, ExpressionSystem};
 pub use integrator::{IntegrationFailure, IntegratorKind, Propagator};
+pub use obstacles::{Face, Obstacle, Obstacles, Shape};
 pub use problem::{
     AnyProblem, EXPRESSION_DIMS, ExpressionProblem, Problem, ProblemDefinition, load_problem,
     parse_problem, with_unit,

@@ -58,3 +58,13 @@ pub const MAX_LIST_ENTRIES: usize = 1000;
 
 /// Longest problem `name` (it names the report folder and the recording file).
 pub const MAX_NAME_LEN: usize = 64;
+
+/// Most `[[obstacles]]` of a file: every planner step checks each of them at every checked
+/// instant, and the global reference branches on each.
+pub const MAX_OBSTACLES: usize = 1000;
+
+/// Most vertices of one polygon obstacle.
+pub const MAX_POLYGON_VERTICES: usize = 1000;
+
+/// Largest `[collision] checks_per_step`.
+pub const MAX_CHECKS_PER_STEP: u32 = 64;

@@ -5,10 +5,12 @@ use std::path::{Path, PathBuf};
 use nalgebra::SVector;
 
 use crate::bounds::BoxBounds;
+use crate::collision::CollisionChecker;
 use crate::cost::RunningCost;
 use crate::error::{SpecError, SpecErrorKind};
 use crate::expression::ExpressionSystem;
 use crate::integrator::{IntegratorKind, NotLinear, Propagator};
+use crate::obstacles::Obstacles;
 use crate::spec::ProblemFile;
 use crate::system::System;
 
@@ -35,6 +37,8 @@ pub struct Problem<const NX: usize, const NU: usize, S: System<NX, NU>> {
     pub t_max: f64,
     /// One-step integrator.
     pub integrator: IntegratorKind,
+    /// The obstacles of the free space (empty: the state box alone).
+    pub obstacles: Obstacles,
 }
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> Problem<NX, NU, S> {
@@ -61,6 +65,28 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Problem<NX, NU, S> {
         kind: IntegratorKind,
     ) -> Result<Propagator<NX, NU, S>, NotLinear> {
         Propagator::new(self.system.clone(), self.cost, self.dt, kind)
+    }
+
+    /// Whether `x` is a valid state: inside the state box and outside every obstacle.
+    #[inline]
+    pub fn is_valid(&self, x: &SVector<f64, NX>) -> bool {
+        self.state_box.contains(x) && !self.obstacles.collides(x)
+    }
+
+    /// The collision checker of this problem for steps of `propagator`.
+    pub fn collision_checker(
+        &self,
+        propagator: &Propagator<NX, NU, S>,
+    ) -> CollisionChecker<NX, NU, S> {
+        CollisionChecker::new(self, propagator)
+    }
+
+    /// The same problem without its obstacles (the relaxation the plain references solve).
+    pub fn without_obstacles(&self) -> Self {
+        Self {
+            obstacles: Obstacles::default(),
+            ..self.clone()
+        }
     }
 
     /// The same problem from another start.

@@ -219,6 +219,7 @@ pub(crate) mod tests {
             dt: 0.1,
             t_max: 100.0,
             integrator: IntegratorKind::Exact,
+            obstacles: Default::default(),
         }
     }
 

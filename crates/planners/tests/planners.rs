@@ -558,6 +558,7 @@ fn goal_connection_needs_a_linear_system() {
         dt: lin.dt,
         t_max: lin.t_max,
         integrator: IntegratorKind::Rk4 { steps: 1 },
+        obstacles: Default::default(),
     };
     let config = sst(10).with(|s| s.goal_connection = Some(5));
     assert!(matches!(

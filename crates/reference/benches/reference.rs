@@ -159,6 +159,7 @@ fn pendulum() -> Problem<2, 1, BenchPendulum> {
         dt: 0.1,
         t_max: 10.0,
         integrator: IntegratorKind::Rk4 { steps: 2 },
+        obstacles: Default::default(),
     }
 }
 

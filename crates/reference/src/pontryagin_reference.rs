@@ -70,6 +70,7 @@ mod tests {
             dt: 0.1,
             t_max: 100.0,
             integrator: IntegratorKind::Exact,
+            obstacles: Default::default(),
         }
     }
 

@@ -370,6 +370,7 @@ fn generic_core_on_four_states_two_controls() {
         dt: 0.05,
         t_max: 10.0,
         integrator: IntegratorKind::Exact,
+        obstacles: Default::default(),
     };
     let n = 40; // T = 2
     let sol = solve_qp(&p, n, Terminal::Exact, QpOptions::default()).unwrap();

@@ -81,6 +81,7 @@ fn pendulum(u_max: f64, analytic: bool, integrator: IntegratorKind) -> Problem<2
         dt: 0.1,
         t_max: 10.0,
         integrator,
+        obstacles: Default::default(),
     }
 }
 

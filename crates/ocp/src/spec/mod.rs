@@ -49,6 +49,61 @@ pub struct ProblemFile {
     /// What the plots and the recording show.
     #[serde(default)]
     pub plot: Option<PlotSpec>,
+    /// The `[[obstacles]]`: open sets of the state space the paths must avoid. Left out of
+    /// the serialised file when empty, so reports of obstacle-free problems do not change.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// The `[collision]` table: how densely each step is checked against the obstacles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub collision: Option<CollisionSpec>,
+}
+
+/// One `[[obstacles]]` entry: exactly one shape (a box by `min`/`max`, a disc by
+/// `center`/`radius`, a convex polygon by `vertices`) in the plane of two states.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Label for reports and the viewer (default `obstacle<k>`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The two states (names or 0-based indices) it lives in (default the first two).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axes: Option<Vec<AxisRef>>,
+    /// A box's lower corner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<Vec<f64>>,
+    /// A box's upper corner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<Vec<f64>>,
+    /// A disc's centre.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<Vec<f64>>,
+    /// A disc's radius.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// A convex polygon's points (the obstacle is their hull).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vertices: Option<Vec<Vec<f64>>>,
+}
+
+/// A state named by its name or its 0-based index.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AxisRef {
+    /// A state name.
+    Name(String),
+    /// A 0-based state index.
+    Index(i64),
+}
+
+/// The `[collision]` table.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CollisionSpec {
+    /// Each step is checked at t_k + j dt / m, j = 1..m (default
+    /// [`crate::obstacles::DEFAULT_CHECKS_PER_STEP`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checks_per_step: Option<u32>,
 }
 
 /// The `[plot]` table.

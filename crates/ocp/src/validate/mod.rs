@@ -17,6 +17,7 @@ use crate::system::System;
 use crate::systems::{BuiltinSystem, ParameterCheck};
 
 mod experiments;
+mod obstacles;
 
 use experiments::{validate_checks, validate_experiments};
 
@@ -483,6 +484,8 @@ fn typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         }
     };
     validate_integrator(ctx, &spec.integrator, &system)?;
+    let obstacles =
+        obstacles::validate_obstacles(ctx, spec, &system.state_names(), &x0, &goal, goal_tol)?;
     Ok(Problem {
         system,
         cost,
@@ -494,6 +497,7 @@ fn typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
         dt,
         t_max,
         integrator: spec.integrator,
+        obstacles,
     })
 }
 

@@ -35,6 +35,7 @@ pub fn oscillator(
         dt,
         t_max: 100.0,
         integrator: IntegratorKind::Exact,
+        obstacles: Default::default(),
     }
 }
 
