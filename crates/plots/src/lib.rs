@@ -5,8 +5,8 @@
 //! caller decides where and how (atomically) to write it.
 //!
 //! Four figures:
-//! - [`phase_portrait`]: the paper's Fig. 2, the state box, goal ball, start, the tree's edges,
-//!   the best tree path and reference trajectories in a 2-D state projection;
+//! - [`phase_portrait`]: the paper's Fig. 2, the state box, obstacles, goal ball, start, the
+//!   tree's edges, the best tree path and reference trajectories in a 2-D state projection;
 //! - [`controls_plot`]: u(t) of several series, piecewise constant or smooth, with the bounds;
 //! - [`ratio_distribution`]: the distribution of gap ratios J_tree / J* per planner;
 //! - [`anytime_curves`]: best cost against iterations, a median line and a band per planner.
@@ -40,7 +40,7 @@ use plotters::drawing::DrawingAreaErrorKind;
 pub use anytime::{AnytimePlot, AnytimeSeries, PointSet, anytime_curves};
 pub use controls::{ControlSeries, ControlShape, ControlsPlot, controls_plot};
 pub use legend::MarkerShape;
-pub use phase::{Curve, Goal, PhasePlot, phase_portrait};
+pub use phase::{Curve, Goal, Obstacle, PhasePlot, phase_portrait};
 pub use ratio::{RatioGroup, RatioPlot, ratio_distribution};
 
 /// A colour as `[red, green, blue]`, each 0–255.

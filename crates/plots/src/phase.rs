@@ -1,5 +1,5 @@
-//! The phase portrait (the paper's Fig. 2): state box, goal ball, start, tree, best path and
-//! reference trajectories in a plane of two state coordinates.
+//! The phase portrait (the paper's Fig. 2): state box, obstacles, goal ball, start, tree, best
+//! path and reference trajectories in a plane of two state coordinates.
 
 use crate::axis::{Axis, pad_linear};
 use crate::frame::{
@@ -8,10 +8,11 @@ use crate::frame::{
 };
 use crate::geom::{Extent, finite};
 use crate::legend::{Entry, Swatch, rgb};
-use crate::lines::{Stroke, draw_line};
+use crate::lines::{Stroke, draw_line, escape_attr, hex};
 use crate::slots::{SegmentStyle, Slots, segments_svg};
 use crate::{Bounds, PlotError, Rendered, Rgb, check_size, pick_color};
 use plotters::prelude::*;
+use std::fmt::Write as _;
 
 /// Colour of the tree's edges (drawn thin and translucent).
 const EDGE_COLOR: Rgb = [110, 140, 180];
@@ -23,6 +24,14 @@ const GOAL_OUTLINE: Rgb = [170, 120, 0];
 const BOX_COLOR: Rgb = [90, 90, 90];
 /// Vertices of the polygon approximating the goal circle.
 const GOAL_VERTICES: usize = 96;
+/// Fill of an obstacle: a light grey, under the tree.
+const OBSTACLE_FILL: Rgb = [217, 217, 217];
+/// Outline of an obstacle.
+const OBSTACLE_OUTLINE: Rgb = [160, 160, 160];
+/// Colour of an obstacle's name.
+const OBSTACLE_TEXT: Rgb = [85, 85, 85];
+/// Font size of an obstacle's name.
+const OBSTACLE_FONT: u32 = 13;
 
 /// A named trajectory in the plane of the plot.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -51,6 +60,17 @@ pub struct Goal {
     pub radius: f64,
 }
 
+/// A region of the plane the paths must avoid (an obstacle in the plot's plane), drawn as a
+/// filled light-grey polygon under the tree, with its name at its centre.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Obstacle {
+    /// Its name, written on it.
+    pub name: String,
+    /// Its outline, a convex polygon (a closing point equal to the first is allowed);
+    /// non-finite vertices are left out.
+    pub outline: Vec<[f64; 2]>,
+}
+
 /// Everything [`phase_portrait`] draws.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhasePlot {
@@ -66,6 +86,9 @@ pub struct PhasePlot {
     pub goal: Option<Goal>,
     /// The start state, drawn as a black dot.
     pub start: Option<[f64; 2]>,
+    /// Obstacles in the plot's plane, drawn first (under the tree), their names above the
+    /// tree and under the paths; none adds nothing to the figure.
+    pub obstacles: Vec<Obstacle>,
     /// The tree's edges, each `[from, to]`; drawn thin and light, batched into a few
     /// `<path>` elements, segments that fall on the same pixels drawn once.
     pub edges: Vec<[[f64; 2]; 2]>,
@@ -93,6 +116,7 @@ impl Default for PhasePlot {
             state_box: None,
             goal: None,
             start: None,
+            obstacles: Vec::new(),
             edges: Vec::new(),
             best_path: None,
             paths: Vec::new(),
@@ -162,6 +186,9 @@ fn extent(plot: &PhasePlot) -> Extent {
     if let Some(s) = plot.start {
         e.add(s);
     }
+    for p in plot.obstacles.iter().flat_map(|o| &o.outline) {
+        e.add(*p);
+    }
     for [a, b] in &plot.edges {
         e.add(*a);
         e.add(*b);
@@ -194,6 +221,20 @@ fn legend_entries(plot: &PhasePlot, edges_drawn: bool) -> Vec<Entry> {
                 width: 1,
                 dashed: true,
                 marker: false,
+            },
+        ));
+    }
+    if !plot.obstacles.is_empty() {
+        entries.push(Entry::new(
+            if plot.obstacles.len() == 1 {
+                "obstacle"
+            } else {
+                "obstacles"
+            },
+            Swatch::Patch {
+                color: OBSTACLE_FILL,
+                alpha: 1.0,
+                outline: Some(OBSTACLE_OUTLINE),
             },
         ));
     }
@@ -268,6 +309,37 @@ fn legend_entries(plot: &PhasePlot, edges_drawn: bool) -> Vec<Entry> {
     entries
 }
 
+/// An obstacle's filled `<polygon>` (pixel points), `data-name` its name.
+fn obstacle_svg(points: &[(i32, i32)], name: &str) -> String {
+    let mut out = format!(
+        "<polygon class=\"obstacle\" data-name=\"{}\" fill=\"{}\" stroke=\"{}\" \
+         stroke-width=\"1\" points=\"",
+        escape_attr(name),
+        hex(OBSTACLE_FILL),
+        hex(OBSTACLE_OUTLINE)
+    );
+    for (x, y) in points {
+        let _ = write!(out, "{x},{y} ");
+    }
+    out.push_str("\"/>\n");
+    out
+}
+
+/// An obstacle's name as a `<text>` centred on the mean of its (clipped) pixel vertices,
+/// which lies inside a convex polygon.
+fn obstacle_name_svg(points: &[(i32, i32)], name: &str) -> String {
+    let n = points.len() as f64;
+    let cx = points.iter().map(|p| f64::from(p.0)).sum::<f64>() / n;
+    let cy = points.iter().map(|p| f64::from(p.1)).sum::<f64>() / n;
+    format!(
+        "<text class=\"obstacle-name\" data-name=\"{name}\" x=\"{cx:.1}\" y=\"{cy:.1}\" \
+         text-anchor=\"middle\" dominant-baseline=\"middle\" font-family=\"sans-serif\" \
+         font-size=\"{OBSTACLE_FONT}\" fill=\"{}\">{name}</text>\n",
+        hex(OBSTACLE_TEXT),
+        name = escape_attr(name),
+    )
+}
+
 pub(crate) fn render(plot: &PhasePlot) -> Result<Rendered, PlotError> {
     validate(plot)?;
     let ext = extent(plot);
@@ -314,6 +386,31 @@ pub(crate) fn render(plot: &PhasePlot) -> Result<Rendered, PlotError> {
         );
         let rect = view_rect(&chart);
 
+        // 0. The obstacles, under the tree; their names go above it (after step 1).
+        let mut obstacle_names = Vec::new();
+        for o in &plot.obstacles {
+            let mut outline = o.outline.clone();
+            if outline.len() > 1 && outline.first() == outline.last() {
+                outline.pop();
+            }
+            let clipped = rect.clip_polygon(&outline);
+            let mut px: Vec<(i32, i32)> = clipped
+                .iter()
+                .map(|q| chart.backend_coord(&(q[0], q[1])))
+                .collect();
+            px.dedup();
+            while px.len() > 1 && px.first() == px.last() {
+                px.pop();
+            }
+            if px.len() < 3 {
+                continue;
+            }
+            slots.place(&root, obstacle_svg(&px, &o.name))?;
+            if !o.name.is_empty() {
+                obstacle_names.push(obstacle_name_svg(&px, &o.name));
+            }
+        }
+
         // 1. The tree, lightest and lowest.
         let mut pixel_segments = Vec::with_capacity(plot.edges.len());
         for [a, b] in &plot.edges {
@@ -338,6 +435,9 @@ pub(crate) fn render(plot: &PhasePlot) -> Result<Rendered, PlotError> {
         );
         if !edges_svg.is_empty() {
             slots.place(&root, edges_svg)?;
+        }
+        if !obstacle_names.is_empty() {
+            slots.place(&root, obstacle_names.concat())?;
         }
 
         // 2. The state box, dashed so it is not taken for the frame.

@@ -293,6 +293,123 @@ fn titles_are_escaped() {
     assert!(has_text(&els, "J < 3 & \"best\""));
 }
 
+/// A phase plane of [0, 10]^2 whose best path runs corner to corner (so its pixels give the
+/// data-to-pixel mapping), a tree edge, and `obstacles`.
+fn obstacle_phase(obstacles: Vec<Obstacle>) -> PhasePlot {
+    let square = Bounds::new(0.0, 10.0, 0.0, 10.0);
+    PhasePlot {
+        state_box: Some(square),
+        view: Some(square),
+        edges: vec![[[1.0, 1.0], [4.0, 4.0]]],
+        best_path: Some(Curve {
+            name: "best".into(),
+            points: vec![[0.0, 0.0], [5.0, 7.0], [10.0, 10.0]],
+            ..Curve::default()
+        }),
+        obstacles,
+        ..PhasePlot::default()
+    }
+}
+
+#[test]
+fn obstacles_are_grey_polygons_under_the_tree_with_their_names() {
+    let wall = Obstacle {
+        name: "wall <1>".into(),
+        outline: vec![[2.0, 3.0], [6.0, 3.0], [6.0, 5.0], [2.0, 5.0], [2.0, 3.0]],
+    };
+    // Half outside the view on the right: clipped at x = 10.
+    let ledge = Obstacle {
+        name: "ledge".into(),
+        outline: vec![[8.0, 8.0], [12.0, 8.0], [12.0, 9.0], [8.0, 9.0]],
+    };
+    let svg = phase_portrait(&obstacle_phase(vec![wall, ledge])).expect("renders");
+    let els = check(&svg);
+    // The pixel mapping from the best path (stroke 4): (0, 0) and (10, 10) are its ends.
+    let best = data_polylines(&els, &["4"]);
+    assert_eq!(best.len(), 1);
+    let pts = best[0].points();
+    let ((x0, y0), (x1, y1)) = (pts[0], pts[2]);
+    let px = |p: [f64; 2]| (x0 + p[0] / 10.0 * (x1 - x0), y0 + p[1] / 10.0 * (y1 - y0));
+    let near = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() <= 1.0 && (a.1 - b.1).abs() <= 1.0;
+
+    let polygons: Vec<&Element> = by_tag(&els, "polygon")
+        .into_iter()
+        .filter(|e| e.attr("class") == Some("obstacle"))
+        .collect();
+    assert_eq!(polygons.len(), 2);
+    let wall_px = polygons[0].points();
+    let want = [[2.0, 3.0], [6.0, 3.0], [6.0, 5.0], [2.0, 5.0]];
+    assert_eq!(
+        wall_px.len(),
+        want.len(),
+        "closing point dropped: {wall_px:?}"
+    );
+    for (got, w) in wall_px.iter().zip(want) {
+        assert!(near(*got, px(w)), "{got:?} for {w:?} (at {:?})", px(w));
+    }
+    assert_eq!(polygons[0].attr("data-name"), Some("wall <1>"));
+    assert_eq!(polygons[0].attr("fill"), Some("#D9D9D9"));
+    let ledge_px = polygons[1].points();
+    assert_eq!(ledge_px.len(), 4, "{ledge_px:?}");
+    for w in [[8.0, 8.0], [10.0, 8.0], [10.0, 9.0], [8.0, 9.0]] {
+        assert!(
+            ledge_px.iter().any(|p| near(*p, px(w))),
+            "{w:?} missing from {ledge_px:?}"
+        );
+    }
+
+    // The names at the centres, escaped in the text.
+    assert!(svg.contains(">wall &lt;1&gt;</text>"));
+    let names: Vec<&Element> = by_tag(&els, "text")
+        .into_iter()
+        .filter(|e| e.attr("class") == Some("obstacle-name"))
+        .collect();
+    assert_eq!(names.len(), 2);
+    assert_eq!(names[0].text, "wall <1>");
+    let at = (names[0].num("x").expect("x"), names[0].num("y").expect("y"));
+    assert!(near(at, px([4.0, 4.0])), "{at:?}");
+    assert_eq!(names[1].text, "ledge");
+    assert_texts(&els, &["obstacles"]);
+
+    // Drawing order: obstacles, tree, names, best path.
+    let index = |f: &dyn Fn(&Element) -> bool| els.iter().position(f).expect("element present");
+    let polygon = index(&|e| e.attr("class") == Some("obstacle"));
+    let tree = index(&|e| e.attr("class") == Some("tree-edges"));
+    let name = index(&|e| e.attr("class") == Some("obstacle-name"));
+    let path = index(&|e| e.tag == "polyline" && e.attr("stroke-width") == Some("4"));
+    assert!(
+        polygon < tree && tree < name && name < path,
+        "{polygon} {tree} {name} {path}"
+    );
+}
+
+#[test]
+fn obstacles_outside_the_view_or_degenerate_draw_nothing_and_none_add_nothing() {
+    let plain = phase_portrait(&obstacle_phase(Vec::new())).expect("renders");
+    assert!(
+        !plain.contains("obstacle"),
+        "an obstacle-free figure mentions obstacles"
+    );
+    let away = phase_portrait(&obstacle_phase(vec![
+        Obstacle {
+            name: "away".into(),
+            outline: vec![[20.0, 20.0], [21.0, 20.0], [21.0, 21.0]],
+        },
+        Obstacle {
+            name: "flat".into(),
+            outline: vec![[1.0, 1.0], [2.0, 1.0], [f64::NAN, 3.0]],
+        },
+    ]))
+    .expect("renders");
+    let els = check(&away);
+    assert!(
+        !by_tag(&els, "polygon")
+            .iter()
+            .any(|e| e.attr("class") == Some("obstacle"))
+    );
+    assert!(!away.contains("obstacle-name"));
+}
+
 fn steps(name: &str, n: usize) -> ControlSeries {
     ControlSeries {
         name: name.into(),
