@@ -68,6 +68,48 @@ pub struct TrialRecord {
     /// For a nonlinear system: SCP at the best path's N warm-started from that path (a local
     /// optimum near it; one half of the own-horizon reference, see `compare::local_ref`).
     pub scp_from_path: Option<f64>,
+    /// Among obstacles, what the comparison needs of the best path (see [`ObstaclePath`]);
+    /// `None` without obstacles or without a path. Not a column of trials.csv.
+    #[serde(skip)]
+    pub obstacle_path: Option<ObstaclePath>,
+}
+
+/// The best path of a trial among obstacles: its controls (the global reference's first
+/// incumbent), its winding angles about each obstacle (its homotopy class, see
+/// `compare::homotopy`) and its deepest penetration at
+/// [`ocp::obstacles::DENSE_RECHECK_FACTOR`] times the checked instants.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObstaclePath {
+    /// u_0..u_{N-1}, each NU entries.
+    pub controls: Vec<Vec<f64>>,
+    /// Winding angle (radians) about each obstacle, in file order.
+    pub winding: Vec<f64>,
+    /// Deepest penetration into an obstacle found by the dense re-check (0: none).
+    pub penetration: f64,
+}
+
+impl ObstaclePath {
+    /// The figures of `path` (found from `problem.x0`).
+    pub fn of<const NX: usize, const NU: usize, S: System<NX, NU>>(
+        problem: &Problem<NX, NU, S>,
+        path: &planners::Solution<NX, NU>,
+    ) -> Option<Self> {
+        let propagator = problem.propagator().ok()?;
+        let dense = ocp::CollisionChecker::with_checks(
+            problem,
+            &propagator,
+            problem.obstacles.checks_per_step() * ocp::obstacles::DENSE_RECHECK_FACTOR,
+        );
+        Some(Self {
+            controls: path
+                .controls
+                .iter()
+                .map(|u| u.iter().copied().collect())
+                .collect(),
+            winding: crate::compare::homotopy::winding_angles(&problem.obstacles, &path.states),
+            penetration: dense.path_penetration(&path.states, &path.controls),
+        })
+    }
 }
 
 /// One trial's start and seeds.
@@ -183,6 +225,7 @@ pub fn record<const NX: usize, const NU: usize>(
         history: result.history.clone(),
         polished: None,
         scp_from_path: None,
+        obstacle_path: None,
     }
 }
 
@@ -201,6 +244,9 @@ pub fn record_polished<const NX: usize, const NU: usize, S: System<NX, NU>>(
     let mut r = record(experiment, planner, setup, result, seconds);
     let Some(best) = &result.best else { return r };
     let p = problem.with_start(setup.start);
+    if !p.obstacles.is_empty() {
+        r.obstacle_path = ObstaclePath::of(&p, best);
+    }
     if polish {
         r.polished = Some(crate::polish::polish(&p, best));
     }

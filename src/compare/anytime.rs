@@ -314,6 +314,7 @@ mod tests {
                 history: Vec::new(),
                 polished: None,
                 scp_from_path: None,
+                obstacle_path: None,
             },
             qp_own: None,
             qp_own_status: None,

@@ -44,7 +44,11 @@ fn start_key(start: &[f64]) -> Vec<u64> {
 pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     records: Vec<TrialRecord>,
+    best_horizon_max_steps: Option<usize>,
 ) -> anyhow::Result<Vec<TrialRow>> {
+    if !problem.obstacles.is_empty() {
+        return among_obstacles(problem, records, best_horizon_max_steps);
+    }
     let terminal = Terminal::goal_ball(problem.goal_tol);
     let options = QpOptions { state_box: true };
     let n_max = problem.max_iter();
@@ -146,6 +150,7 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 ref_naive: own_qp.and_then(|q| q.cost),
                 anytime,
                 polish_gap,
+                obstacles: None,
                 qp_own,
                 qp_own_status: own_qp.map(|q| q.status.clone()),
                 ratio_own: ratio(qp_own),
@@ -155,6 +160,31 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 ratio_best: ratio(qp_best),
                 record,
             }
+        })
+        .collect())
+}
+
+/// Among obstacles: the certified global reference for a linear system; for a nonlinear one
+/// no reference (SCP does not impose the obstacles, so its optimum would be neither a bound
+/// nor a feasible path), only the dense re-check of each path.
+fn among_obstacles<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    records: Vec<TrialRecord>,
+    best_horizon_max_steps: Option<usize>,
+) -> anyhow::Result<Vec<TrialRow>> {
+    if problem.system.linear_form().is_some() {
+        return super::obstacle_gaps::with_gaps(problem, records, best_horizon_max_steps);
+    }
+    Ok(records
+        .into_iter()
+        .map(|record| {
+            let penetration = record.obstacle_path.as_ref().map(|p| p.penetration);
+            let mut row = TrialRow::without_references(record);
+            row.obstacles = Some(super::obstacle_gaps::ObstacleColumns {
+                penetration,
+                ..Default::default()
+            });
+            row
         })
         .collect())
 }

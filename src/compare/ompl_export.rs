@@ -512,6 +512,7 @@ mod tests {
                 .collect(),
             polished: None,
             scp_from_path: None,
+            obstacle_path: None,
         };
         TrialRow::without_references(record)
     }

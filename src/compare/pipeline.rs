@@ -237,7 +237,13 @@ fn evaluate<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     let mut experiments = Vec::new();
     for run in runs {
         let exp = run.spec;
-        let exp_rows = gaps::with_gaps(problem, run.records.clone())
+        let bound = def
+            .spec
+            .collision
+            .as_ref()
+            .and_then(|c| c.best_horizon_max_steps)
+            .map(|n| n as usize);
+        let exp_rows = gaps::with_gaps(problem, run.records.clone(), bound)
             .with_context(|| format!("references for experiment `{}`", run.name))?;
         let mut iterations: Vec<u64> = exp.checkpoints.clone();
         iterations.extend(

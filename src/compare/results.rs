@@ -30,6 +30,9 @@ pub struct TrialRow {
     pub anytime: Vec<AnytimePoint>,
     /// |J_polished - J*_QP(N)| / J*_QP(N), for polished planners.
     pub polish_gap: Option<f64>,
+    /// Among obstacles: the bracket, relaxation, class and re-check of the trial.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub obstacles: Option<super::obstacle_gaps::ObstacleColumns>,
 }
 
 impl TrialRow {
@@ -47,6 +50,7 @@ impl TrialRow {
             ref_naive: None,
             anytime: Vec::new(),
             polish_gap: None,
+            obstacles: None,
         }
     }
 }

@@ -240,6 +240,9 @@ impl ShardTrial {
                 controls: Vec::new(),
             }),
             scp_from_path: real(self.scp_from_path),
+            // A shard keeps no path: a merged sweep among obstacles has no planner incumbent
+            // for the global reference and no homotopy class.
+            obstacle_path: None,
         }
     }
 }

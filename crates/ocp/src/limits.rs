@@ -68,3 +68,6 @@ pub const MAX_POLYGON_VERTICES: usize = 1000;
 
 /// Largest `[collision] checks_per_step`.
 pub const MAX_CHECKS_PER_STEP: u32 = 64;
+
+/// Largest `[collision] best_horizon_max_steps`: one branch and bound per N.
+pub const MAX_GLOBAL_BEST_HORIZON_STEPS: u32 = 1000;

@@ -104,6 +104,11 @@ pub struct CollisionSpec {
     /// [`crate::obstacles::DEFAULT_CHECKS_PER_STEP`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub checks_per_step: Option<u32>,
+    /// Among obstacles, the best horizon is searched over N <= this many steps (a branch and
+    /// bound per N; with the energy cost alone the best horizon is the longest, where none
+    /// closes). Absent: no best-horizon reference among obstacles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub best_horizon_max_steps: Option<u32>,
 }
 
 /// The `[plot]` table.

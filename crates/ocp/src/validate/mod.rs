@@ -156,6 +156,7 @@ pub(crate) fn validate(
     validate_units(&ctx, spec, &problem.state_names(), problem.control_dim())?;
     validate_experiments(&ctx, spec)?;
     validate_checks(&ctx, spec)?;
+    validate_best_horizon_bound(&ctx, spec)?;
     Ok((problem, plane))
 }
 
@@ -554,6 +555,40 @@ fn validate_integrator<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 ));
             }
         }
+    }
+    Ok(())
+}
+
+/// `[collision] best_horizon_max_steps`: 1 ..= MAX_GLOBAL_BEST_HORIZON_STEPS, and only with
+/// obstacles.
+fn validate_best_horizon_bound(ctx: &Ctx, spec: &ProblemFile) -> Result<(), SpecError> {
+    let Some(n) = spec
+        .collision
+        .as_ref()
+        .and_then(|c| c.best_horizon_max_steps)
+    else {
+        return Ok(());
+    };
+    let key = "collision.best_horizon_max_steps";
+    if n == 0 {
+        return Err(ctx.err(key, "must be at least 1"));
+    }
+    if n > limits::MAX_GLOBAL_BEST_HORIZON_STEPS {
+        return Err(ctx.err(
+            key,
+            format!(
+                "{n} steps is beyond the limit of {} (MAX_GLOBAL_BEST_HORIZON_STEPS, see \
+                 ocp::limits: one branch and bound per N)",
+                limits::MAX_GLOBAL_BEST_HORIZON_STEPS
+            ),
+        ));
+    }
+    if spec.obstacles.is_empty() {
+        return Err(ctx.err(
+            key,
+            "applies among obstacles only (the file has no [[obstacles]]; without them the \
+             best horizon is searched over N <= t_max / dt)",
+        ));
     }
     Ok(())
 }

@@ -1,0 +1,279 @@
+//! Gaps among obstacles, for a linear system: each trial's cost against the certified
+//! global optimum of the discretised problem at its own horizon (branch and bound over the
+//! faces, `reference::global_optimum`), with the bracket [lower bound, best known cost], the
+//! relaxation that ignores the obstacles (the plain QP: a lower bound, never "the optimum"),
+//! the trial's homotopy class against the optimum's, and the best horizon over N up to the
+//! file's `[collision] best_horizon_max_steps`.
+//!
+//! Each distinct (start, N) is solved once, with the cheapest planner path of that N as the
+//! first incumbent; the solves run in parallel.
+
+use std::collections::HashMap;
+
+use nalgebra::SVector;
+use ocp::{Problem, System};
+use rayon::prelude::*;
+use reference::{GlobalSettings, GlobalStatus, QpOptions, Terminal};
+use serde::Serialize;
+
+use super::gaps::ZERO_OPTIMUM;
+use super::homotopy;
+use super::results::{AnytimePoint, TrialRow};
+use crate::experiment::TrialRecord;
+
+/// The global reference of one (start, N).
+#[derive(Debug, Clone)]
+pub struct GlobalRef {
+    /// `optimal`, `gap_open` or `infeasible`.
+    pub status: GlobalStatus,
+    /// Certified lower bound on every path of N steps among the obstacles.
+    pub lower_bound: f64,
+    /// Cost of the best path found (the optimum when `status` is `optimal`).
+    pub cost: Option<f64>,
+    /// Winding angles of that path about each obstacle.
+    pub winding: Vec<f64>,
+    /// The plain QP that ignores the obstacles (a relaxation: a lower bound).
+    pub relaxation: Option<f64>,
+    /// The convex restriction in the class of the relaxation's own path: what a local
+    /// method started from the obstacle-free optimum reaches (the "local trap").
+    pub local_from_relaxation: Option<f64>,
+    /// Branch-and-bound nodes solved.
+    pub nodes: usize,
+}
+
+/// A trial's figures among obstacles (columns of trials.csv when the file has obstacles).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct ObstacleColumns {
+    /// Status of the global reference at the path's N.
+    pub global_status: Option<String>,
+    /// Its certified lower bound.
+    pub lower_bound: Option<f64>,
+    /// J_tree / lower bound (>= J_tree / J*).
+    pub ratio_lower: Option<f64>,
+    /// (cost - lower bound) / cost of the global reference.
+    pub bracket: Option<f64>,
+    /// The relaxation (plain QP ignoring the obstacles) at the path's N.
+    pub relaxation: Option<f64>,
+    /// The local optimum from the relaxation's class at the path's N.
+    pub local_trap: Option<f64>,
+    /// The path's class against the optimum's (`same`, or the obstacles it differs at).
+    pub class: Option<String>,
+    /// Whether it is the optimum's class.
+    pub optimal_class: Option<bool>,
+    /// Deepest penetration of the path at 16 times the checked instants.
+    pub penetration: Option<f64>,
+    /// Lower bound of the best-horizon bracket (min over N of the lower bounds).
+    pub best_lower_bound: Option<f64>,
+}
+
+/// Settings of every global solve of a comparison.
+pub fn settings() -> GlobalSettings {
+    GlobalSettings::default()
+}
+
+fn key(start: &[f64]) -> Vec<u64> {
+    start.iter().map(|v| v.to_bits()).collect()
+}
+
+fn controls_of<const NU: usize>(rows: &[Vec<f64>]) -> Vec<SVector<f64, NU>> {
+    rows.iter()
+        .map(|u| SVector::<f64, NU>::from_column_slice(u))
+        .collect()
+}
+
+/// The global reference of `problem` (its start) at `n` steps, with `incumbent` as the first
+/// incumbent.
+pub fn global_ref<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n: usize,
+    incumbent: Option<&[SVector<f64, NU>]>,
+) -> anyhow::Result<GlobalRef> {
+    let terminal = Terminal::goal_ball(problem.goal_tol);
+    let g = reference::global_optimum(problem, n, terminal, incumbent, &settings())?;
+    let relaxed = reference::solve_qp(
+        &problem.without_obstacles(),
+        n,
+        terminal,
+        QpOptions { state_box: true },
+    )?;
+    let relaxation = relaxed.cost.filter(|_| relaxed.status.is_solved());
+    let local_from_relaxation = if relaxed.status.is_solved() {
+        reference::face_assignment(problem, &relaxed.states, &relaxed.controls)
+            .and_then(|faces| reference::restricted_optimum(problem, n, terminal, &faces))
+            .ok()
+            .and_then(|r| r.cost.filter(|_| r.status.is_solved()))
+    } else {
+        None
+    };
+    let winding = if g.states.is_empty() {
+        Vec::new()
+    } else {
+        homotopy::winding_angles(&problem.obstacles, &g.states)
+    };
+    Ok(GlobalRef {
+        status: g.status,
+        lower_bound: g.lower_bound,
+        cost: g.cost,
+        winding,
+        relaxation,
+        local_from_relaxation,
+        nodes: g.nodes,
+    })
+}
+
+/// The gaps of every record among obstacles (see the module docs).
+pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    records: Vec<TrialRecord>,
+    best_horizon_max_steps: Option<usize>,
+) -> anyhow::Result<Vec<TrialRow>> {
+    // (start, N) -> the record whose path is the first incumbent: the cheapest path of that
+    // N, else any record from that start (an N met only on an anytime curve).
+    let mut cheapest: HashMap<(Vec<u64>, usize), usize> = HashMap::new();
+    let mut order: Vec<(Vec<u64>, usize)> = Vec::new();
+    let mut starts: Vec<(Vec<u64>, usize)> = Vec::new();
+    for (i, r) in records.iter().enumerate() {
+        let Some(n) = r.best_steps else { continue };
+        let k = key(&r.start);
+        if !starts.iter().any(|(s, _)| *s == k) {
+            starts.push((k.clone(), i));
+        }
+        for h in r.history.iter().map(|h| h.steps).chain([n]) {
+            let entry = (k.clone(), h);
+            let has_path = |t: usize| records[t].best_steps == Some(h);
+            match cheapest.get(&entry) {
+                None => {
+                    order.push(entry.clone());
+                    cheapest.insert(entry, i);
+                }
+                Some(&j) => {
+                    if has_path(i) && (!has_path(j) || r.best_cost < records[j].best_cost) {
+                        cheapest.insert(entry, i);
+                    }
+                }
+            }
+        }
+    }
+    // The best horizon: every N up to the stated bound from each start.
+    if let Some(n_max) = best_horizon_max_steps {
+        for (k, i) in &starts {
+            for n in 1..=n_max {
+                let entry = (k.clone(), n);
+                if !cheapest.contains_key(&entry) {
+                    cheapest.insert(entry.clone(), *i);
+                    order.push(entry);
+                }
+            }
+        }
+    }
+    let solved: HashMap<(Vec<u64>, usize), GlobalRef> = order
+        .par_iter()
+        .map(|(k, n)| {
+            let r = &records[cheapest[&(k.clone(), *n)]];
+            let p = problem.with_start(SVector::<f64, NX>::from_column_slice(&r.start));
+            let incumbent = r
+                .obstacle_path
+                .as_ref()
+                .filter(|_| r.best_steps == Some(*n))
+                .map(|o| controls_of::<NU>(&o.controls));
+            let g = global_ref(&p, *n, incumbent.as_deref())?;
+            Ok(((k.clone(), *n), g))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    // Best horizon per start: [min over N of lower bounds, min over N of costs].
+    let best: HashMap<Vec<u64>, (Option<(usize, f64)>, f64, bool)> = match best_horizon_max_steps
+    {
+        None => HashMap::new(),
+        Some(n_max) => starts
+            .iter()
+            .map(|(k, _)| {
+                let refs: Vec<(usize, &GlobalRef)> =
+                    (1..=n_max).map(|n| (n, &solved[&(k.clone(), n)])).collect();
+                let upper = refs
+                    .iter()
+                    .filter_map(|(n, g)| g.cost.map(|c| (*n, c)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                let lower = refs
+                    .iter()
+                    .filter(|(_, g)| g.status != GlobalStatus::Infeasible)
+                    .map(|(_, g)| g.lower_bound)
+                    .fold(f64::INFINITY, f64::min);
+                let closed = upper.is_some_and(|(_, c)| (c - lower) <= 1e-6 * c.abs());
+                (k.clone(), (upper, lower, closed))
+            })
+            .collect(),
+    };
+    let ratio = |c: Option<f64>, j: Option<f64>| match (c, j) {
+        (Some(c), Some(j)) if j > ZERO_OPTIMUM => Some(c / j),
+        _ => None,
+    };
+    Ok(records
+        .into_iter()
+        .map(|record| {
+            let k = key(&record.start);
+            let own = record.best_steps.and_then(|n| solved.get(&(k.clone(), n)));
+            let anytime = record
+                .history
+                .iter()
+                .map(|h| {
+                    let qp = solved.get(&(k.clone(), h.steps)).and_then(|g| g.cost);
+                    AnytimePoint {
+                        iteration: h.iteration,
+                        seconds: h.seconds,
+                        cost: h.cost,
+                        steps: h.steps,
+                        connected_steps: h.connected_steps,
+                        qp_own: qp,
+                        ratio_own: ratio(Some(h.cost), qp),
+                    }
+                })
+                .collect();
+            let qp_own = own.and_then(|g| g.cost);
+            let polish_gap = match (&record.polished, qp_own) {
+                (Some(p), Some(j)) if j > ZERO_OPTIMUM => Some((p.cost - j).abs() / j),
+                _ => None,
+            };
+            let bh = record.best_steps.and(best.get(&k));
+            let signature = match (own, &record.obstacle_path) {
+                (Some(g), Some(path)) if !g.winding.is_empty() => {
+                    Some(homotopy::signature(&path.winding, &g.winding))
+                }
+                _ => None,
+            };
+            let columns = ObstacleColumns {
+                global_status: own.map(|g| g.status.name().to_string()),
+                lower_bound: own.map(|g| g.lower_bound),
+                ratio_lower: ratio(record.best_cost, own.map(|g| g.lower_bound)),
+                bracket: own.and_then(|g| {
+                    g.cost
+                        .filter(|c| c.abs() > ZERO_OPTIMUM)
+                        .map(|c| (c - g.lower_bound) / c)
+                }),
+                relaxation: own.and_then(|g| g.relaxation),
+                local_trap: own.and_then(|g| g.local_from_relaxation),
+                class: signature
+                    .as_ref()
+                    .map(|s| homotopy::label(&problem.obstacles, s)),
+                optimal_class: signature.as_ref().map(|s| s.iter().all(|k| *k == 0)),
+                penetration: record.obstacle_path.as_ref().map(|p| p.penetration),
+                best_lower_bound: bh.map(|b| b.1),
+            };
+            TrialRow {
+                ref_naive: own.and_then(|g| g.relaxation),
+                anytime,
+                polish_gap,
+                qp_own,
+                qp_own_status: own.map(|g| g.status.name().to_string()),
+                ratio_own: ratio(record.best_cost, qp_own),
+                best_horizon_status: bh.map(|b| {
+                    if b.2 { "optimal" } else { "gap_open" }.to_string()
+                }),
+                best_horizon_steps: bh.and_then(|b| b.0.map(|(n, _)| n)),
+                qp_best: bh.and_then(|b| b.0.map(|(_, c)| c)),
+                ratio_best: ratio(record.best_cost, bh.and_then(|b| b.0.map(|(_, c)| c))),
+                obstacles: Some(columns),
+                record,
+            }
+        })
+        .collect())
+}
