@@ -349,7 +349,7 @@ fn parse_spec(path: &Path, text: &str) -> Result<ProblemFile, SpecError> {
             .map_or_else(String::new, |span| key_at(text, span.start));
         parse_err(key, locate(text, &e))
     })?;
-    serde_path_to_error::deserialize(de).map_err(|e| {
+    serde_path_to_error::deserialize(tables_only::TablesOnly(de)).map_err(|e| {
         let path = e.path().to_string();
         let path = if path == "." { String::new() } else { path };
         // "missing field `dt`" and "unknown field `dtt`" at `problem` name `problem.dt`.
@@ -370,6 +370,299 @@ fn parse_spec(path: &Path, text: &str) -> Result<ProblemFile, SpecError> {
         };
         parse_err(key, locate(text, e.inner()))
     })
+}
+
+/// A serde deserializer that refuses an array where a table is expected.
+///
+/// serde lets a struct (and the struct variant of an enum, and an internally or adjacently
+/// tagged enum) deserialize from a sequence, its fields read by position: without this
+/// wrapper `problem = [[0.0, 0.0], [1.0, 1.0], 0.1, ...]` or `sst = [1.0, 0.1]` would be
+/// read as the table whose keys come in that order. [`TablesOnly`] wraps any deserializer
+/// and every deserializer, map, sequence and enum access it hands out, so that wherever the
+/// type asks for a struct or a map, an array is refused with [`NOT_AN_ARRAY`] (wrap it in
+/// `serde_path_to_error` to name the key). Arrays of tables (`[[obstacles]]`) are arrays
+/// of tables, and still read.
+pub mod tables_only {
+    use std::fmt;
+
+    use serde::de::{
+        self, DeserializeSeed, Deserializer, EnumAccess, Expected, MapAccess, SeqAccess,
+        VariantAccess, Visitor,
+    };
+
+    /// The reason an array is refused where a table is expected.
+    pub const NOT_AN_ARRAY: &str = "must be a table, not an array (the entries of an array \
+        would be read by position as the table's keys; write `[table]` or `key = { ... }`)";
+
+    /// Wraps a deserializer so that no struct, map or tagged enum is read from an array.
+    pub struct TablesOnly<D>(pub D);
+
+    /// Whether a `deserialize_any` visitor is serde's buffering visitor of an internally or
+    /// adjacently tagged enum (whose `visit_seq` reads the tag and the fields by position).
+    /// serde names no other way to tell; its derived visitors expect "internally tagged enum
+    /// NAME" and "adjacently tagged enum NAME" (unless the type sets `expecting`).
+    fn is_tagged_enum(expected: &dyn Expected) -> bool {
+        let text = expected.to_string();
+        text.starts_with("internally tagged enum ") || text.starts_with("adjacently tagged enum ")
+    }
+
+    /// A visitor that forwards to `inner`, wrapping what it is handed; with `table` set, a
+    /// sequence is refused.
+    struct Guard<V> {
+        inner: V,
+        table: bool,
+    }
+
+    impl<V> Guard<V> {
+        fn table(inner: V) -> Self {
+            Self { inner, table: true }
+        }
+        fn any(inner: V) -> Self {
+            Self {
+                inner,
+                table: false,
+            }
+        }
+    }
+
+    struct Seed<S>(S);
+    struct Map<A>(A);
+    struct Seq<A>(A);
+    struct Enum<A>(A);
+    struct Variant<A>(A);
+
+    macro_rules! forward_deserialize {
+        ($($method:ident)*) => {$(
+            fn $method<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, D::Error> {
+                self.0.$method(Guard::any(visitor))
+            }
+        )*};
+    }
+
+    impl<'de, D: Deserializer<'de>> Deserializer<'de> for TablesOnly<D> {
+        type Error = D::Error;
+
+        forward_deserialize! {
+            deserialize_bool deserialize_i8 deserialize_i16 deserialize_i32 deserialize_i64
+            deserialize_i128 deserialize_u8 deserialize_u16 deserialize_u32 deserialize_u64
+            deserialize_u128 deserialize_f32 deserialize_f64 deserialize_char deserialize_str
+            deserialize_string deserialize_bytes deserialize_byte_buf deserialize_option
+            deserialize_unit deserialize_seq deserialize_identifier deserialize_ignored_any
+        }
+
+        fn deserialize_any<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, D::Error> {
+            let table = is_tagged_enum(&visitor);
+            self.0.deserialize_any(Guard {
+                inner: visitor,
+                table,
+            })
+        }
+
+        fn deserialize_unit_struct<V: Visitor<'de>>(
+            self,
+            name: &'static str,
+            visitor: V,
+        ) -> Result<V::Value, D::Error> {
+            self.0.deserialize_unit_struct(name, Guard::any(visitor))
+        }
+
+        fn deserialize_newtype_struct<V: Visitor<'de>>(
+            self,
+            name: &'static str,
+            visitor: V,
+        ) -> Result<V::Value, D::Error> {
+            self.0.deserialize_newtype_struct(name, Guard::any(visitor))
+        }
+
+        fn deserialize_tuple<V: Visitor<'de>>(
+            self,
+            len: usize,
+            visitor: V,
+        ) -> Result<V::Value, D::Error> {
+            self.0.deserialize_tuple(len, Guard::any(visitor))
+        }
+
+        fn deserialize_tuple_struct<V: Visitor<'de>>(
+            self,
+            name: &'static str,
+            len: usize,
+            visitor: V,
+        ) -> Result<V::Value, D::Error> {
+            self.0
+                .deserialize_tuple_struct(name, len, Guard::any(visitor))
+        }
+
+        fn deserialize_map<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, D::Error> {
+            self.0.deserialize_map(Guard::table(visitor))
+        }
+
+        fn deserialize_struct<V: Visitor<'de>>(
+            self,
+            name: &'static str,
+            fields: &'static [&'static str],
+            visitor: V,
+        ) -> Result<V::Value, D::Error> {
+            self.0
+                .deserialize_struct(name, fields, Guard::table(visitor))
+        }
+
+        fn deserialize_enum<V: Visitor<'de>>(
+            self,
+            name: &'static str,
+            variants: &'static [&'static str],
+            visitor: V,
+        ) -> Result<V::Value, D::Error> {
+            self.0.deserialize_enum(name, variants, Guard::any(visitor))
+        }
+
+        fn is_human_readable(&self) -> bool {
+            self.0.is_human_readable()
+        }
+    }
+
+    macro_rules! forward_visit {
+        ($($method:ident $ty:ty)*) => {$(
+            fn $method<E: de::Error>(self, v: $ty) -> Result<Self::Value, E> {
+                self.inner.$method(v)
+            }
+        )*};
+    }
+
+    impl<'de, V: Visitor<'de>> Visitor<'de> for Guard<V> {
+        type Value = V::Value;
+
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            self.inner.expecting(f)
+        }
+
+        forward_visit! {
+            visit_bool bool visit_i8 i8 visit_i16 i16 visit_i32 i32 visit_i64 i64
+            visit_i128 i128 visit_u8 u8 visit_u16 u16 visit_u32 u32 visit_u64 u64
+            visit_u128 u128 visit_f32 f32 visit_f64 f64 visit_char char visit_str &str
+            visit_borrowed_str &'de str visit_string String visit_bytes &[u8]
+            visit_borrowed_bytes &'de [u8] visit_byte_buf Vec<u8>
+        }
+
+        fn visit_none<E: de::Error>(self) -> Result<Self::Value, E> {
+            self.inner.visit_none()
+        }
+
+        fn visit_unit<E: de::Error>(self) -> Result<Self::Value, E> {
+            self.inner.visit_unit()
+        }
+
+        fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+            self.inner.visit_some(TablesOnly(d))
+        }
+
+        fn visit_newtype_struct<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+            self.inner.visit_newtype_struct(TablesOnly(d))
+        }
+
+        fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
+            if self.table {
+                return Err(de::Error::custom(NOT_AN_ARRAY));
+            }
+            self.inner.visit_seq(Seq(seq))
+        }
+
+        fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+            self.inner.visit_map(Map(map))
+        }
+
+        fn visit_enum<A: EnumAccess<'de>>(self, data: A) -> Result<Self::Value, A::Error> {
+            self.inner.visit_enum(Enum(data))
+        }
+    }
+
+    impl<'de, S: DeserializeSeed<'de>> DeserializeSeed<'de> for Seed<S> {
+        type Value = S::Value;
+
+        fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<S::Value, D::Error> {
+            self.0.deserialize(TablesOnly(d))
+        }
+    }
+
+    impl<'de, A: MapAccess<'de>> MapAccess<'de> for Map<A> {
+        type Error = A::Error;
+
+        fn next_key_seed<K: DeserializeSeed<'de>>(
+            &mut self,
+            seed: K,
+        ) -> Result<Option<K::Value>, A::Error> {
+            self.0.next_key_seed(Seed(seed))
+        }
+
+        fn next_value_seed<T: DeserializeSeed<'de>>(
+            &mut self,
+            seed: T,
+        ) -> Result<T::Value, A::Error> {
+            self.0.next_value_seed(Seed(seed))
+        }
+
+        fn size_hint(&self) -> Option<usize> {
+            self.0.size_hint()
+        }
+    }
+
+    impl<'de, A: SeqAccess<'de>> SeqAccess<'de> for Seq<A> {
+        type Error = A::Error;
+
+        fn next_element_seed<T: DeserializeSeed<'de>>(
+            &mut self,
+            seed: T,
+        ) -> Result<Option<T::Value>, A::Error> {
+            self.0.next_element_seed(Seed(seed))
+        }
+
+        fn size_hint(&self) -> Option<usize> {
+            self.0.size_hint()
+        }
+    }
+
+    impl<'de, A: EnumAccess<'de>> EnumAccess<'de> for Enum<A> {
+        type Error = A::Error;
+        type Variant = Variant<A::Variant>;
+
+        fn variant_seed<T: DeserializeSeed<'de>>(
+            self,
+            seed: T,
+        ) -> Result<(T::Value, Self::Variant), A::Error> {
+            let (value, variant) = self.0.variant_seed(Seed(seed))?;
+            Ok((value, Variant(variant)))
+        }
+    }
+
+    impl<'de, A: VariantAccess<'de>> VariantAccess<'de> for Variant<A> {
+        type Error = A::Error;
+
+        fn unit_variant(self) -> Result<(), A::Error> {
+            self.0.unit_variant()
+        }
+
+        fn newtype_variant_seed<T: DeserializeSeed<'de>>(
+            self,
+            seed: T,
+        ) -> Result<T::Value, A::Error> {
+            self.0.newtype_variant_seed(Seed(seed))
+        }
+
+        fn tuple_variant<V: Visitor<'de>>(
+            self,
+            len: usize,
+            visitor: V,
+        ) -> Result<V::Value, A::Error> {
+            self.0.tuple_variant(len, Guard::any(visitor))
+        }
+
+        fn struct_variant<V: Visitor<'de>>(
+            self,
+            fields: &'static [&'static str],
+            visitor: V,
+        ) -> Result<V::Value, A::Error> {
+            self.0.struct_variant(fields, Guard::table(visitor))
+        }
+    }
 }
 
 /// The dotted key a byte offset of a TOML text falls in, read from the text itself (for

@@ -1,7 +1,8 @@
 //! Strict problem files: unknown keys in every table, non-finite values everywhere, absurd
 //! magnitudes and sizes beyond the stated limits (`ocp::limits`), duplicate planners, goal
-//! balls that cover the box, and names that are not plain file names are refused, each
-//! naming the file, the key and the reason.
+//! balls that cover the box, names that are not plain file names and tables written as
+//! arrays (which serde would read by position) are refused, each naming the file, the key
+//! and the reason.
 
 use std::path::{Path, PathBuf};
 
@@ -319,4 +320,171 @@ fn the_time_weight_is_checked() {
     }
     let text = edit(&o, "dt = 0.1", "dt = 0.1\ntime_weight = \"fast\"");
     assert_eq!(refused(&text).key, "problem.time_weight");
+}
+
+/// The file without the table `header` (from its header line to the next header).
+fn without_table(text: &str, header: &str) -> String {
+    let start = text.find(&format!("\n{header}\n")).expect("the table") + 1;
+    let end = text[start + header.len()..]
+        .find("\n[")
+        .map_or(text.len(), |i| start + header.len() + i + 1);
+    format!("{}{}", &text[..start], &text[end..])
+}
+
+/// `line` inserted at the top level (before the first table header).
+fn at_top(text: &str, line: &str) -> String {
+    let first = text.find("\n[").expect("a table") + 1;
+    format!("{}{line}\n{}", &text[..first], &text[first..])
+}
+
+const NOT_A_TABLE: &str = "must be a table, not an array";
+
+/// serde reads a struct from a sequence by position: each table written as an array is
+/// refused at its key, whatever its entries (even entries that would fill the table's
+/// fields in their order).
+#[test]
+fn a_table_given_as_an_array_is_refused() {
+    let o = oscillator();
+    // [problem] positionally: x0, goal, goal_tol, state_min, state_max, u_min, u_max, dt,
+    // t_max, exactly the table's fields in order.
+    let problem = at_top(
+        &without_table(&o, "[problem]"),
+        "problem = [[0.0, 0.0], [1.0, 1.0], 0.1, [-2.0, -2.0], [2.0, 2.0], [-3.0], [3.0], \
+         0.1, 100.0]",
+    );
+    refused_at(&problem, "problem", NOT_A_TABLE);
+    // An internally tagged table (kind first, then the fields).
+    let system = at_top(
+        &without_table(&o, "[system]"),
+        "system = [\"oscillator\", 1.0]",
+    );
+    refused_at(&system, "system", NOT_A_TABLE);
+    let integrator = at_top(
+        &without_table(&o, "[integrator]"),
+        "integrator = [\"exact\"]",
+    );
+    refused_at(&integrator, "integrator", NOT_A_TABLE);
+    let cases = [
+        ("plot = [[\"x\", \"v\"]]", "plot"),
+        ("collision = [4]", "collision"),
+        ("planners = [\"paper\"]", "planners"),
+        ("experiments = [[\"x0\", 3]]", "experiments"),
+        ("assumptions = [\"none\"]", "assumptions"),
+        (
+            "obstacles = [[\"wall\", [\"x\", \"v\"], [-0.1, 0.3], [0.4, 0.6]]]",
+            "obstacles[0]",
+        ),
+        (
+            "checks = [[\"single\", \"paper\", \"success_rate\", 0.5]]",
+            "checks[0]",
+        ),
+    ];
+    // The file up to its planners: no planners, experiments or checks.
+    let bare = o[..o.find("\n[planners.").unwrap() + 1].to_string();
+    let bare_no_notes = without_table(&bare, "[assumptions]");
+    for (line, key) in cases {
+        let base = if key == "assumptions" {
+            &bare_no_notes
+        } else {
+            &bare
+        };
+        refused_at(&at_top(base, line), key, NOT_A_TABLE);
+    }
+    // A planner table, an experiment and the tables nested in them.
+    let text = edit(
+        &o,
+        "[planners.paper]\nalgorithm = \"paper\"\nprob_contr = 0.5\nstop_at_first = true\n",
+        "[planners]\npaper = [\"paper\", 0.5, true]\n",
+    );
+    refused_at(&text, "planners.paper", NOT_A_TABLE);
+    let single = "[experiments.single]\n";
+    let start = o.find(single).unwrap();
+    let end = start + o[start..].find("\n\n").unwrap() + 1;
+    let text = format!(
+        "{}[experiments]\nsingle = [\"x\", \"x0\", 100]\n{}",
+        &o[..start],
+        &o[end..]
+    );
+    refused_at(&text, "experiments.single", NOT_A_TABLE);
+    let text = edit(
+        &o,
+        "paper = { trials = 1, iterations = 83, steps = 18, cost = 3.006 }",
+        "paper = [1, 0.8, 83.0, 18.0, 3.006]",
+    );
+    refused_at(&text, "experiments.single.paper", NOT_A_TABLE);
+    let u2 = shipped("oscillator_u2");
+    let peers = u2.find("[[experiments.anytime.peers]]").expect("peers");
+    let text = format!(
+        "{}peers = [[\"OMPL\", 1000, 1.5]]\n[[experiments.anytime.peers]]{}",
+        &u2[..peers],
+        &u2[peers + "[[experiments.anytime.peers]]".len()..]
+    );
+    let e = refused(&text);
+    assert!(e.key.starts_with("experiments.anytime.peers"), "{e}");
+}
+
+/// The wrapper refuses arrays for tables in any serde deserializer, e.g. a `toml::Value`
+/// (the planners crate deserialises `[planners.NAME]` settings from one).
+#[test]
+fn tables_only_refuses_arrays_for_tables_in_a_toml_value() {
+    use ocp::problem::tables_only::{NOT_AN_ARRAY, TablesOnly};
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Settings {
+        #[serde(default)]
+        goal_bias: f64,
+        #[serde(default)]
+        sst: Option<Radii>,
+        #[serde(default)]
+        radii: Vec<Radii>,
+    }
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Radii {
+        selection_radius: f64,
+        pruning_radius: f64,
+    }
+    let read = |text: &str| {
+        let value = toml::Value::Table(text.parse::<toml::Table>().unwrap());
+        serde_path_to_error::deserialize::<_, Settings>(TablesOnly(value))
+    };
+    let e = read("sst = [1.0, 2.0]").unwrap_err();
+    assert_eq!(e.path().to_string(), "sst");
+    assert_eq!(e.inner().message(), NOT_AN_ARRAY);
+    let e =
+        read("radii = [{ selection_radius = 1.0, pruning_radius = 0.1 }, [1.0, 2.0]]").unwrap_err();
+    assert_eq!(e.path().to_string(), "radii[1]");
+    assert_eq!(e.inner().message(), NOT_AN_ARRAY);
+    // Without the wrapper serde reads the array by position (what is refused above).
+    let value = toml::Value::Table("sst = [1.0, 2.0]".parse().unwrap());
+    let positional: Settings = serde::Deserialize::deserialize(value).unwrap();
+    assert_eq!(positional.sst.unwrap().pruning_radius, 2.0);
+    // Tables, arrays of values and arrays of tables are read as before.
+    let s = read(
+        "goal_bias = 0.25\nsst = { selection_radius = 1.0, pruning_radius = 0.1 }\n\
+         [[radii]]\nselection_radius = 2.0\npruning_radius = 0.2",
+    )
+    .unwrap();
+    assert_eq!(s.goal_bias, 0.25);
+    assert_eq!(s.sst.unwrap().selection_radius, 1.0);
+    assert_eq!(s.radii[0].pruning_radius, 0.2);
+}
+
+/// Every shipped problem file still parses through the wrapper, to the same spec as a
+/// plain serde read.
+#[test]
+fn every_shipped_problem_parses_with_tables_only() {
+    let mut n = 0;
+    for entry in std::fs::read_dir(problems_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            let def = parse_problem(&path, &text).unwrap_or_else(|e| panic!("{e}"));
+            let plain: ocp::spec::ProblemFile = toml::from_str(&text).unwrap();
+            assert_eq!(def.spec, plain, "{}", path.display());
+            n += 1;
+        }
+    }
+    assert!(n >= 12, "{n} shipped files");
 }

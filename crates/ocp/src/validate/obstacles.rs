@@ -51,7 +51,7 @@ pub(super) fn validate_obstacles<const NX: usize>(
         let p0 = obstacle.project(x0);
         if obstacle.contains_point(p0) {
             return Err(ctx.err(
-                format!("{key}"),
+                key.clone(),
                 format!(
                     "the start problem.x0 lies inside obstacle `{}` (its projection ({}, {}) on \
                      ({}, {}) is in the open interior)",
@@ -61,7 +61,7 @@ pub(super) fn validate_obstacles<const NX: usize>(
         }
         if ball_inside(&obstacle, obstacle.project(goal), goal_tol) {
             return Err(ctx.err(
-                format!("{key}"),
+                key.clone(),
                 format!(
                     "the whole goal ball (problem.goal, radius problem.goal_tol = {goal_tol}) \
                      lies inside obstacle `{}`: no path can end in it",
