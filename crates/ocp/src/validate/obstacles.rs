@@ -71,19 +71,32 @@ pub(super) fn validate_obstacles<const NX: usize>(
         }
         list.push(obstacle);
     }
-    if let Some(dup) = list
-        .iter()
-        .enumerate()
-        .find(|(i, o)| list[..*i].iter().any(|p| p.name == o.name))
-    {
-        return Err(ctx.err(
-            format!("obstacles[{}].name", dup.0),
-            format!(
-                "`{}` names two obstacles; each needs its own name (reports and the viewer \
-                 show them by name)",
-                dup.1.name.escape_debug()
-            ),
-        ));
+    for j in 0..list.len() {
+        if let Some(i) = (0..j).find(|&i| list[i].name == list[j].name) {
+            let name = list[j].name.escape_debug().to_string();
+            // Default names (`obstacle<k>`) differ from each other, so one of the two is
+            // written in the file: name that one.
+            let (key, why) = if spec.obstacles[j].name.is_some() {
+                let other = if spec.obstacles[i].name.is_some() {
+                    format!("obstacles[{i}]")
+                } else {
+                    format!("the default name of obstacles[{i}], which has no `name`")
+                };
+                (format!("obstacles[{j}].name"), other)
+            } else {
+                (
+                    format!("obstacles[{i}].name"),
+                    format!("the default name of obstacles[{j}], which has no `name`"),
+                )
+            };
+            return Err(ctx.err(
+                key,
+                format!(
+                    "`{name}` names two obstacles (it is also {why}); each needs its own name \
+                     (reports and the viewer show them by name)"
+                ),
+            ));
+        }
     }
     Ok(Obstacles::new(list, checks))
 }
@@ -97,6 +110,31 @@ fn ball_inside(o: &Obstacle, c: [f64; 2], radius: f64) -> bool {
         } => (c[0] - center[0]).hypot(c[1] - center[1]) + radius < *big,
         _ => o.faces().iter().all(|f| -f.outside_by(c) > radius),
     }
+}
+
+/// Whether a polygon's hull has an interior: an area above round-off of its extent
+/// (points on a line in floating point, e.g. (1.1, 2.7), (1.2, 3.0), (1.3, 3.3), have a
+/// hull of three corners whose area is a rounding error).
+fn has_interior(shape: &Shape) -> bool {
+    let Shape::Polygon { vertices, .. } = shape else {
+        return true;
+    };
+    // The shoelace formula about the first vertex (no cancellation far from the origin).
+    let o = vertices[0];
+    let twice_area: f64 = vertices
+        .windows(2)
+        .map(|w| (w[0][0] - o[0]) * (w[1][1] - o[1]) - (w[0][1] - o[1]) * (w[1][0] - o[0]))
+        .sum();
+    let extent = |i: usize| {
+        let (lo, hi) = vertices
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v[i]), hi.max(v[i]))
+            });
+        hi - lo
+    };
+    let scale = extent(0).max(extent(1));
+    twice_area.abs() > 1e-9 * scale * scale
 }
 
 fn obstacle(
@@ -231,12 +269,17 @@ fn obstacle(
                     ),
                 ));
             }
-            Shape::polygon(&pts).ok_or_else(|| {
+            let collinear = || {
                 ctx.err(
                     format!("{key}.vertices"),
                     "the vertices are collinear: their hull has no interior",
                 )
-            })?
+            };
+            let shape = Shape::polygon(&pts).ok_or_else(collinear)?;
+            if !has_interior(&shape) {
+                return Err(collinear());
+            }
+            shape
         }
         _ => {
             let why = if given.is_empty() {
