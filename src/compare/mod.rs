@@ -167,6 +167,7 @@ pub(crate) fn planner_result(
             .count()
     };
     PlannerResult {
+        obstacles: results::ObstacleSummary::of(&mine),
         intervals: results::MedianIntervals::of(&mine),
         checkpoints: checkpoints
             .iter()

@@ -37,8 +37,6 @@ pub struct GlobalRef {
     /// The convex restriction in the class of the relaxation's own path: what a local
     /// method started from the obstacle-free optimum reaches (the "local trap").
     pub local_from_relaxation: Option<f64>,
-    /// Branch-and-bound nodes solved.
-    pub nodes: usize,
 }
 
 /// A trial's figures among obstacles (columns of trials.csv when the file has obstacles).
@@ -117,7 +115,6 @@ pub fn global_ref<const NX: usize, const NU: usize, S: System<NX, NU>>(
         winding,
         relaxation,
         local_from_relaxation,
-        nodes: g.nodes,
     })
 }
 

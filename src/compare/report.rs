@@ -91,6 +91,20 @@ pub const CSV_HEADER: &[&str] = &[
     "unfinished",
 ];
 
+/// The columns trials.csv adds among obstacles.
+pub const OBSTACLE_CSV_HEADER: &[&str] = &[
+    "global_status",
+    "lower_bound",
+    "ratio_lower",
+    "bracket",
+    "relaxation_cost",
+    "local_trap_cost",
+    "class",
+    "optimal_class",
+    "penetration",
+    "best_lower_bound",
+];
+
 /// Column names of anytime.csv.
 pub const ANYTIME_CSV_HEADER: &[&str] = &[
     "experiment",
@@ -149,11 +163,18 @@ fn cell<T: ToString>(v: Option<T>) -> String {
 /// trials.csv: one row per trial (floats in full precision, empty cells for missing values).
 pub fn trials_csv(rows: &[TrialRow]) -> anyhow::Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(CSV_HEADER)?;
+    // Among obstacles, the bracket, class and re-check columns follow (an obstacle-free
+    // file's trials.csv is unchanged).
+    let obstacles = rows.iter().any(|r| r.obstacles.is_some());
+    let mut header: Vec<&str> = CSV_HEADER.to_vec();
+    if obstacles {
+        header.extend(OBSTACLE_CSV_HEADER);
+    }
+    w.write_record(&header)?;
     for row in rows {
         let r = &row.record;
         let start: Vec<String> = r.start.iter().map(|v| v.to_string()).collect();
-        w.write_record([
+        let record = [
             r.experiment.clone(),
             r.planner.clone(),
             r.trial.to_string(),
@@ -184,7 +205,24 @@ pub fn trials_csv(rows: &[TrialRow]) -> anyhow::Result<Vec<u8>> {
             cell(row.polish_gap),
             stop_reason_name(r.stop_reason).to_string(),
             r.unfinished.to_string(),
-        ])?;
+        ];
+        let mut record = record.to_vec();
+        if obstacles {
+            let o = row.obstacles.clone().unwrap_or_default();
+            record.extend([
+                o.global_status.unwrap_or_default(),
+                cell(o.lower_bound),
+                cell(o.ratio_lower),
+                cell(o.bracket),
+                cell(o.relaxation),
+                cell(o.local_trap),
+                o.class.unwrap_or_default(),
+                cell(o.optimal_class),
+                cell(o.penetration),
+                cell(o.best_lower_bound),
+            ]);
+        }
+        w.write_record(&record)?;
     }
     Ok(w.into_inner()?)
 }
@@ -460,6 +498,7 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
         );
     }
 
+    super::report_sections::obstacles(&mut md, s);
     super::report_sections::anytime(&mut md, s);
     super::report_sections::polish(&mut md, s);
     super::report_sections::coarse_to_fine(&mut md, s);

@@ -374,3 +374,76 @@ pub fn arena(md: &mut String, s: &CompareSummary) {
         let _ = writeln!(md, "- `{e}`: {}", figs.join(", "));
     }
 }
+
+/// Among obstacles: what the gaps are measured against, the brackets, the classes, the local
+/// trap and the dense re-check.
+pub fn obstacles(md: &mut String, s: &CompareSummary) {
+    if s.spec.obstacles.is_empty() {
+        return;
+    }
+    let m = s
+        .spec
+        .collision
+        .as_ref()
+        .and_then(|c| c.checks_per_step)
+        .unwrap_or(ocp::obstacles::DEFAULT_CHECKS_PER_STEP);
+    let _ = writeln!(md, "\n## Among the obstacles\n");
+    let names: Vec<String> = s
+        .spec
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(k, o)| o.name.clone().unwrap_or_else(|| format!("obstacle{k}")))
+        .collect();
+    let _ = writeln!(
+        md,
+        "{} obstacle(s) ({}), each step checked at {m} instants (t_k + j dt/{m}, j = 1..{m}). \
+         For this linear system the own-horizon reference above is the **global optimum of \
+         the discretised problem among the obstacles**, found by branch and bound over the \
+         faces at every checked instant (Clarabel; each node's bound is its dual objective, \
+         so the lower bound is certified). A trial's reference is `optimal` when the bracket \
+         [lower bound, cost] has closed to 1e-6, `gap_open` when the node or time limit \
+         stopped it (the ratio is then to the best known cost, and `ratio_lower` to the lower \
+         bound). The plain QP and Pontryagin ignore the obstacles: they are relaxations — \
+         lower bounds — and appear here only as such (`relaxation_cost` in trials.csv). The \
+         *local trap* is the best path in the class of the relaxation's optimum (the convex \
+         restriction to the faces that path is outside of): what a local method started from \
+         the obstacle-free optimum reaches. A path's *class* is how many whole turns its \
+         winding angle about each obstacle differs from the optimum's (`same`: the \
+         optimum's class). Every path is re-checked at {} times its checked instants; the \
+         deepest penetration found is shown, not hidden.\n",
+        names.len(),
+        names.join(", "),
+        ocp::obstacles::DENSE_RECHECK_FACTOR,
+    );
+    let _ = writeln!(
+        md,
+        "| experiment | planner | certified / open | J/LB median | widest bracket | J*/relaxation median | local trap / J* median | optimal class | classes | deepest penetration |"
+    );
+    let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---|---:|");
+    for e in &s.experiments {
+        for p in &e.planners {
+            let Some(o) = &p.obstacles else { continue };
+            let classes: Vec<String> = o.classes.iter().map(|(c, n)| format!("{c}: {n}")).collect();
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} / {} | {} | {} | {} | {} | {} | {} | {} |",
+                e.name,
+                p.summary.planner,
+                o.certified,
+                o.gap_open,
+                opt(o.ratio_lower.map(|v| v.median), 4),
+                o.max_bracket.map_or("-".into(), |b| format!("{b:.1e}")),
+                opt(o.obstacle_cost.map(|v| v.median), 4),
+                opt(o.local_trap.map(|v| v.median), 4),
+                match o.optimal_class_share {
+                    Some(f) => format!("{:.0}% ({}/{})", 100.0 * f, o.optimal_class, o.classified),
+                    None => "-".into(),
+                },
+                if classes.is_empty() { "-".into() } else { classes.join(", ") },
+                o.max_penetration.map_or("-".into(), |d| format!("{d:.2e}")),
+            );
+        }
+    }
+    let _ = writeln!(md);
+}

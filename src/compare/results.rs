@@ -137,6 +137,108 @@ pub struct PlannerResult {
     pub polish: Option<PolishSummary>,
     /// Medians with their 95% bootstrap intervals.
     pub intervals: MedianIntervals,
+    /// Among obstacles: brackets, classes and re-checks (absent without obstacles).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub obstacles: Option<ObstacleSummary>,
+}
+
+/// One planner's figures among obstacles, over its finished successful trials.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct ObstacleSummary {
+    /// Trials whose own-N global reference is certified optimal.
+    pub certified: usize,
+    /// Trials whose bracket stayed open at the node or time limit.
+    pub gap_open: usize,
+    /// Trials whose own N was proven infeasible among the obstacles (cannot happen for a
+    /// collision-free path; counted to show it).
+    pub infeasible: usize,
+    /// J_tree / lower bound.
+    pub ratio_lower: Option<Summary>,
+    /// Widest (cost - lower bound) / cost.
+    pub max_bracket: Option<f64>,
+    /// J*(N) / relaxation(N): how much the obstacles raise the optimum at the trial's N.
+    pub obstacle_cost: Option<Summary>,
+    /// Local trap(N) / J*(N): the local optimum from the relaxation's class against the
+    /// global one.
+    pub local_trap: Option<Summary>,
+    /// Trials with a class (a path and a global reference path).
+    pub classified: usize,
+    /// Of those, in the optimum's class.
+    pub optimal_class: usize,
+    /// optimal_class / classified.
+    pub optimal_class_share: Option<f64>,
+    /// The classes met and how often, e.g. ("same", 40), ("wall:+1", 10).
+    pub classes: Vec<(String, usize)>,
+    /// Deepest penetration of any path at 16 times its checked instants.
+    pub max_penetration: Option<f64>,
+}
+
+impl ObstacleSummary {
+    /// The summary of `rows` (one planner, finished trials); `None` without obstacles.
+    pub fn of(rows: &[&TrialRow]) -> Option<Self> {
+        let cols: Vec<(&TrialRow, &super::obstacle_gaps::ObstacleColumns)> = rows
+            .iter()
+            .filter(|r| r.record.success)
+            .filter_map(|r| r.obstacles.as_ref().map(|o| (*r, o)))
+            .collect();
+        if rows.iter().all(|r| r.obstacles.is_none()) {
+            return None;
+        }
+        let status = |s: &str| {
+            cols.iter()
+                .filter(|(_, o)| o.global_status.as_deref() == Some(s))
+                .count()
+        };
+        let of = |v: Vec<f64>| Summary::of(&v);
+        let classified = cols.iter().filter(|(_, o)| o.class.is_some()).count();
+        let optimal_class = cols
+            .iter()
+            .filter(|(_, o)| o.optimal_class == Some(true))
+            .count();
+        let mut classes: Vec<(String, usize)> = Vec::new();
+        for (_, o) in &cols {
+            if let Some(c) = &o.class {
+                match classes.iter_mut().find(|(n, _)| n == c) {
+                    Some(e) => e.1 += 1,
+                    None => classes.push((c.clone(), 1)),
+                }
+            }
+        }
+        classes.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        Some(Self {
+            certified: status("optimal"),
+            gap_open: status("gap_open"),
+            infeasible: status("infeasible"),
+            ratio_lower: of(cols.iter().filter_map(|(_, o)| o.ratio_lower).collect()),
+            max_bracket: cols
+                .iter()
+                .filter_map(|(_, o)| o.bracket)
+                .reduce(f64::max),
+            obstacle_cost: of(cols
+                .iter()
+                .filter_map(|(r, o)| match (r.qp_own, o.relaxation) {
+                    (Some(j), Some(q)) if q > super::gaps::ZERO_OPTIMUM => Some(j / q),
+                    _ => None,
+                })
+                .collect()),
+            local_trap: of(cols
+                .iter()
+                .filter_map(|(r, o)| match (r.qp_own, o.local_trap) {
+                    (Some(j), Some(l)) if j > super::gaps::ZERO_OPTIMUM => Some(l / j),
+                    _ => None,
+                })
+                .collect()),
+            classified,
+            optimal_class,
+            optimal_class_share: (classified > 0)
+                .then(|| optimal_class as f64 / classified as f64),
+            classes,
+            max_penetration: cols
+                .iter()
+                .filter_map(|(_, o)| o.penetration)
+                .reduce(f64::max),
+        })
+    }
 }
 
 /// Medians over the successful trials of one planner in one experiment, each with its 95%

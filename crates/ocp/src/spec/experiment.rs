@@ -112,6 +112,15 @@ pub enum CheckMetric {
     MaxPolishGap,
     /// Median cost after polishing.
     MedianPolishedCost,
+    /// Among obstacles: the share of successful trials whose path is in the optimum's
+    /// homotopy class.
+    OptimalClassShare,
+    /// Among obstacles: the deepest penetration into an obstacle of any trial's path at 16
+    /// times its checked instants.
+    MaxPenetration,
+    /// Among obstacles: the widest relative bracket (cost - lower bound) / cost of the global
+    /// reference at a trial's own N (0 when every one is certified).
+    MaxBracket,
 }
 
 impl CheckMetric {
@@ -128,6 +137,9 @@ impl CheckMetric {
             Self::MeanFirstIteration => "mean_first_iteration",
             Self::MaxPolishGap => "max_polish_gap",
             Self::MedianPolishedCost => "median_polished_cost",
+            Self::OptimalClassShare => "optimal_class_share",
+            Self::MaxPenetration => "max_penetration",
+            Self::MaxBracket => "max_bracket",
         }
     }
 
