@@ -5,6 +5,12 @@
 //! with the problem's own propagator, and they replace the raw path only if that re-simulated
 //! path is feasible (inside the state and control boxes, ending in the goal ball) and cheaper.
 //! So the polished cost never exceeds the raw cost.
+//!
+//! Among obstacles a linear system's path is polished in its own homotopy class: the convex
+//! restriction that keeps, at every checked instant, the face of each obstacle the path is
+//! outside of (`reference::restricted_optimum`), and the re-simulated path must also pass the
+//! collision check. A nonlinear path among obstacles is polished by SCP, which does not impose
+//! the obstacles: a polished path that collides is rejected, so the raw path stays.
 
 use nalgebra::SVector;
 use ocp::{Problem, System};
@@ -45,7 +51,10 @@ pub fn polish<const NX: usize, const NU: usize, S: System<NX, NU>>(
     path: &Solution<NX, NU>,
 ) -> Polished {
     let terminal = Terminal::goal_ball(problem.goal_tol);
-    let (solver, status, controls) = if problem.system.linear_form().is_some() {
+    let linear = problem.system.linear_form().is_some();
+    let (solver, status, controls) = if linear && !problem.obstacles.is_empty() {
+        in_class(problem, path, terminal)
+    } else if linear {
         match reference::solve_qp(problem, path.steps, terminal, QpOptions { state_box: true }) {
             Ok(qp) if qp.status.is_solved() => {
                 (ReferenceKind::Qp, qp.status.name().to_string(), qp.controls)
@@ -83,6 +92,24 @@ pub fn polish<const NX: usize, const NU: usize, S: System<NX, NU>>(
             rejected_because: None,
             controls: to_rows(&controls),
         },
+    }
+}
+
+/// Among obstacles (linear system): the convex restriction to the faces the path is outside
+/// of at each checked instant, the best path in the planner's homotopy class.
+fn in_class<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    path: &Solution<NX, NU>,
+    terminal: Terminal,
+) -> (ReferenceKind, String, Vec<SVector<f64, NU>>) {
+    let solved = reference::face_assignment(problem, &path.states, &path.controls)
+        .and_then(|faces| reference::restricted_optimum(problem, path.steps, terminal, &faces));
+    match solved {
+        Ok(qp) if qp.status.is_solved() => {
+            (ReferenceKind::Qp, qp.status.name().to_string(), qp.controls)
+        }
+        Ok(qp) => (ReferenceKind::Qp, qp.status.name().to_string(), Vec::new()),
+        Err(e) => (ReferenceKind::Qp, format!("error: {e}"), Vec::new()),
     }
 }
 
@@ -140,6 +167,16 @@ pub fn check_feasible<const NX: usize, const NU: usize, S: System<NX, NU>>(
             let (lo, hi) = (problem.state_box.min[i], problem.state_box.max[i]);
             if x[i] < lo - slack(lo, hi) || x[i] > hi + slack(lo, hi) {
                 return Err(format!("x_{k}[{i}] = {} leaves [{lo}, {hi}]", x[i]));
+            }
+        }
+    }
+    if !problem.obstacles.is_empty() {
+        let checker = problem.collision_checker(&propagator);
+        for (k, u) in controls.iter().enumerate() {
+            if checker.step_collides(&path[k].0, u, &path[k + 1].0) {
+                return Err(format!(
+                    "step {k} of the re-simulated path collides at a checked instant"
+                ));
             }
         }
     }

@@ -63,7 +63,13 @@ struct Row {
     status: String,
     steps: Option<usize>,
     horizon: f64,
+    /// The optimum (a convex problem's, or a closed bracket's), or the best known cost; empty
+    /// for a relaxation.
     cost: Option<f64>,
+    /// A certified lower bound on the problem's optimum: the cost itself for a convex problem
+    /// solved to optimality, a relaxation's cost among obstacles, the branch and bound's
+    /// bound; empty for SCP (a local optimum bounds nothing).
+    lower_bound: Option<f64>,
     max_abs_control: Option<f64>,
     solve_seconds: f64,
 }
@@ -123,6 +129,7 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                         steps: None,
                         horizon: t,
                         cost: sol.cost,
+                        lower_bound: sol.cost,
                         max_abs_control: sol.max_abs_control,
                         solve_seconds: sol.solve_time,
                     });
@@ -165,6 +172,7 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 steps: Some(n),
                 horizon: n as f64 * problem.dt,
                 cost: (s.status.is_solved() && s.feasible).then_some(s.cost),
+                lower_bound: None,
                 max_abs_control: s.status.is_solved().then_some(s.max_abs_control),
                 solve_seconds: s.solve_time,
             });
@@ -177,6 +185,7 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 steps: Some(n),
                 horizon: n as f64 * problem.dt,
                 cost: q.cost,
+                lower_bound: q.cost,
                 max_abs_control: q.status.is_solved().then_some(q.max_abs_control),
                 solve_seconds: q.solve_time,
             });
@@ -215,6 +224,7 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
             steps: b.best_steps,
             horizon: b.best_steps.map_or(f64::NAN, |n| n as f64 * problem.dt),
             cost: b.cost,
+            lower_bound: b.cost,
             max_abs_control: b.solution.as_ref().map(|s| s.max_abs_control),
             solve_seconds: b.wall_time,
         });
@@ -228,10 +238,14 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
                 steps: None,
                 horizon: opt.horizon,
                 cost: sol.cost,
+                lower_bound: sol.cost,
                 max_abs_control: sol.max_abs_control,
                 solve_seconds: started.elapsed().as_secs_f64(),
             });
         }
+    }
+    if !problem.obstacles.is_empty() {
+        among_obstacles(def, problem, args, terminal, &mut rows)?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
@@ -242,17 +256,18 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         def.name, args.terminal, problem.dt
     );
     println!(
-        "{:<22} {:>13} {:>6} {:>8} {:>12} {:>8} {:>11}",
-        "solver", "status", "N", "T [s]", "J*", "max|u|", "solve time"
+        "{:<22} {:>13} {:>6} {:>8} {:>12} {:>12} {:>8} {:>11}",
+        "solver", "status", "N", "T [s]", "J*", "lower bound", "max|u|", "solve time"
     );
     for r in &rows {
         println!(
-            "{:<22} {:>13} {:>6} {:>8.3} {:>12} {:>8} {:>8.3} ms",
+            "{:<22} {:>13} {:>6} {:>8.3} {:>12} {:>12} {:>8} {:>8.3} ms",
             r.solver,
             r.status,
             r.steps.map_or("-".into(), |n| n.to_string()),
             r.horizon,
             opt(r.cost, 8),
+            opt(r.lower_bound, 8),
             opt(r.max_abs_control, 3),
             1e3 * r.solve_seconds
         );
@@ -270,4 +285,80 @@ fn run_typed<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Among obstacles: the Pontryagin and QP rows ignore them, so they become relaxations (their
+/// cost moves to `lower_bound`); for a linear system the certified global optimum (branch and
+/// bound) at the horizon, and over N <= `[collision] best_horizon_max_steps` with
+/// `--best-horizon`.
+fn among_obstacles<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
+    def: &ProblemDefinition,
+    problem: &Problem<NX, NU, S>,
+    args: &ReferenceArgs,
+    terminal: Terminal,
+    rows: &mut Vec<Row>,
+) -> Result<()> {
+    for r in rows.iter_mut() {
+        if r.solver.starts_with("scp") {
+            r.solver.push_str(" (ignores obstacles)");
+            r.cost = None;
+            continue;
+        }
+        r.solver.push_str(" (relaxation)");
+        r.lower_bound = r.cost.take();
+    }
+    if problem.system.linear_form().is_none()
+        || matches!(args.solver, SolverArg::Pmp | SolverArg::Scp)
+    {
+        return Ok(());
+    }
+    let settings = reference::GlobalSettings::default();
+    if let Some(t) = args.horizon {
+        let n = (t / problem.dt).round() as usize;
+        let g = reference::global_optimum(problem, n, terminal, None, &settings)
+            .with_context(|| format!("the global optimum at N = {n} among the obstacles"))?;
+        rows.push(Row {
+            solver: "global (branch and bound)".into(),
+            status: g.status.name().into(),
+            steps: Some(n),
+            horizon: n as f64 * problem.dt,
+            cost: g.cost,
+            lower_bound: Some(g.lower_bound),
+            max_abs_control: max_abs(&g.controls),
+            solve_seconds: g.solve_time,
+        });
+    }
+    if args.best_horizon {
+        let Some(n_max) = def
+            .spec
+            .collision
+            .as_ref()
+            .and_then(|c| c.best_horizon_max_steps)
+        else {
+            bail!(
+                "{}: among obstacles --best-horizon searches N <= `[collision] \
+                 best_horizon_max_steps`, which the file does not set",
+                def.file.display()
+            );
+        };
+        let b = reference::global_best_horizon(problem, 1..=n_max as usize, terminal, &settings)?;
+        rows.push(Row {
+            solver: "global best horizon".into(),
+            status: b.status.name().into(),
+            steps: b.best_steps,
+            horizon: b.best_steps.map_or(f64::NAN, |n| n as f64 * problem.dt),
+            cost: b.cost,
+            lower_bound: Some(b.lower_bound),
+            max_abs_control: b.best.as_ref().and_then(|g| max_abs(&g.controls)),
+            solve_seconds: b.solve_time,
+        });
+    }
+    Ok(())
+}
+
+fn max_abs<const NU: usize>(controls: &[nalgebra::SVector<f64, NU>]) -> Option<f64> {
+    controls
+        .iter()
+        .flat_map(|u| u.iter().map(|v| v.abs()))
+        .reduce(f64::max)
 }

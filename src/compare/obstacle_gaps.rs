@@ -151,18 +151,6 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
             }
         }
     }
-    // The best horizon: every N up to the stated bound from each start.
-    if let Some(n_max) = best_horizon_max_steps {
-        for (k, i) in &starts {
-            for n in 1..=n_max {
-                let entry = (k.clone(), n);
-                if !cheapest.contains_key(&entry) {
-                    cheapest.insert(entry.clone(), *i);
-                    order.push(entry);
-                }
-            }
-        }
-    }
     let solved: HashMap<(Vec<u64>, usize), GlobalRef> = order
         .par_iter()
         .map(|(k, n)| {
@@ -177,28 +165,25 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
             Ok(((k.clone(), *n), g))
         })
         .collect::<anyhow::Result<_>>()?;
-    // Best horizon per start: [min over N of lower bounds, min over N of costs].
+    // Best horizon per start: [min over N of lower bounds, min over N of costs] over
+    // N <= the stated bound (`reference::global_best_horizon`).
     let best: HashMap<Vec<u64>, (Option<(usize, f64)>, f64, bool)> = match best_horizon_max_steps
     {
         None => HashMap::new(),
         Some(n_max) => starts
-            .iter()
-            .map(|(k, _)| {
-                let refs: Vec<(usize, &GlobalRef)> =
-                    (1..=n_max).map(|n| (n, &solved[&(k.clone(), n)])).collect();
-                let upper = refs
-                    .iter()
-                    .filter_map(|(n, g)| g.cost.map(|c| (*n, c)))
-                    .min_by(|a, b| a.1.total_cmp(&b.1));
-                let lower = refs
-                    .iter()
-                    .filter(|(_, g)| g.status != GlobalStatus::Infeasible)
-                    .map(|(_, g)| g.lower_bound)
-                    .fold(f64::INFINITY, f64::min);
-                let closed = upper.is_some_and(|(_, c)| (c - lower) <= 1e-6 * c.abs());
-                (k.clone(), (upper, lower, closed))
+            .par_iter()
+            .map(|(k, i)| {
+                let p = problem.with_start(SVector::<f64, NX>::from_column_slice(&records[*i].start));
+                let b = reference::global_best_horizon(
+                    &p,
+                    1..=n_max,
+                    Terminal::goal_ball(p.goal_tol),
+                    &settings(),
+                )?;
+                let upper = b.best_steps.zip(b.cost);
+                Ok((k.clone(), (upper, b.lower_bound, b.status == GlobalStatus::Optimal)))
             })
-            .collect(),
+            .collect::<anyhow::Result<_>>()?,
     };
     let ratio = |c: Option<f64>, j: Option<f64>| match (c, j) {
         (Some(c), Some(j)) if j > ZERO_OPTIMUM => Some(c / j),
