@@ -195,9 +195,10 @@ pub fn figure_axes<const NX: usize, const NU: usize, S: System<NX, NU>>(
     ])
 }
 
-/// The paper's Fig. 2 for the showcase: the first planner's tree, every planner's best path
-/// (polished solid, raw dashed; an unpolished one with its own-N optimum, thin), and the
-/// continuous-time optimum at the first planner's N where the system has one.
+/// The paper's Fig. 2 for the showcase: the obstacles of its plane, the first planner's tree,
+/// every planner's best path (polished solid, raw dashed; an unpolished one with its own-N
+/// optimum, thin), and the continuous-time optimum at the first planner's N where the system
+/// has one.
 pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
     def: &ocp::ProblemDefinition,
     problem: &Problem<NX, NU, S>,
@@ -294,6 +295,7 @@ pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
             radius: problem.goal_tol,
         }),
         start: Some(axes.project_f64(&tree.node(0).x)),
+        obstacles: plane_obstacles(problem, axes),
         edges,
         paths: curves,
         references,
@@ -301,6 +303,24 @@ pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
         ..PhasePlot::default()
     };
     Ok(plots::phase_portrait(&plot)?)
+}
+
+/// The obstacles of `problem` that live in the plane of `axes` (their coordinates swapped
+/// when their axes are reversed), for the phase figure; the others are not drawn.
+fn plane_obstacles<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    axes: Axes,
+) -> Vec<plots::Obstacle> {
+    problem
+        .obstacles
+        .iter()
+        .filter_map(|o| {
+            Some(plots::Obstacle {
+                name: o.name.clone(),
+                outline: viz::obstacles::outline_in_plane(o, axes)?,
+            })
+        })
+        .collect()
 }
 
 /// u(t) of every planner's best path (polished solid, raw dashed; an unpolished one with its

@@ -4,7 +4,7 @@
 use std::cell::RefCell;
 use std::collections::HashMap;
 
-use ocp::{Problem, System};
+use ocp::{CollisionChecker, Problem, System};
 use planners::{Observer, PlannerEvent};
 use reference::{QpOptions, ScpOptions, Terminal, WarmStart};
 use viz::rerun::RecordingStream;
@@ -48,7 +48,9 @@ pub fn finish_recorders<const NX: usize, const NU: usize>(
         }))
 }
 
-/// A tree recorder for `planner` whose gap series is J / J*_QP(N) from `problem`'s start.
+/// A tree recorder for `planner` whose gap series is J / J*_QP(N) from `problem`'s start;
+/// with obstacles, it also logs each best path's checked states (`phase/checked/<planner>`,
+/// the states between its knots that `problem`'s collision rule checks).
 pub fn recorder<'a, const NX: usize, const NU: usize, S: System<NX, NU>>(
     rec: &'a RecordingStream,
     problem: &'a Problem<NX, NU, S>,
@@ -59,7 +61,13 @@ pub fn recorder<'a, const NX: usize, const NU: usize, S: System<NX, NU>>(
     let cache: RefCell<HashMap<usize, Option<f64>>> = RefCell::new(HashMap::new());
     let ball = Terminal::goal_ball(problem.goal_tol);
     let linear = problem.system.linear_form().is_some();
-    TreeRecorder::new(rec, planner, max_iter)
+    let mut recorder = TreeRecorder::new(rec, planner, max_iter);
+    if !problem.obstacles.is_empty()
+        && let Ok(propagator) = problem.propagator()
+    {
+        recorder = recorder.with_checker(CollisionChecker::new(problem, &propagator));
+    }
+    recorder
         .with_axes(axes)
         .with_dt(problem.dt)
         .with_reference_cost(move |n| {
@@ -122,7 +130,9 @@ pub fn log_polished<const NX: usize, const NU: usize>(
     Ok(())
 }
 
-/// Log the static scene and the reference trajectories and controls.
+/// Log the static scene (with the obstacles of the phase plane, under the tree), the
+/// reference trajectories and controls, and the summary (which lists the obstacles of other
+/// planes).
 pub fn log_static<const NX: usize, const NU: usize, S: System<NX, NU>>(
     rec: &RecordingStream,
     problem: &Problem<NX, NU, S>,
@@ -131,6 +141,7 @@ pub fn log_static<const NX: usize, const NU: usize, S: System<NX, NU>>(
     axes: Axes,
 ) -> anyhow::Result<()> {
     viz::scene::log_scene(rec, &viz::problem::scene_of(problem, axes))?;
+    let elsewhere = viz::obstacles::log_obstacles(rec, &problem.obstacles, axes)?;
     if let Some(p) = &refs.pmp_ball {
         viz::references::log_pmp(rec, "pontryagin", p, axes)?;
     }
@@ -151,7 +162,10 @@ pub fn log_static<const NX: usize, const NU: usize, S: System<NX, NU>>(
             axes,
         )?;
     }
-    viz::scene::log_summary(rec, summary_markdown)?;
+    match viz::obstacles::elsewhere_markdown(&elsewhere, &problem.system.state_names()) {
+        Some(list) => viz::scene::log_summary(rec, &format!("{summary_markdown}\n\n{list}"))?,
+        None => viz::scene::log_summary(rec, summary_markdown)?,
+    }
     Ok(())
 }
 

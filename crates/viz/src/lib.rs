@@ -10,16 +10,19 @@
 //!   [`paths::ITERATION`], [`paths::PLAN_TIME`] and [`paths::TIME`].
 //! * [`TreeRecorder`] is a `planners::Observer` that logs a planning run as it happens
 //!   (tree growth, best paths, cost and gap); [`problem::scene_of`] projects a problem's
-//!   box, goal and start; [`references`] logs Pontryagin and QP solutions.
+//!   box, goal and start; [`obstacles`] draws a problem's obstacles in the plane;
+//!   [`references`] logs Pontryagin and QP solutions.
 //! * [`blueprint::comparison_layout`] lays out the viewer.
 //! * [`readback`] (feature `readback`) decodes a written `.rrd` for tests.
 //!
 //! Entity layout: `phase` (a static y-flip, stretched for elongated boxes),
-//! `phase/{state_box,goal,start}` (static), `phase/tree/<planner>/<batch>` (branch strips)
-//! and `phase/best/<planner>` (on `tree_iteration`), `phase/final_tree/<planner>` (the tree
-//! SST kept, from its last iteration on), `phase/polished/<planner>` (a polished result),
-//! `phase/reference/<solver>` (static), each labelled path with its label on a point of its
-//! own ([`labels`]),
+//! `phase/{state_box,goal,start}` (static), `phase/obstacles/<name>` (static, under the tree,
+//! only the obstacles of the plane), `phase/tree/<planner>/<batch>` (branch strips)
+//! and `phase/best/<planner>` (on `tree_iteration`), `phase/checked/<planner>` (the checked
+//! states between the best path's knots, with it; only with obstacles),
+//! `phase/final_tree/<planner>` (the tree SST kept, from its last iteration on),
+//! `phase/polished/<planner>` (a polished result), `phase/reference/<solver>` (static), each
+//! labelled path with its label on a point of its own ([`labels`]),
 //! `control/<solver>` (on `time`), `controls_plane/<solver>` (the same u(t) as a static
 //! strip; `controls_plane` holds its y-flip, t-stretch and axes), `cost/<planner>` and
 //! `gap/<planner>` (on `tree_iteration`, with `.../improvements` markers; the recorder's gap
@@ -39,6 +42,7 @@ pub mod control_plane;
 pub mod error;
 pub mod geometry;
 pub mod labels;
+pub mod obstacles;
 pub mod observer;
 pub mod paths;
 pub mod problem;

@@ -15,8 +15,10 @@
 //!   path's controls go to `control/<planner>` on the `time` timeline.
 //!
 //! [`TreeRecorder::finish`] (or [`TreeRecorder::finish_holding_to`]) then writes the best
-//! paths to `phase/best/<planner>` and the cost and gap series to `cost/<planner>` and
-//! `gap/<planner>`, one chunk each, held flat to the end of the run (or of the timeline).
+//! paths to `phase/best/<planner>` (with [`TreeRecorder::with_checker`] and obstacles, their
+//! checked states to `phase/checked/<planner>`) and the cost and gap series to
+//! `cost/<planner>` and `gap/<planner>`, one chunk each, held flat to the end of the run (or
+//! of the timeline).
 //!
 //! Logging errors cannot be returned from `observe`; the first one stops the recorder and is
 //! returned by [`TreeRecorder::finish`].
@@ -182,12 +184,30 @@ pub struct RecorderSummary {
 struct Improvement {
     iteration: u64,
     path: Strip,
+    /// The states at the checked instants between the path's knots (with a checker).
+    checked: Strip,
     cost: f64,
     gap: Option<f64>,
 }
 
 /// J* for a path of N steps (`None`: no reference at that horizon).
 type ReferenceCost<'a> = Box<dyn Fn(usize) -> Option<f64> + 'a>;
+
+/// The states between the knots of a path at a collision checker's checked instants: from
+/// the knots (NX numbers each, in order) and the controls (NU each), appended to the output
+/// (NX each). Flat, since the recorder is not generic over the dimensions.
+type BetweenKnots<'a> = Box<dyn Fn(&[f64], &[f64], &mut Vec<f64>) + 'a>;
+
+/// The checker of [`TreeRecorder::with_checker`], for paths of `nx` states and `nu` inputs.
+struct Checked<'a> {
+    nx: usize,
+    nu: usize,
+    between: BetweenKnots<'a>,
+    /// Scratch: the flat knots, controls and checked states of the last path.
+    knots: Vec<f64>,
+    controls: Vec<f64>,
+    states: Vec<f64>,
+}
 
 /// Logs one planning run of planner `planner` (see the module docs).
 pub struct TreeRecorder<'a> {
@@ -197,6 +217,7 @@ pub struct TreeRecorder<'a> {
     iterations_per_batch: usize,
     dt: Option<f64>,
     reference: Option<ReferenceCost<'a>>,
+    checked: Option<Checked<'a>>,
     pending: BranchStrips,
     /// Batch window (`(iteration - 1) / iterations_per_batch`) of the pending edges.
     pending_window: usize,
@@ -222,6 +243,7 @@ impl<'a> TreeRecorder<'a> {
             iterations_per_batch: max_iter.div_ceil(DEFAULT_MAX_BATCHES).max(1),
             dt: None,
             reference: None,
+            checked: None,
             pending: BranchStrips::new(),
             pending_window: 0,
             pending_iteration: 0,
@@ -256,6 +278,43 @@ impl<'a> TreeRecorder<'a> {
     /// For one fixed reference cost use `|_| Some(j_star)`.
     pub fn with_reference_cost(mut self, reference: impl Fn(usize) -> Option<f64> + 'a) -> Self {
         self.reference = Some(Box::new(reference));
+        self
+    }
+
+    /// With obstacles, log each best path's checked states (the states strictly between its
+    /// knots at the instants `checker` checks) to `phase/checked/<planner>` with the path,
+    /// projected as the path is. A checker without obstacles changes nothing. The checker's
+    /// dimensions must be the planner's (else the first improvement is an error).
+    pub fn with_checker<const NX: usize, const NU: usize, S>(
+        mut self,
+        checker: ocp::CollisionChecker<NX, NU, S>,
+    ) -> Self
+    where
+        S: ocp::System<NX, NU> + 'a,
+    {
+        if checker.is_empty() {
+            return self;
+        }
+        let between = move |knots: &[f64], controls: &[f64], out: &mut Vec<f64>| {
+            for (x, u) in knots.chunks_exact(NX).zip(controls.chunks_exact(NU)) {
+                let x = SVector::<f64, NX>::from_column_slice(x);
+                let u = SVector::<f64, NU>::from_column_slice(u);
+                checker.for_each_between(&x, &u, |xi| {
+                    if let Some(xi) = xi {
+                        out.extend(xi.iter());
+                    }
+                    true
+                });
+            }
+        };
+        self.checked = Some(Checked {
+            nx: NX,
+            nu: NU,
+            between: Box::new(between),
+            knots: Vec::new(),
+            controls: Vec::new(),
+            states: Vec::new(),
+        });
         self
     }
 
@@ -344,7 +403,7 @@ impl<'a> TreeRecorder<'a> {
                 if self.improvements.is_empty() {
                     self.flush()?;
                 }
-                self.keep_improvement(iteration, solution);
+                self.keep_improvement(iteration, solution)?;
             }
             PlannerEvent::Finished { iterations, .. } => {
                 self.flush()?;
@@ -374,7 +433,8 @@ impl<'a> TreeRecorder<'a> {
         &mut self,
         iteration: usize,
         solution: &Solution<NX, NU>,
-    ) {
+    ) -> Result<(), VizError> {
+        let checked = self.checked_states(solution)?;
         let path = self
             .axes
             .project_path(&solution.states)
@@ -390,6 +450,7 @@ impl<'a> TreeRecorder<'a> {
         self.improvements.push(Improvement {
             iteration: iteration as u64,
             path,
+            checked,
             cost: solution.cost,
             gap,
         });
@@ -398,6 +459,49 @@ impl<'a> TreeRecorder<'a> {
         self.best_controls
             .extend((0..NU).map(|k| solution.controls.iter().map(|u| u[k]).collect::<Vec<f64>>()));
         self.summary.improvements += 1;
+        Ok(())
+    }
+
+    /// The checked states of `solution`'s path in viewer coordinates, projected as
+    /// [`Axes::project_path`] projects the path (empty without a checker).
+    fn checked_states<const NX: usize, const NU: usize>(
+        &mut self,
+        solution: &Solution<NX, NU>,
+    ) -> Result<Strip, VizError> {
+        let Some(c) = self.checked.as_mut() else {
+            return Ok(Strip::new());
+        };
+        if (c.nx, c.nu) != (NX, NU) {
+            return Err(invalid(
+                &paths::checked(&self.planner).to_string(),
+                format!(
+                    "a checker of {} states and {} inputs for paths of {NX} and {NU}",
+                    c.nx, c.nu
+                ),
+            ));
+        }
+        let Some(first) = solution.states.first() else {
+            return Ok(Strip::new());
+        };
+        c.knots.clear();
+        c.knots
+            .extend(solution.states.iter().flat_map(|x| x.iter().copied()));
+        c.controls.clear();
+        c.controls
+            .extend(solution.controls.iter().flat_map(|u| u.iter().copied()));
+        c.states.clear();
+        (c.between)(&c.knots, &c.controls, &mut c.states);
+        let (ax, ay) = (self.axes.x, self.axes.y);
+        let a = self.axes.project_f64(first);
+        Ok(c.states
+            .chunks_exact(NX)
+            .map(|x| {
+                [
+                    (a[0] + (x[ax] - first[ax])) as f32,
+                    (a[1] + (x[ay] - first[ay])) as f32,
+                ]
+            })
+            .collect())
     }
 
     /// The best paths (one chunk: a static style, a strip per improvement) and the cost and
@@ -412,6 +516,14 @@ impl<'a> TreeRecorder<'a> {
             .map(|i| (i.iteration, &i.path))
             .collect();
         tree::log_best_paths(self.rec, &self.planner, &paths)?;
+        if self.checked.is_some() {
+            let checked: Vec<(u64, &Strip)> = self
+                .improvements
+                .iter()
+                .map(|i| (i.iteration, &i.checked))
+                .collect();
+            crate::obstacles::log_checked_states(self.rec, &self.planner, &checked)?;
+        }
         let costs: Vec<(u64, f64)> = self
             .improvements
             .iter()

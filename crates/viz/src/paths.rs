@@ -23,6 +23,8 @@ pub const STATE_BOX: &str = "phase/state_box";
 pub const GOAL: &str = "phase/goal";
 /// The start state, as a point.
 pub const START: &str = "phase/start";
+/// Parent of the obstacles drawn in the phase plane (`phase/obstacles/<name>`).
+pub const OBSTACLES: &str = "phase/obstacles";
 /// The reference solver name of the QP at the best horizon (`phase/reference/<it>`,
 /// `control/<it>`): logged, but kept out of the main views, whose scale it would set (see
 /// [`crate::blueprint::comparison_layout`]).
@@ -87,6 +89,16 @@ pub fn final_tree(planner: &str) -> EntityPath {
 /// `phase/best/<planner>`: the planner's best path so far.
 pub fn best(planner: &str) -> EntityPath {
     join(&["phase", "best"], planner)
+}
+
+/// `phase/obstacles/<name>`: an obstacle of the phase plane (see [`crate::obstacles`]).
+pub fn obstacle(name: &str) -> EntityPath {
+    join(&["phase", "obstacles"], name)
+}
+
+/// `phase/checked/<planner>`: the checked states between the knots of the planner's best path.
+pub fn checked(planner: &str) -> EntityPath {
+    join(&["phase", "checked"], planner)
 }
 
 /// `phase/polished/<planner>`: the polished best path of a planner that polishes its result.
@@ -167,6 +179,8 @@ mod tests {
             controls_plane_component("qp", 1).to_string(),
             "/controls_plane/qp/u1"
         );
+        assert_eq!(obstacle("wall").to_string(), "/phase/obstacles/wall");
+        assert_eq!(checked("sst").to_string(), "/phase/checked/sst");
         // A slash in a name stays inside one part instead of adding a level.
         assert_eq!(best("a/b").len(), 3);
     }

@@ -50,6 +50,10 @@ pub struct Row {
     pub series_points: bool,
     /// Draw order of a `LineStrips2D`.
     pub draw_order: Option<f32>,
+    /// Colours of a `LineStrips2D` (RGBA), one per strip or one for all.
+    pub strip_colors: Vec<[u8; 4]>,
+    /// Draw order of a `Points2D`.
+    pub point_draw_order: Option<f32>,
     /// A `Clear` row: `Some(recursive)`.
     pub clear: Option<bool>,
 }
@@ -383,6 +387,16 @@ fn rows_of(chunk: &Chunk) -> Vec<Row> {
         LineStrips2D::descriptor_draw_order().component,
         |d: &DrawOrder| d.0.0,
     );
+    let strip_colors = column(
+        chunk,
+        LineStrips2D::descriptor_colors().component,
+        |c: &rerun::components::Color| c.to_array(),
+    );
+    let point_draw_orders = column(
+        chunk,
+        Points2D::descriptor_draw_order().component,
+        |d: &DrawOrder| d.0.0,
+    );
     let markers = column(
         chunk,
         SeriesPoints::descriptor_markers().component,
@@ -415,6 +429,8 @@ fn rows_of(chunk: &Chunk) -> Vec<Row> {
             text: texts.get(i).and_then(|t| t.first().cloned()),
             series_points: markers.get(i).is_some_and(|m| !m.is_empty()),
             draw_order: draw_orders.get(i).and_then(|d| d.first().copied()),
+            strip_colors: nth(&strip_colors, i),
+            point_draw_order: point_draw_orders.get(i).and_then(|d| d.first().copied()),
             clear: clears.get(i).and_then(|c| c.first().copied()),
         })
         .collect()
@@ -500,6 +516,21 @@ impl Rrd {
             .flat_map(|r| r.strips.iter())
             .map(|s| s.len().saturating_sub(1))
             .sum()
+    }
+
+    /// The viewer's latest-at of the points of `entity` on `timeline` at `t`: its static row
+    /// with points, else its latest temporal row with points at or before `t` (empty if none).
+    pub fn points_at(&self, entity: &str, timeline: &str, t: i64) -> Vec<[f32; 2]> {
+        let rows = || self.rows_of(entity).filter(|r| !r.points.is_empty());
+        if let Some(r) = rows().filter(|r| r.is_static).last() {
+            return r.points.clone();
+        }
+        rows()
+            .filter_map(|r| Some((*r.times.get(timeline)?, r)))
+            .filter(|(time, _)| *time <= t)
+            .max_by_key(|(time, _)| *time)
+            .map(|(_, r)| r.points.clone())
+            .unwrap_or_default()
     }
 
     /// The number of strips [`Self::strips_at`] would return, without copying them.

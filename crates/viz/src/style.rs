@@ -55,10 +55,18 @@ pub fn tree_radius() -> Radius {
 /// Draw order of the tree edges: behind everything else of the phase plane (Rerun draws
 /// larger values on top; its defaults are 10 for boxes, 20 for line strips, 30 for points).
 pub const TREE_DRAW_ORDER: f32 = 5.0;
+/// Draw order of the obstacles: under the tree (and above nothing else of the plane).
+pub const OBSTACLE_DRAW_ORDER: f32 = 3.0;
 /// Draw order of the best paths: above the tree, the references and the outlines.
 pub const BEST_PATH_DRAW_ORDER: f32 = 25.0;
 /// Draw order of a polished path: above the raw best path it was polished from.
 pub const POLISHED_PATH_DRAW_ORDER: f32 = 26.0;
+/// Draw order of the checked states of a best path: above the paths.
+pub const CHECKED_DRAW_ORDER: f32 = 27.0;
+/// Radius of the checked states of a best path, in UI points.
+pub fn checked_radius() -> Radius {
+    Radius::new_ui_points(2.5)
+}
 /// Best-path and reference half-width in UI points.
 pub fn path_radius() -> Radius {
     Radius::new_ui_points(1.5)
@@ -93,6 +101,20 @@ pub const BAND_WIDTH: f32 = 1.0;
 /// Colour of the scene outline (state box): a mid grey, visible on the native viewer's dark
 /// background and on the web viewer's light one.
 pub const OUTLINE: Color = Color(Rgba32::from_rgb(128, 128, 128));
+/// Colour of an obstacle's outline: a muted rose grey, apart from the state box's neutral
+/// grey and from the planners' palette.
+pub const OBSTACLE: Color = Color(Rgba32::from_rgb(170, 135, 135));
+/// Opacity of the hatch that fills an obstacle, out of 255.
+pub const OBSTACLE_FILL_ALPHA: u8 = 90;
+/// Colour of the hatch that fills an obstacle: its outline's colour, translucent.
+pub fn obstacle_fill() -> Color {
+    with_alpha(OBSTACLE, OBSTACLE_FILL_ALPHA)
+}
+/// Half-width of the hatch lines that fill an obstacle, in UI points: wide enough that the
+/// chords of an obstacle of the usual size merge into a fill.
+pub fn obstacle_fill_radius() -> Radius {
+    Radius::new_ui_points(1.5)
+}
 /// Colour of the goal ball.
 pub const GOAL: Color = Color(Rgba32::from_rgb(80, 220, 120));
 /// Colour of the start point (mid grey, like the outline: white vanished on a light theme).
