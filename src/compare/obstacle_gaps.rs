@@ -37,6 +37,8 @@ pub struct GlobalRef {
     /// The convex restriction in the class of the relaxation's own path: what a local
     /// method started from the obstacle-free optimum reaches (the "local trap").
     pub local_from_relaxation: Option<f64>,
+    /// Deepest penetration of that path at 16 times the checked instants.
+    pub penetration: Option<f64>,
 }
 
 /// A trial's figures among obstacles (columns of trials.csv when the file has obstacles).
@@ -60,6 +62,8 @@ pub struct ObstacleColumns {
     pub optimal_class: Option<bool>,
     /// Deepest penetration of the path at 16 times the checked instants.
     pub penetration: Option<f64>,
+    /// The same for the global reference's path at the trial's N.
+    pub reference_penetration: Option<f64>,
     /// Lower bound of the best-horizon bracket (min over N of the lower bounds).
     pub best_lower_bound: Option<f64>,
 }
@@ -103,6 +107,17 @@ pub fn global_ref<const NX: usize, const NU: usize, S: System<NX, NU>>(
     } else {
         None
     };
+    let penetration = (!g.states.is_empty())
+        .then(|| problem.propagator().ok())
+        .flatten()
+        .map(|prop| {
+            ocp::CollisionChecker::with_checks(
+                problem,
+                &prop,
+                problem.obstacles.checks_per_step() * ocp::obstacles::DENSE_RECHECK_FACTOR,
+            )
+            .path_penetration(&g.states, &g.controls)
+        });
     let winding = if g.states.is_empty() {
         Vec::new()
     } else {
@@ -115,6 +130,7 @@ pub fn global_ref<const NX: usize, const NU: usize, S: System<NX, NU>>(
         winding,
         relaxation,
         local_from_relaxation,
+        penetration,
     })
 }
 
@@ -238,6 +254,7 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                     .map(|s| homotopy::label(&problem.obstacles, s)),
                 optimal_class: signature.as_ref().map(|s| s.iter().all(|k| *k == 0)),
                 penetration: record.obstacle_path.as_ref().map(|p| p.penetration),
+                reference_penetration: own.and_then(|g| g.penetration),
                 best_lower_bound: bh.map(|b| b.1),
             };
             TrialRow {

@@ -102,6 +102,7 @@ pub const OBSTACLE_CSV_HEADER: &[&str] = &[
     "class",
     "optimal_class",
     "penetration",
+    "reference_penetration",
     "best_lower_bound",
 ];
 
@@ -219,6 +220,7 @@ pub fn trials_csv(rows: &[TrialRow]) -> anyhow::Result<Vec<u8>> {
                 o.class.unwrap_or_default(),
                 cell(o.optimal_class),
                 cell(o.penetration),
+                cell(o.reference_penetration),
                 cell(o.best_lower_bound),
             ]);
         }

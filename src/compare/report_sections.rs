@@ -418,7 +418,7 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
     );
     let _ = writeln!(
         md,
-        "| experiment | planner | certified / open | J/LB median | widest bracket | J*/relaxation median | local trap / J* median | optimal class | classes | deepest penetration |"
+        "| experiment | planner | certified / open | J/LB median | widest bracket | J*/relaxation median | local trap / J* median | optimal class | classes | deepest penetration: paths / references |"
     );
     let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---|---:|");
     for e in &s.experiments {
@@ -441,7 +441,11 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
                     None => "-".into(),
                 },
                 if classes.is_empty() { "-".into() } else { classes.join(", ") },
-                o.max_penetration.map_or("-".into(), |d| format!("{d:.2e}")),
+                format!(
+                    "{} / {}",
+                    o.max_penetration.map_or("-".into(), |d| format!("{d:.2e}")),
+                    o.max_reference_penetration.map_or("-".into(), |d| format!("{d:.2e}"))
+                ),
             );
         }
     }

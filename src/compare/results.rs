@@ -171,6 +171,8 @@ pub struct ObstacleSummary {
     pub classes: Vec<(String, usize)>,
     /// Deepest penetration of any path at 16 times its checked instants.
     pub max_penetration: Option<f64>,
+    /// The same for the global references' paths at these trials' N.
+    pub max_reference_penetration: Option<f64>,
 }
 
 impl ObstacleSummary {
@@ -236,6 +238,10 @@ impl ObstacleSummary {
             max_penetration: cols
                 .iter()
                 .filter_map(|(_, o)| o.penetration)
+                .reduce(f64::max),
+            max_reference_penetration: cols
+                .iter()
+                .filter_map(|(_, o)| o.reference_penetration)
                 .reduce(f64::max),
         })
     }
