@@ -1,7 +1,10 @@
 //! The fuzz campaign of the problem loader: structure-aware mutations of every shipped
 //! problem file (keys deleted, numbers set to 0, -1, 1e308, 1e-300, NaN, inf, huge integers,
-//! strings, arrays, booleans, wrong vector lengths, swapped bounds, unknown keys, truncation,
-//! garbage bytes), each parsed and validated in-process under a counting global allocator
+//! strings, arrays, booleans, wrong vector lengths, swapped bounds, unknown keys, tables
+//! written as arrays, truncation, garbage bytes) and of its obstacles (`[[obstacles]]` of
+//! every shape added, valid or about the start or over the goal, broken shapes, bad axes,
+//! extreme and non-finite sizes, counts beyond the limits, clashing names, `[collision]
+//! checks_per_step` beyond its range), each parsed and validated in-process under a counting global allocator
 //! with a cap. Every case must end in a typed problem or in an error that names the file
 //! and a key; none may panic or allocate beyond the cap. A validated problem must take one
 //! integration step without panicking.
@@ -16,7 +19,7 @@ use std::path::{Path, PathBuf};
 mod fuzz_support;
 
 use fuzz_support::capped::Capped;
-use fuzz_support::{Step, mutant, paths, shipped};
+use fuzz_support::{Step, mutant_with_obstacles, paths, shipped};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use toml::Value;
@@ -34,10 +37,17 @@ const ALLOCATION_CAP: usize = 256 << 20;
 #[global_allocator]
 static GLOBAL: Capped = Capped::new(ALLOCATION_CAP);
 
+/// How a case ended, when it ended properly.
+enum Outcome {
+    /// A valid problem with this many obstacles.
+    Accepted { obstacles: usize },
+    /// Refused with an error naming the file and this key.
+    Refused { key: String },
+}
+
 /// What one case must satisfy: no panic, no allocation beyond the cap, and an error that
 /// names the file and a key, or a problem that takes a step.
-/// `Ok(true)` when the mutant is a valid problem, `Ok(false)` when it is refused properly.
-fn check(file: &str, text: &str) -> Result<bool, String> {
+fn check(file: &str, text: &str) -> Result<Outcome, String> {
     let path = Path::new("problems").join(file);
     let outcome = catch_unwind(AssertUnwindSafe(|| ocp::parse_problem(&path, text)));
     let result = outcome.map_err(|p| {
@@ -57,7 +67,7 @@ fn check(file: &str, text: &str) -> Result<bool, String> {
             if e.key.is_empty() {
                 return Err(format!("error names no key: {shown}"));
             }
-            Ok(false)
+            Ok(Outcome::Refused { key: e.key })
         }
         Ok(def) => {
             accepted_is_sane(&def, text)?;
@@ -72,8 +82,9 @@ fn check(file: &str, text: &str) -> Result<bool, String> {
                     let _ = prop.step(&p.x0, 0.0, &u);
                 })
             }));
+            let obstacles = def.spec.obstacles.len();
             stepped
-                .map(|()| true)
+                .map(|()| Outcome::Accepted { obstacles })
                 .map_err(|_| "a validated problem panicked in its first step".to_string())
         }
     }
@@ -157,13 +168,79 @@ fn accepted_is_sane(def: &ocp::ProblemDefinition, text: &str) -> Result<(), Stri
     {
         return fail("rk4 steps beyond MAX_RK4_STEPS");
     }
+    ocp::with_problem!(&def.problem, p => obstacles_are_sane(p))
+}
+
+/// Whether a polygon encloses an area above round-off of its extent (not points on a line).
+fn has_area(vertices: &[[f64; 2]]) -> bool {
+    let o = vertices[0];
+    let twice: f64 = vertices
+        .windows(2)
+        .map(|w| (w[0][0] - o[0]) * (w[1][1] - o[1]) - (w[0][1] - o[1]) * (w[1][0] - o[0]))
+        .sum();
+    let extent = vertices
+        .iter()
+        .map(|v| (v[0] - o[0]).abs().max((v[1] - o[1]).abs()))
+        .fold(0.0, f64::max);
+    twice.abs() > 1e-12 * extent * extent
+}
+
+/// What validated obstacles must be: within the limits, well-formed shapes on two distinct
+/// states, distinct names, the start outside every one and the goal ball not wholly inside.
+fn obstacles_are_sane<const NX: usize, const NU: usize, S: ocp::System<NX, NU>>(
+    p: &ocp::Problem<NX, NU, S>,
+) -> Result<(), String> {
+    use ocp::{Shape, limits};
+    let fail = |what: String| Err(format!("accepted {what}"));
+    let set = &p.obstacles;
+    if set.len() > limits::MAX_OBSTACLES {
+        return fail(format!("{} obstacles", set.len()));
+    }
+    if !(1..=limits::MAX_CHECKS_PER_STEP).contains(&set.checks_per_step()) {
+        return fail(format!("checks_per_step = {}", set.checks_per_step()));
+    }
+    let sane = |v: f64| v.is_finite() && v.abs() <= limits::MAX_STATE_MAGNITUDE;
+    for (k, o) in set.iter().enumerate() {
+        if o.axes[0] == o.axes[1] || o.axes.iter().any(|&a| a >= NX) {
+            return fail(format!("obstacle {k} on axes {:?}", o.axes));
+        }
+        let ok = match &o.shape {
+            Shape::Box { min, max } => {
+                (0..2).all(|i| sane(min[i]) && sane(max[i]) && min[i] < max[i])
+            }
+            Shape::Disc { center, radius } => {
+                center.iter().all(|&c| sane(c)) && sane(*radius) && *radius > 0.0
+            }
+            Shape::Polygon { vertices, faces } => {
+                vertices.len() >= 3
+                    && vertices.len() <= limits::MAX_POLYGON_VERTICES
+                    && faces.len() == vertices.len()
+                    && vertices.iter().flatten().all(|&c| sane(c))
+                    && faces.iter().all(|f| f.normal.iter().all(|n| n.is_finite()))
+                    && has_area(vertices)
+            }
+        };
+        if !ok {
+            return fail(format!("a malformed obstacle {k}: {:?}", o.shape));
+        }
+        if set.as_slice()[..k].iter().any(|q| q.name == o.name) {
+            return fail(format!("the name `{}` twice", o.name));
+        }
+        if o.contains(&p.x0) {
+            return fail(format!("a start inside obstacle {k}"));
+        }
+        if o.penetration_point(o.project(&p.goal)) > p.goal_tol * (1.0 + 1e-9) {
+            return fail(format!("a goal ball wholly inside obstacle {k}"));
+        }
+    }
     Ok(())
 }
 
 #[test]
 fn fuzz_the_loader() {
     let files = shipped();
-    assert_eq!(files.len(), 12, "the campaign covers every shipped file");
+    // Every shipped file (12 before the obstacle problems; new files join the campaign).
+    assert!(files.len() >= 12, "the campaign covers every shipped file");
     let config = Config {
         cases: CASES,
         failure_persistence: None,
@@ -174,16 +251,29 @@ fn fuzz_the_loader() {
         TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &SEED));
     let refused = std::cell::Cell::new(0u32);
     let accepted = std::cell::Cell::new(0u32);
+    // Accepted with obstacles; refused at an obstacle or collision key.
+    let with_obstacles = std::cell::Cell::new(0u32);
+    let at_obstacles = std::cell::Cell::new(0u32);
     let peak = std::cell::Cell::new(0usize);
     let result = runner.run(&proptest::array::uniform8(any::<u64>()), |genes| {
-        let (file, text) = mutant(&files, &genes);
+        let (file, text) = mutant_with_obstacles(&files, &genes);
         let before = GLOBAL.live();
         GLOBAL.reset_peak();
         let outcome = check(&file, &text);
         peak.set(peak.get().max(GLOBAL.peak().saturating_sub(before)));
         match outcome {
-            Ok(true) => accepted.set(accepted.get() + 1),
-            Ok(false) => refused.set(refused.get() + 1),
+            Ok(Outcome::Accepted { obstacles }) => {
+                accepted.set(accepted.get() + 1);
+                if obstacles > 0 {
+                    with_obstacles.set(with_obstacles.get() + 1);
+                }
+            }
+            Ok(Outcome::Refused { key }) => {
+                refused.set(refused.get() + 1);
+                if key.starts_with("obstacles") || key.starts_with("collision") {
+                    at_obstacles.set(at_obstacles.get() + 1);
+                }
+            }
             Err(why) => {
                 return Err(TestCaseError::fail(format!(
                     "{why}\n--- {file} ---\n{text}"
@@ -193,11 +283,13 @@ fn fuzz_the_loader() {
         Ok(())
     });
     let (refused, accepted) = (refused.get(), accepted.get());
+    let (with_obstacles, at_obstacles) = (with_obstacles.get(), at_obstacles.get());
     if let Err(e) = result {
         panic!("fuzz case failed (add it to tests/fuzz_corpus/): {e}");
     }
     println!(
-        "fuzz: {CASES} cases, {refused} refused with file and key, {accepted} accepted, \
+        "fuzz: {CASES} cases, {refused} refused with file and key ({at_obstacles} at an \
+         obstacle or collision key), {accepted} accepted ({with_obstacles} with obstacles), \
          largest allocation peak of one case {} KB",
         peak.get() >> 10
     );
@@ -205,6 +297,15 @@ fn fuzz_the_loader() {
     assert_eq!(refused + accepted, CASES);
     assert!(refused > CASES / 2, "{refused} of {CASES} refused");
     assert!(accepted > 0, "no mutant was valid");
+    // The obstacle mutations reach both ends: valid obstacles, and errors at their keys.
+    assert!(
+        with_obstacles >= 20,
+        "{with_obstacles} accepted mutants with obstacles"
+    );
+    assert!(
+        at_obstacles >= 100,
+        "{at_obstacles} refused at an obstacle key"
+    );
 }
 
 #[test]
