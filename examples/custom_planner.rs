@@ -8,16 +8,22 @@
 //! to the file's experiments: the same report, CSVs, figures and recording, with its rows
 //! beside `paper`'s.
 //!
+//! Its steps go through the framework's [`planners::Stepper`], built once in
+//! `PlannerPlugin::build`: it integrates and rejects a child that leaves the state box or
+//! whose checked states collide with the problem's obstacles, exactly as the shipped planners
+//! do, and [`planners::Counters::reject`] counts why.
+//!
 //! ```text
 //! cargo run --release --example custom_planner -- [--out DIR] [--trials N]
 //! ```
 
 use nalgebra::SVector;
-use ocp::{Problem, Propagator, System};
+use ocp::{Problem, System};
 use planners::rand::Rng;
 use planners::{
     ChaCha8Rng, Counters, DynPlanner, Iteration, KdTreeIndex, NearestIndex, Observer, Outcome,
-    PlanError, Planner, PlannerEvent, PlannerPlugin, Registry, Solution, Step, Termination, Tree,
+    PlanError, Planner, PlannerEvent, PlannerPlugin, Registry, Solution, Step, Stepper,
+    Termination, Tree,
 };
 use rrt_control::compare::{CompareOptions, compare, terminal_table};
 
@@ -35,7 +41,8 @@ struct KBestSettings {
 /// The planner for one problem.
 struct KBestRrt<const NX: usize, const NU: usize, S: System<NX, NU>> {
     problem: Problem<NX, NU, S>,
-    propagator: Propagator<NX, NU, S>,
+    /// Integration, state box and obstacles: the framework's one validity rule.
+    stepper: Stepper<NX, NU, S>,
     settings: KBestSettings,
 }
 
@@ -81,15 +88,15 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU> for KB
         let mut kept: Option<(f64, SVector<f64, NX>, f64, SVector<f64, NU>)> = None;
         for _ in 0..self.settings.k {
             let u = p.control_box.sample(rng);
-            match self.propagator.step(&parent.x, parent.cost, &u) {
-                Ok((x, s)) if p.state_box.contains(&x) => {
+            match self.stepper.step(&parent.x, parent.cost, &u) {
+                Ok((x, s)) => {
                     let d = (x - sample).norm_squared();
                     if kept.is_none_or(|k| d < k.0) {
                         kept = Some((d, x, s, u));
                     }
                 }
-                Ok(_) => search.counters.rejected_out_of_bounds += 1,
-                Err(_) => search.counters.rejected_integration += 1,
+                // Out of the box, failed integration or a collision, each in its counter.
+                Err(why) => search.counters.reject(why),
             }
         }
         let Some((_, x, s, u)) = kept else {
@@ -144,7 +151,7 @@ impl PlannerPlugin for KBestPlugin {
         }
         Ok(Box::new(KBestRrt {
             problem: problem.clone(),
-            propagator: problem.propagator()?,
+            stepper: Stepper::new(problem)?,
             settings: *settings,
         }))
     }

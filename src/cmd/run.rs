@@ -34,6 +34,9 @@ struct RunOutput<'a> {
     #[serde(flatten)]
     record: rrt_control::experiment::TrialRecord,
     stop_reason: String,
+    /// Children rejected because a checked state collides (only for problems with obstacles).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rejected_collision: Option<usize>,
     path_states: Vec<Vec<f64>>,
     path_controls: Vec<Vec<f64>>,
 }
@@ -73,6 +76,8 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
             problem: &def.name,
             record: rec,
             stop_reason: rrt_control::compare::stop_reason_name(result.stop_reason).into(),
+            rejected_collision: (!problem.obstacles.is_empty())
+                .then_some(result.rejected_collision),
             path_states: result
                 .best
                 .as_ref()
@@ -143,6 +148,13 @@ fn run_typed<const NX: usize, const NU: usize, S: System<NX, NU>>(
             rrt_control::compare::stop_reason_name(result.stop_reason),
             seconds * 1e3
         );
+        if !problem.obstacles.is_empty() {
+            println!(
+                "{} children rejected for collisions with {} obstacles",
+                result.rejected_collision,
+                problem.obstacles.len()
+            );
+        }
         if rec.unfinished {
             println!("unfinished: the --time-limit ran out before the planner's own budget");
         }

@@ -3,7 +3,8 @@
 //! iterations on one core (`cargo bench -p planners --bench planner -- paper_1e6`), and the
 //! anytime planners (ao-rrt, sst, free and fixed horizon) at 10^3, 10^4 and 10^5 iterations
 //! (`cargo bench -p planners --bench planner -- anytime`), and the paper's planner on
-//! expression systems against the built-in ones (`-- expression_vs_builtin`).
+//! expression systems against the built-in ones (`-- expression_vs_builtin`), and the paper's
+//! planner with ten obstacles against none (`-- obstacles`).
 //!
 //! Every row names its integrator and sets it on the problem (the problem file's integrator
 //! is `exact`; the `dopri5` rows run dopri5 at rtol 1e-8, atol 1e-10).
@@ -380,12 +381,95 @@ fn expression_systems(c: &mut Criterion) {
     group.finish();
 }
 
+/// Iterations of the obstacle rows.
+const OBSTACLE_ITERATIONS: usize = 10_000;
+
+/// Ten boxes in the plane (x, v), about 10% of the state box [-2, 2]^2: the wall of issue 21
+/// between the start and the goal and nine 0.4 x 0.4 boxes spread around it.
+fn ten_boxes() -> ocp::Obstacles {
+    let corners = [
+        ([-0.1, 0.3], [0.4, 0.6]),
+        ([-1.5, -1.5], [-1.1, -1.1]),
+        ([-1.5, 0.5], [-1.1, 0.9]),
+        ([-0.7, -1.0], [-0.3, -0.6]),
+        ([0.6, -1.6], [1.0, -1.2]),
+        ([1.3, -0.6], [1.7, -0.2]),
+        ([1.3, 1.4], [1.7, 1.8]),
+        ([-0.8, 1.3], [-0.4, 1.7]),
+        ([0.3, 1.5], [0.7, 1.9]),
+        ([-1.9, -0.4], [-1.5, 0.0]),
+    ];
+    let list = corners
+        .iter()
+        .enumerate()
+        .map(|(k, &(min, max))| ocp::Obstacle {
+            name: format!("box{k}"),
+            axes: [0, 1],
+            shape: ocp::Shape::Box { min, max },
+        })
+        .collect();
+    ocp::Obstacles::new(list, 4)
+}
+
+/// The paper's planner (p = 0.5, k-d tree, `exact` step) for 10^4 iterations on the
+/// oscillator with [`ten_boxes`] checked at 4 instants per step, against the same problem
+/// without obstacles (issue 21's target: at most 2x the obstacle-free iteration time). The
+/// hand-timed ratio (mean over 16 seeds, best of 5) is printed.
+fn obstacles(c: &mut Criterion) {
+    let mut group = c.benchmark_group("obstacles_1e4_iterations");
+    group.throughput(Throughput::Elements(OBSTACLE_ITERATIONS as u64));
+    let termination = Termination::iterations(OBSTACLE_ITERATIONS);
+    let boxed = Problem {
+        obstacles: ten_boxes(),
+        ..oscillator_with(IntegratorKind::Exact)
+    };
+    let settings = PlannerSettings::default();
+    let rows = [
+        ("free", boxed.without_obstacles()),
+        ("ten-boxes-4-checks", boxed),
+    ];
+    let mut times = Vec::new();
+    for (name, problem) in &rows {
+        let planner = PaperPlanner::new(problem, &settings).expect("valid");
+        let r = planner.plan(1, &termination, &mut NoObserver);
+        let (wall, _) = best_of(5, || {
+            for seed in 0..16 {
+                black_box(planner.plan(seed, &termination, &mut NoObserver));
+            }
+        });
+        let per_iteration = wall.as_secs_f64() / (16 * OBSTACLE_ITERATIONS) as f64;
+        times.push(per_iteration);
+        println!(
+            "obstacles, {name}: {} nodes, {} rejected for collisions, best J {:.4}; {:.1} ns per \
+             iteration",
+            r.tree.len(),
+            r.rejected_collision,
+            r.best_cost(),
+            per_iteration * 1e9
+        );
+        let mut seed = 0;
+        group.bench_function(BenchmarkId::new(*name, "exact + kd-tree"), |b| {
+            b.iter(|| {
+                seed += 1;
+                black_box(planner.plan(seed % 16, &termination, &mut NoObserver))
+            })
+        });
+    }
+    group.finish();
+    println!(
+        "obstacles: ten boxes at 4 checks per step take {:.2}x the obstacle-free iteration time \
+         (target <= 2x)",
+        times[1] / times[0]
+    );
+}
+
 criterion_group!(
     benches,
     paper_1000,
     grow_1e5,
     paper_1e6,
     anytime_planners,
-    expression_systems
+    expression_systems,
+    obstacles
 );
 criterion_main!(benches);

@@ -227,6 +227,7 @@ impl Executor {
             iterations,
             rejected_out_of_bounds: outcome.counters.rejected_out_of_bounds,
             rejected_integration: outcome.counters.rejected_integration,
+            rejected_collision: outcome.counters.rejected_collision,
             pruned: outcome.counters.pruned,
             stop_reason,
         }

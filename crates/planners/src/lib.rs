@@ -59,7 +59,7 @@ pub use executor::{Executor, Iteration, Termination};
 pub use nearest::{KdTreeIndex, LinearScan, NearestIndex};
 pub use observer::{NoObserver, Observer, PlannerEvent};
 pub use paper::PaperPlanner;
-pub use planner::{Counters, DynPlanner, Outcome, Planner, Step};
+pub use planner::{Counters, DynPlanner, Outcome, Planner, Rejection, Step, Stepper};
 pub use registry::{BuiltPlanner, PlannerEntry, PlannerPlugin, Registry, SettingsError};
 pub use result::{FirstSolution, Improvement, PlanResult, Solution, StopReason};
 pub use sampler::{DrawKind, MixedControlSampler, ProbSchedule};

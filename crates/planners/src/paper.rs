@@ -2,8 +2,9 @@
 //!
 //! Each iteration: x_rand uniform in the state box; the tree node nearest to x_rand
 //! (Euclidean on x only); a control u from the mixed sampler; one step of the augmented ODE
-//! from that node with u held over dt; the child is discarded if the step fails or x leaves
-//! the state box, else added; if it lies in the goal ball and is cheaper than the best so
+//! from that node with u held over dt; the child is discarded if the step fails, x leaves
+//! the state box or a checked state of the step collides with an obstacle (the
+//! [`Stepper`](crate::Stepper)), else added; if it lies in the goal ball and is cheaper than the best so
 //! far, its path becomes the best. The root itself is never tested against the goal, as in
 //! the pseudocode.
 //!
@@ -41,7 +42,7 @@ pub struct PaperPlanner<const NX: usize, const NU: usize, S: System<NX, NU>> {
 }
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> PaperPlanner<NX, NU, S> {
-    /// Validate `settings` against `problem` and build the propagator.
+    /// Validate `settings` against `problem`; build the propagator and collision checker.
     pub fn new(
         problem: &Problem<NX, NU, S>,
         settings: &PlannerSettings,
@@ -165,14 +166,13 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>, I: NearestIndex<NX>> P
             .sampler
             .sample(search.schedule.p(search.tree.len()), rng);
         let z_near = search.tree.node(near);
-        let Ok((x_new, s_new)) = core.propagator.step(&z_near.x, z_near.cost, &u) else {
-            search.counters.rejected_integration += 1;
-            return Step::Continue;
+        let (x_new, s_new) = match core.stepper.step(&z_near.x, z_near.cost, &u) {
+            Ok(z) => z,
+            Err(why) => {
+                search.counters.reject(why);
+                return Step::Continue;
+            }
         };
-        if !problem.state_box.contains(&x_new) {
-            search.counters.rejected_out_of_bounds += 1;
-            return Step::Continue;
-        }
         let new = search.tree.add_child(near, x_new, s_new, u);
         search.index.insert(new, &x_new);
         observer.observe(&PlannerEvent::NodeAdded {

@@ -3,9 +3,12 @@
 //! pointer, as the comparison runs them.
 //!
 //! A planner written outside this crate implements [`Planner`] for its own type and gets
-//! [`DynPlanner`] for free; see `examples/custom_planner.rs` of the workspace root.
+//! [`DynPlanner`] for free; see `examples/custom_planner.rs` of the workspace root. Its
+//! steps go through a [`Stepper`] (integrate, state box, obstacles: the one validity rule of
+//! the shipped planners), whose [`Rejection`]s [`Counters::reject`] counts.
 
 use nalgebra::SVector;
+use ocp::{BoxBounds, CollisionChecker, Problem, Propagator, System};
 use rand_chacha::ChaCha8Rng;
 
 use crate::executor::{Executor, Iteration, Termination};
@@ -37,9 +40,107 @@ pub struct Counters {
     pub rejected_out_of_bounds: usize,
     /// Children discarded because the integration failed.
     pub rejected_integration: usize,
+    /// Children discarded because a checked state of a step collides with an obstacle (0
+    /// without obstacles): every colliding candidate of a best-of-k extension and every
+    /// colliding goal connection counts (the two counters above count extensions all of
+    /// whose candidates failed, by the last failure that was not a collision).
+    pub rejected_collision: usize,
     /// Children discarded and nodes taken out of the search because they cannot lead to a
     /// better path.
     pub pruned: usize,
+}
+
+impl Counters {
+    /// Count a child discarded for `why`.
+    #[inline]
+    pub fn reject(&mut self, why: Rejection) {
+        match why {
+            Rejection::Integration => self.rejected_integration += 1,
+            Rejection::OutOfBounds => self.rejected_out_of_bounds += 1,
+            Rejection::Collision => self.rejected_collision += 1,
+        }
+    }
+}
+
+/// Why [`Stepper::step`] discarded a child.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rejection {
+    /// The integration failed.
+    Integration,
+    /// x left the state box.
+    OutOfBounds,
+    /// A checked state of the step collides with an obstacle.
+    Collision,
+}
+
+/// One step of a tree edge under the problem's validity rule, as every shipped planner takes
+/// it: integrate (x, s) over dt under a constant u, then the state box at the knot, then the
+/// obstacles at the problem's checked instants ([`CollisionChecker::step_collides`], only
+/// when the problem has obstacles, so an obstacle-free step costs what it did before).
+///
+/// Build it once per planner ([`Stepper::new`], e.g. in [`crate::PlannerPlugin::build`]),
+/// never per iteration: the collision checker precomputes its matrices. No step allocates.
+#[derive(Debug, Clone)]
+pub struct Stepper<const NX: usize, const NU: usize, S: System<NX, NU>> {
+    propagator: Propagator<NX, NU, S>,
+    state_box: BoxBounds<NX>,
+    checker: CollisionChecker<NX, NU, S>,
+}
+
+impl<const NX: usize, const NU: usize, S: System<NX, NU>> Stepper<NX, NU, S> {
+    /// The stepper of `problem`: its propagator, state box and obstacles.
+    pub fn new(problem: &Problem<NX, NU, S>) -> Result<Self, crate::PlanError> {
+        Ok(Self::with_propagator(problem, problem.propagator()?))
+    }
+
+    /// The stepper of `problem` with a propagator of the caller's.
+    pub fn with_propagator(
+        problem: &Problem<NX, NU, S>,
+        propagator: Propagator<NX, NU, S>,
+    ) -> Self {
+        let checker = problem.collision_checker(&propagator);
+        Self {
+            propagator,
+            state_box: problem.state_box,
+            checker,
+        }
+    }
+
+    /// The propagator.
+    pub fn propagator(&self) -> &Propagator<NX, NU, S> {
+        &self.propagator
+    }
+
+    /// The collision checker (empty without obstacles).
+    pub fn checker(&self) -> &CollisionChecker<NX, NU, S> {
+        &self.checker
+    }
+
+    /// Whether the problem has obstacles.
+    #[inline]
+    pub fn has_obstacles(&self) -> bool {
+        !self.checker.is_empty()
+    }
+
+    /// (x, s) after one step from (x, s) under `u`, or why the child is discarded.
+    #[inline]
+    pub fn step(
+        &self,
+        x: &SVector<f64, NX>,
+        s: f64,
+        u: &SVector<f64, NU>,
+    ) -> Result<(SVector<f64, NX>, f64), Rejection> {
+        let Ok((x_new, s_new)) = self.propagator.step(x, s, u) else {
+            return Err(Rejection::Integration);
+        };
+        if !self.state_box.contains(&x_new) {
+            return Err(Rejection::OutOfBounds);
+        }
+        if !self.checker.is_empty() && self.checker.step_collides(x, u, &x_new) {
+            return Err(Rejection::Collision);
+        }
+        Ok((x_new, s_new))
+    }
 }
 
 /// What a finished search hands back: the tree (a planner that removed nodes renumbers it),

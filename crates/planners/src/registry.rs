@@ -154,9 +154,12 @@ fn take_count(
     }
 }
 
-/// Deserialise an algorithm's settings from the rest of its table, the failing key named.
+/// Deserialise an algorithm's settings from the rest of its table, the failing key named (a
+/// nested table written as an array, e.g. `sst = [1.0, 0.1]`, is refused, not read by
+/// position).
 pub fn deserialize_settings<T: DeserializeOwned>(table: &toml::Table) -> Result<T, SettingsError> {
-    serde_path_to_error::deserialize(toml::Value::Table(table.clone())).map_err(|e| {
+    let value = toml::Value::Table(table.clone());
+    serde_path_to_error::deserialize(value).map_err(|e| {
         let key = e.path().to_string();
         SettingsError {
             key: (key != ".").then_some(key),
@@ -176,7 +179,10 @@ pub trait PlannerPlugin: Send + Sync + 'static {
     fn algorithm(&self) -> &str;
 
     /// The planner for `problem` with `settings` (checked here: a bad value is an error
-    /// naming its key).
+    /// naming its key). Build its [`Stepper`](crate::Stepper) here, once
+    /// (`Stepper::new(problem)?`): its `step` integrates and checks the state box and the
+    /// problem's obstacles as the shipped planners do, and [`crate::Counters::reject`]
+    /// counts what it discards.
     fn build<const NX: usize, const NU: usize, S: System<NX, NU> + 'static>(
         &self,
         problem: &Problem<NX, NU, S>,
@@ -375,6 +381,12 @@ mod tests {
         assert!(e.reason.contains("unknown field"), "{}", e.reason);
         let e = deserialize_settings::<PlannerSettings>(&table("goal_bias = \"x\"")).unwrap_err();
         assert_eq!(e.key.as_deref(), Some("goal_bias"));
+        // A nested table written as an array is refused, not read by position.
+        for (text, key) in [("sst = [1.0, 0.1]", "sst"), ("schedule = [0.1, 0.9]", "schedule")] {
+            let e = deserialize_settings::<PlannerSettings>(&table(text)).unwrap_err();
+            assert_eq!(e.key.as_deref(), Some(key));
+            assert!(e.reason.contains("must be a table, not an array"), "{}", e.reason);
+        }
     }
 
     #[test]

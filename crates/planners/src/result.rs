@@ -202,6 +202,11 @@ pub struct PlanResult<const NX: usize, const NU: usize> {
     pub rejected_out_of_bounds: usize,
     /// Children discarded because the integration failed.
     pub rejected_integration: usize,
+    /// Children discarded because a checked state of a step collides with an obstacle (0
+    /// without obstacles): every colliding candidate of a best-of-k extension and every
+    /// colliding goal connection counts (the two counters above count extensions all of
+    /// whose candidates failed, by the last failure that was not a collision).
+    pub rejected_collision: usize,
     /// Children discarded and nodes taken out of the search because they cannot lead to a
     /// better path: branch and bound against the best cost (`ao-rrt`, `sst`), SST's witness
     /// dominance and its removal of dominated leaves, a fixed horizon's last step outside the
@@ -222,6 +227,7 @@ impl<const NX: usize, const NU: usize> PlanResult<NX, NU> {
             iterations: 0,
             rejected_out_of_bounds: 0,
             rejected_integration: 0,
+            rejected_collision: 0,
             pruned: 0,
             stop_reason: reason,
         }

@@ -16,8 +16,9 @@
 //! 2. select: the algorithm's;
 //! 3. extend ([`Core::extend`]): `controls_per_extension` random controls from the mixed
 //!    sampler, each held for one step (`sst`: 1..=`max_steps` steps), from the selected
-//!    node; candidates leaving the state box or failing to integrate are dropped, the one
-//!    nearest to the sample is kept;
+//!    node, each step through the [`Stepper`] (integrate, state box, obstacles at the checked
+//!    instants); candidates of which a step fails to integrate, leaves the state box or
+//!    collides are dropped, the one nearest to the sample is kept;
 //! 4. admit ([`Core::admit`]): with a fixed horizon a child at depth N outside the goal ball
 //!    is dropped, and so is one that cannot reach the goal ball in the steps left
 //!    ([`Core::cost_to_go`] = +inf, linear systems); with branch and bound (`ao-rrt`, `sst`)
@@ -28,9 +29,9 @@
 //!    node that is not a goal node, the exact least-energy control sequence into the goal
 //!    ball over m steps (m in 1..=M; with a fixed horizon only m = the steps left, if at
 //!    most M) is computed (see `steer.rs`); the cheapest that stays within the control
-//!    bounds and beats the best path is re-simulated with the propagator, and if it stays
-//!    in the state box and ends in the ball its nodes join the tree (never extended) and it
-//!    becomes the best. This is a steering function, not random controls:
+//!    bounds and beats the best path is re-simulated with the [`Stepper`], and if it stays
+//!    in the state box, collides nowhere (else counted in `rejected_collision`) and ends in
+//!    the ball its nodes join the tree (never extended) and it becomes the best. This is a steering function, not random controls:
 //!    [`crate::Improvement`] records how many of the best path's last steps it drove.
 //!
 //! Random numbers per iteration, in order: the goal coin (only if `goal_bias` > 0), NX for x
@@ -39,7 +40,7 @@
 //! `max_steps` > 1) one for the number of steps. The goal connection draws none.
 
 use nalgebra::SVector;
-use ocp::{Problem, Propagator, System};
+use ocp::{Problem, System};
 use rand::Rng;
 
 use crate::bounds::{ToGo, bound_in, to_go_table};
@@ -48,7 +49,7 @@ use crate::executor::Termination;
 use crate::index::MetricIndex;
 use crate::kd::dist2;
 use crate::observer::{Observer, PlannerEvent};
-use crate::planner::{Counters, Outcome};
+use crate::planner::{Counters, Outcome, Rejection, Stepper};
 use crate::result::Solution;
 use crate::sampler::{MixedControlSampler, ProbSchedule};
 use crate::settings::{PlannerAlgorithm, PlannerSettings, RankingHeuristic};
@@ -121,7 +122,12 @@ macro_rules! planner_accessors {
 
         /// The propagator the tree is grown with.
         pub fn propagator(&self) -> &ocp::Propagator<NX, NU, S> {
-            &self.core.propagator
+            self.core.stepper.propagator()
+        }
+
+        /// The steps of the tree: propagator, state box and collision checker.
+        pub fn stepper(&self) -> &crate::planner::Stepper<NX, NU, S> {
+            &self.core.stepper
         }
 
         /// N = T / dt of a fixed horizon.
@@ -154,7 +160,7 @@ macro_rules! search_planner {
         }
 
         impl<const NX: usize, const NU: usize, S: System<NX, NU>> $name<NX, NU, S> {
-            /// Validate `settings` against `problem` and build the propagator.
+            /// Validate `settings` against `problem`; build the propagator and collision checker.
             pub fn new(
                 problem: &Problem<NX, NU, S>,
                 settings: &PlannerSettings,
@@ -192,12 +198,13 @@ macro_rules! search_planner {
 }
 pub(crate) use search_planner;
 
-/// What every search planner is built from: the problem, its propagator and sampler, the
-/// validated settings, the algorithm and the fixed horizon in steps.
+/// What every search planner is built from: the problem, its stepper (propagator and
+/// collision checker, built once) and sampler, the validated settings, the algorithm and the
+/// fixed horizon in steps.
 #[derive(Debug, Clone)]
 pub(crate) struct Core<const NX: usize, const NU: usize, S: System<NX, NU>> {
     pub(crate) problem: Problem<NX, NU, S>,
-    pub(crate) propagator: Propagator<NX, NU, S>,
+    pub(crate) stepper: Stepper<NX, NU, S>,
     pub(crate) sampler: MixedControlSampler<NU>,
     pub(crate) settings: PlannerSettings,
     pub(crate) algorithm: PlannerAlgorithm,
@@ -339,8 +346,8 @@ impl<const NX: usize, const NU: usize, const D: usize> SearchState<NX, NU, D> {
 }
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
-    /// Validate `settings` for `algorithm` against `problem`; build the propagator, the
-    /// sampler, the bound tables and the steering data.
+    /// Validate `settings` for `algorithm` against `problem`; build the stepper (propagator
+    /// and collision checker), the sampler, the bound tables and the steering data.
     pub(crate) fn new(
         problem: &Problem<NX, NU, S>,
         settings: &PlannerSettings,
@@ -348,7 +355,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
     ) -> Result<Self, PlanError> {
         settings.validate(algorithm)?;
         let horizon = settings.horizon_steps(problem.dt)?;
-        let propagator = problem.propagator()?;
+        let stepper = Stepper::new(problem)?;
         let sampler = if settings.min_p() < 1.0 {
             MixedControlSampler::new(problem.control_box).map_err(|e| {
                 // Name the key that sets the smallest p.
@@ -394,7 +401,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
         }
         let core = Self {
             problem: problem.clone(),
-            propagator,
+            stepper,
             sampler,
             settings: *settings,
             algorithm,
@@ -549,7 +556,10 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
 
     /// Step 3: extend node `near` towards the sample point `q` with the best of
     /// `controls_per_extension` random controls; the kept chain of steps is left in
-    /// `search.chain` and its control returned (`None`: every candidate failed, counted).
+    /// `search.chain` and its control returned (`None`: every candidate failed). Each
+    /// colliding candidate counts in `rejected_collision`; an extension whose candidates all
+    /// failed counts once more by the last failure that was not a collision (out of bounds or
+    /// integration), as without obstacles.
     /// `point(x, depth, cost)` places a candidate's end for the distance to `q`.
     #[inline]
     pub(crate) fn extend<const D: usize, R: Rng>(
@@ -568,7 +578,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
         let parent = *search.tree.node(near);
         let p = search.schedule.p(search.tree.len());
         let mut kept: Option<(f64, SVector<f64, NU>)> = None;
-        let mut failed_integration = false;
+        let mut failed: Option<Rejection> = None;
         for _ in 0..k_controls {
             let (u, _) = self.sampler.sample(p, rng);
             let steps = if max_steps > 1 {
@@ -581,19 +591,20 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
             let (mut x, mut s) = (parent.x, parent.cost);
             let mut ok = true;
             for j in 0..steps {
-                match self.propagator.step(&x, s, &u) {
-                    Ok((xn, sn)) if problem.state_box.contains(&xn) => {
+                // Every step of a multi-step edge is checked, its intermediate knots too.
+                match self.stepper.step(&x, s, &u) {
+                    Ok((xn, sn)) => {
                         (x, s) = (xn, sn);
                         search.cand.push((x, s));
                     }
-                    Ok(_) => {
+                    Err(Rejection::Collision) => {
                         ok = false;
-                        failed_integration = false;
+                        search.counters.rejected_collision += 1;
                         break;
                     }
-                    Err(_) => {
+                    Err(why) => {
                         ok = false;
-                        failed_integration = true;
+                        failed = Some(why);
                         break;
                     }
                 }
@@ -622,10 +633,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
             }
         }
         let Some((_, u)) = kept else {
-            if failed_integration {
-                search.counters.rejected_integration += 1;
-            } else {
-                search.counters.rejected_out_of_bounds += 1;
+            if let Some(why) = failed {
+                search.counters.reject(why);
             }
             return None;
         };
@@ -762,12 +771,17 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
         let (mut x, mut s) = (child.x, child.cost);
         for j in 0..c.steps {
             let u = steer.control(&c, j);
-            match self.propagator.step(&x, s, &u) {
-                Ok((xn, sn)) if self.problem.state_box.contains(&xn) => {
+            match self.stepper.step(&x, s, &u) {
+                Ok((xn, sn)) => {
                     (x, s) = (xn, sn);
                     link.push((x, s, u));
                 }
-                _ => break,
+                Err(why) => {
+                    if why == Rejection::Collision {
+                        search.counters.rejected_collision += 1;
+                    }
+                    break;
+                }
             }
         }
         let added =

@@ -19,7 +19,7 @@ use std::time::Duration;
 
 use std::path::Path;
 
-use ocp::{AnyProblem, ExpressionProblem, ExpressionSystem, IntegratorKind, Problem};
+use ocp::{AnyProblem, ExpressionProblem, IntegratorKind, Problem};
 use planners::{
     NearestKind, Observer, PaperPlanner, PlannerAlgorithm, PlannerEvent, PlannerSettings,
     RankingHeuristic, ShippedPlanner, SstParams, Termination,
@@ -296,14 +296,18 @@ fn expression_problem(file: &str, system: Option<&str>) -> AnyProblem {
     def.problem
 }
 
-/// Runs every shipped algorithm on `problem` for `iterations` and checks that only growth
-/// events allocate (at most two allocations each, O(log n) of them) and that the paper's
-/// planner with the linear scan (everything reserved up front) allocates at no node event.
-fn assert_no_allocation_per_iteration<const NX: usize, const NU: usize>(
+/// Runs every shipped algorithm (and the `extra` configurations) on `problem` for
+/// `iterations` and checks that only growth events allocate (at most two allocations each,
+/// O(log n) of them) and that the paper's planner with the linear scan (everything reserved
+/// up front) allocates at no node event.
+fn assert_no_allocation_per_iteration<const NX: usize, const NU: usize, S>(
     label: &str,
-    problem: &Problem<NX, NU, ExpressionSystem<NX, NU>>,
+    problem: &Problem<NX, NU, S>,
     iterations: usize,
-) {
+    extra: &[(PlannerAlgorithm, PlannerSettings)],
+) where
+    S: ocp::System<NX, NU>,
+{
     let termination = Termination::iterations(iterations);
     let configs = [
         (
@@ -328,7 +332,7 @@ fn assert_no_allocation_per_iteration<const NX: usize, const NU: usize>(
             },
         ),
     ];
-    for (algorithm, settings) in configs {
+    for (algorithm, settings) in configs.into_iter().chain(extra.iter().copied()) {
         let planner = ShippedPlanner::new(algorithm, problem, &settings).unwrap();
         let mut probe = AllocationProbe::new();
         probe.last = allocations();
@@ -392,7 +396,7 @@ fn expression_systems_allocate_nothing_per_iteration() {
         "the pendulum is nonlinear"
     );
     assert_eq!(pendulum.integrator, IntegratorKind::Rk4 { steps: 1 });
-    assert_no_allocation_per_iteration("expression pendulum", &pendulum, 20_000);
+    assert_no_allocation_per_iteration("expression pendulum", &pendulum, 20_000, &[]);
 
     let AnyProblem::Expression(ExpressionProblem::X6U2(quadrotor)) =
         expression_problem("planar_quadrotor.toml", None)
@@ -403,5 +407,69 @@ fn expression_systems_allocate_nothing_per_iteration() {
         ocp::System::linear_form(&quadrotor.system).is_none(),
         "the quadrotor is nonlinear"
     );
-    assert_no_allocation_per_iteration("planar quadrotor", &quadrotor, 5_000);
+    assert_no_allocation_per_iteration("planar quadrotor", &quadrotor, 5_000, &[]);
+}
+
+/// Obstacles: the collision check of every step (the exact states between the knots, or rk4
+/// sub-steps) allocates nothing. The oscillator with a box in the way and three more away
+/// from it, checked at 4 instants per step: every shipped algorithm, SST with multi-step
+/// edges and with the goal connection, the paper's planner with its options.
+#[test]
+fn obstacles_allocate_nothing_per_iteration() {
+    let boxed = |min: [f64; 2], max: [f64; 2]| ocp::Obstacle {
+        name: "box".into(),
+        axes: [0, 1],
+        shape: ocp::Shape::Box { min, max },
+    };
+    let obstacles = ocp::Obstacles::new(
+        vec![
+            boxed([-0.1, 0.3], [0.4, 0.6]),
+            boxed([1.2, -1.5], [1.6, -0.5]),
+            boxed([-1.5, 1.0], [-1.0, 1.5]),
+            boxed([-1.8, -1.8], [-1.2, -1.2]),
+        ],
+        4,
+    );
+    let extra = [
+        (
+            PlannerAlgorithm::Sst,
+            PlannerSettings {
+                goal_bias: 0.1,
+                sst: Some(SstParams {
+                    max_steps: 4,
+                    ..SstParams::default()
+                }),
+                ..PlannerSettings::default()
+            },
+        ),
+        (
+            PlannerAlgorithm::Sst,
+            PlannerSettings {
+                goal_connection: Some(8),
+                ..PlannerSettings::default()
+            },
+        ),
+        (
+            PlannerAlgorithm::Paper,
+            PlannerSettings {
+                goal_bias: 0.1,
+                controls_per_extension: 4,
+                goal_connection: Some(8),
+                ..PlannerSettings::default()
+            },
+        ),
+    ];
+    for integrator in [IntegratorKind::Exact, IntegratorKind::Rk4 { steps: 1 }] {
+        let problem = Problem {
+            obstacles: obstacles.clone(),
+            ..common::oscillator_with(integrator)
+        };
+        let label = format!("oscillator with obstacles, {integrator:?}");
+        let extra: &[_] = if integrator == IntegratorKind::Exact {
+            &extra
+        } else {
+            &[]
+        };
+        assert_no_allocation_per_iteration(&label, &problem, 20_000, extra);
+    }
 }
