@@ -158,7 +158,7 @@ fn take_count(
 /// nested table written as an array, e.g. `sst = [1.0, 0.1]`, is refused, not read by
 /// position).
 pub fn deserialize_settings<T: DeserializeOwned>(table: &toml::Table) -> Result<T, SettingsError> {
-    let value = toml::Value::Table(table.clone());
+    let value = ocp::problem::tables_only::TablesOnly(toml::Value::Table(table.clone()));
     serde_path_to_error::deserialize(value).map_err(|e| {
         let key = e.path().to_string();
         SettingsError {
@@ -382,10 +382,17 @@ mod tests {
         let e = deserialize_settings::<PlannerSettings>(&table("goal_bias = \"x\"")).unwrap_err();
         assert_eq!(e.key.as_deref(), Some("goal_bias"));
         // A nested table written as an array is refused, not read by position.
-        for (text, key) in [("sst = [1.0, 0.1]", "sst"), ("schedule = [0.1, 0.9]", "schedule")] {
+        for (text, key) in [
+            ("sst = [1.0, 0.1]", "sst"),
+            ("schedule = [0.1, 0.9]", "schedule"),
+        ] {
             let e = deserialize_settings::<PlannerSettings>(&table(text)).unwrap_err();
             assert_eq!(e.key.as_deref(), Some(key));
-            assert!(e.reason.contains("must be a table, not an array"), "{}", e.reason);
+            assert!(
+                e.reason.contains("must be a table, not an array"),
+                "{}",
+                e.reason
+            );
         }
     }
 
