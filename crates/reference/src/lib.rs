@@ -20,6 +20,11 @@
 //! With the problem's time weight rho (J = ∫ (rho + 1/2 Σ r_i u_i^2) dt) every cost above
 //! includes the time part rho T (a constant per horizon, reported as `time_cost`), so the
 //! references compare with the planners' path costs and the best horizon is interior.
+//! - [`global_optimum`]: among obstacles, the certified global optimum of the same QP with
+//!   the obstacles imposed at every checked instant (branch and bound on Clarabel, a certified
+//!   lower bound and an incumbent kept apart); [`restricted_optimum`] the best path of one
+//!   [`FaceAssignment`] (a planner's class, [`face_assignment`]); [`global_best_horizon`]
+//!   brackets the minimum over a range of N.
 //! - [`solve_scp`]: sequential convex programming for any system (nonlinear included) on the
 //!   problem's own integrator: a local optimum from a [`WarmStart`] (a planner's controls to
 //!   polish, or the naive zero controls); on a linear system with the `exact` integrator it
@@ -53,6 +58,7 @@ pub mod deadline;
 pub mod discretize;
 pub mod error;
 pub mod free_time;
+pub mod global;
 pub mod horizon;
 pub mod linear_costate_control;
 pub mod linear_gramian;
@@ -103,6 +109,11 @@ pub fn check_scp_steps(n: f64) -> Result<usize, ReferenceError> {
 pub use discretize::{JacobianSource, Linearizer};
 pub use error::ReferenceError;
 pub use free_time::{FreeTimeOptimum, FreeTimeOptions, minimise_over_horizon};
+pub use global::{
+    FACE_MARGIN, FaceAssignment, GlobalBestHorizon, GlobalSettings, GlobalSolution, GlobalStatus,
+    HeldFace, HorizonBracket, face_assignment, global_best_horizon, global_optimum,
+    restricted_optimum,
+};
 pub use horizon::{
     BestHorizon, HorizonCheck, HorizonSearch, MAX_BEST_HORIZON_QPS, QpCache, best_horizon,
     best_horizon_with, unconstrained_costs,

@@ -1,0 +1,502 @@
+//! Best-first branch and bound over the faces held at the checked instants.
+//!
+//! A node fixes, for some (instant, obstacle) pairs, a region the checked state must lie in
+//! (a face of a box or polygon; for a disc an angular sector about its centre and the chord
+//! of that sector, which every point of the sector outside the disc satisfies) and drops the
+//! other pairs: a convex relaxation of the node's part of the non-convex problem. Its bound is
+//! the certified dual bound of [`ObstacleQp::solve`] (and never below its parent's). A node
+//! whose optimum is collision-free at every checked instant is closed (its path, or the
+//! restriction of its class when the path only touches a boundary, is a candidate
+//! incumbent); otherwise the pair of deepest penetration is branched on: one child per face,
+//! per inscribed-polygon sector for a disc not yet fixed, or the two halves of a disc's
+//! sector. Every node also tries the restriction of its optimum's class (most-outside faces,
+//! tangents for discs) for an incumbent. Nodes whose bound is within the relative gap of the
+//! incumbent are pruned; the certified lower bound is the least bound of every node open or
+//! closed without children (and the incumbent).
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+use std::f64::consts::PI;
+use std::time::Instant;
+
+use clarabel::solver::SolverStatus;
+use nalgebra::SVector;
+use ocp::obstacles::{Face, Shape};
+
+use super::faces::{FaceAssignment, HeldFace, assignment_of, polar_angle};
+use super::program::{FaceRow, ObstacleQp};
+use super::restriction::restrict;
+use super::{GlobalSettings, GlobalSolution, GlobalStatus};
+use crate::error::ReferenceError;
+
+/// A relaxed optimum whose checked states lie at most this deep inside an obstacle (state
+/// units) closes its node: its class's restriction gives the incumbent.
+const FREE_TOLERANCE: f64 = 1e-9;
+
+/// Re-solves of a restriction with its disc tangents moved to the path's angles.
+const TANGENT_UPDATES: usize = 4;
+
+/// The region a node fixes for one pair.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Choice {
+    /// Outside face `index` of a box or polygon.
+    Face(usize),
+    /// A disc: polar angle in [a0, a1] (a1 - a0 < pi) and outside the sector's chord.
+    Sector(f64, f64),
+}
+
+#[derive(Debug, Clone)]
+struct Node {
+    bound: f64,
+    depth: usize,
+    id: u64,
+    fixed: Vec<(usize, Choice)>,
+    /// The pair to branch on.
+    branch: usize,
+}
+
+impl PartialEq for Node {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Node {}
+impl PartialOrd for Node {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Node {
+    /// The max-heap's top is the least bound (then the deepest node, then the oldest).
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .bound
+            .total_cmp(&self.bound)
+            .then(self.depth.cmp(&other.depth))
+            .then(other.id.cmp(&self.id))
+    }
+}
+
+struct Incumbent<const NX: usize, const NU: usize> {
+    cost: f64,
+    controls: Vec<SVector<f64, NU>>,
+    states: Vec<SVector<f64, NX>>,
+    faces: FaceAssignment,
+}
+
+/// The state of one search.
+pub(crate) struct Search<'a, const NX: usize, const NU: usize> {
+    qp: &'a ObstacleQp<NX, NU>,
+    settings: &'a GlobalSettings,
+    /// Nodes at or above this bound cannot matter to the caller (a better horizon's cost).
+    cutoff: f64,
+    incumbent: Option<Incumbent<NX, NU>>,
+    heap: BinaryHeap<Node>,
+    /// Least bound of the nodes closed without children (pruned or resolved).
+    closed_min: f64,
+    /// Least inherited bound of the nodes whose QP failed numerically.
+    unresolved_min: f64,
+    pruned: usize,
+    unresolved: usize,
+    nodes: usize,
+    restrictions: usize,
+    next_id: u64,
+    started: Instant,
+}
+
+impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
+    pub(crate) fn new(
+        qp: &'a ObstacleQp<NX, NU>,
+        settings: &'a GlobalSettings,
+        cutoff: f64,
+    ) -> Self {
+        Self {
+            qp,
+            settings,
+            cutoff,
+            incumbent: None,
+            heap: BinaryHeap::new(),
+            closed_min: f64::INFINITY,
+            unresolved_min: f64::INFINITY,
+            pruned: 0,
+            unresolved: 0,
+            nodes: 0,
+            restrictions: 0,
+            next_id: 0,
+            started: Instant::now(),
+        }
+    }
+
+    /// Nodes with a bound at or above this are pruned.
+    fn prune_level(&self) -> f64 {
+        let best = self.incumbent.as_ref().map_or(f64::INFINITY, |i| i.cost);
+        let top = best.min(self.cutoff);
+        top - self.settings.rel_gap * top.abs()
+    }
+
+    fn close(&mut self, bound: f64) {
+        self.closed_min = self.closed_min.min(bound);
+    }
+
+    /// Offer a first incumbent: a given path (its own cost when feasible) and the
+    /// restriction of its class.
+    pub(crate) fn offer_path(
+        &mut self,
+        controls: &[SVector<f64, NU>],
+    ) -> Result<(), ReferenceError> {
+        let qp = self.qp;
+        let states = qp.rollout(controls);
+        let points = qp.checked_states(&states, controls);
+        if self.path_feasible(&states, controls, &points) {
+            let faces = assignment_of(&qp.obstacles, &qp.faces, qp.m, qp.n, &points);
+            self.offer(qp.cost(controls), controls.to_vec(), states, faces);
+        }
+        let faces = assignment_of(&qp.obstacles, &qp.faces, qp.m, qp.n, &points);
+        self.try_restriction(&faces)
+    }
+
+    /// Whether a path given from outside meets every constraint: the control box, the state
+    /// box at the knots, the terminal (the planner's goal test) and the obstacles.
+    fn path_feasible(
+        &self,
+        states: &[SVector<f64, NX>],
+        controls: &[SVector<f64, NU>],
+        points: &[SVector<f64, NX>],
+    ) -> bool {
+        let qp = self.qp;
+        let slack = |b: f64| 1e-9 * (1.0 + b.abs());
+        let ((umin, umax), (xmin, xmax)) = (qp.control_box, qp.state_box);
+        let within = |v: f64, lo: f64, hi: f64| v <= hi + slack(hi) && v >= lo - slack(lo);
+        let controls_ok = controls
+            .iter()
+            .all(|u| (0..NU).all(|i| within(u[i], umin[i], umax[i])));
+        let states_ok = states
+            .iter()
+            .skip(1)
+            .all(|x| (0..NX).all(|i| within(x[i], xmin[i], xmax[i])));
+        let miss = (states[qp.n] - qp.goal).norm();
+        let terminal_ok = miss <= qp.terminal.radius().max(1e-9);
+        controls_ok && states_ok && terminal_ok && self.strictly_free(points)
+    }
+
+    /// No checked state lies in an obstacle's open interior.
+    fn strictly_free(&self, points: &[SVector<f64, NX>]) -> bool {
+        points
+            .iter()
+            .all(|x| self.qp.obstacles.iter().all(|o| !o.contains(x)))
+    }
+
+    /// A candidate path of the right class: kept when strictly free and cheaper.
+    fn offer(
+        &mut self,
+        cost: f64,
+        controls: Vec<SVector<f64, NU>>,
+        states: Vec<SVector<f64, NX>>,
+        faces: FaceAssignment,
+    ) {
+        if self.incumbent.as_ref().is_some_and(|i| i.cost <= cost) {
+            return;
+        }
+        let points = self.qp.checked_states(&states, &controls);
+        if !self.strictly_free(&points) {
+            return;
+        }
+        self.incumbent = Some(Incumbent {
+            cost,
+            controls,
+            states,
+            faces,
+        });
+    }
+
+    /// Solve the restriction of `faces`; a solved one is a candidate. With discs, the
+    /// tangents are then moved to the restricted path's own angles and the restriction solved
+    /// again (each a restriction, so each a candidate) while the cost drops.
+    fn try_restriction(&mut self, faces: &FaceAssignment) -> Result<(), ReferenceError> {
+        let mut faces = faces.clone();
+        let mut last = f64::INFINITY;
+        for _ in 0..=TANGENT_UPDATES {
+            let (solved, _) = restrict(self.qp, &faces)?;
+            self.restrictions += 1;
+            if !matches!(
+                solved.status,
+                SolverStatus::Solved | SolverStatus::AlmostSolved
+            ) {
+                return Ok(());
+            }
+            let states = self.qp.rollout(&solved.controls);
+            let cost = self.qp.cost(&solved.controls);
+            let points = self.qp.checked_states(&states, &solved.controls);
+            self.offer(cost, solved.controls, states, faces.clone());
+            if cost >= last * (1.0 - 1e-9) {
+                return Ok(());
+            }
+            last = cost;
+            let mut moved = false;
+            for (p, held) in faces.faces.iter_mut().enumerate() {
+                if let HeldFace::Tangent { angle } = held {
+                    let pair = self.qp.pair(p);
+                    let o = &self.qp.obstacles[pair.obstacle];
+                    if let Shape::Disc { center, .. } = o.shape {
+                        *angle = polar_angle(center, o.project(&points[pair.instant]));
+                        moved = true;
+                    }
+                }
+            }
+            if !moved {
+                return Ok(());
+            }
+        }
+        Ok(())
+    }
+
+    /// The face rows of a node's fixed choices.
+    fn rows(&self, fixed: &[(usize, Choice)]) -> Vec<FaceRow> {
+        let mut rows = Vec::with_capacity(fixed.len());
+        for &(p, choice) in fixed {
+            let pair = self.qp.pair(p);
+            match choice {
+                Choice::Face(i) => rows.push(FaceRow {
+                    pair,
+                    face: self.qp.faces[pair.obstacle][i],
+                    margin: 0.0,
+                }),
+                Choice::Sector(a0, a1) => {
+                    let Shape::Disc { center, radius } = self.qp.obstacles[pair.obstacle].shape
+                    else {
+                        unreachable!("sectors are of discs")
+                    };
+                    for face in sector_faces(center, radius, a0, a1) {
+                        rows.push(FaceRow {
+                            pair,
+                            face,
+                            margin: 0.0,
+                        });
+                    }
+                }
+            }
+        }
+        rows
+    }
+
+    /// Solve a node; close it, or queue it for branching.
+    fn evaluate(
+        &mut self,
+        fixed: Vec<(usize, Choice)>,
+        parent_bound: f64,
+        depth: usize,
+    ) -> Result<(), ReferenceError> {
+        let qp = self.qp;
+        let solved = qp.solve(&self.rows(&fixed))?;
+        self.nodes += 1;
+        match solved.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => return Ok(()),
+            _ => {
+                self.unresolved += 1;
+                self.unresolved_min = self.unresolved_min.min(parent_bound);
+                return Ok(());
+            }
+        }
+        let bound = solved.bound.max(parent_bound);
+        if bound >= self.prune_level() {
+            self.pruned += 1;
+            self.close(bound);
+            return Ok(());
+        }
+        let states = qp.rollout(&solved.controls);
+        let points = qp.checked_states(&states, &solved.controls);
+        let mut fixed_of = vec![None; qp.pairs()];
+        for &(p, c) in &fixed {
+            fixed_of[p] = Some(c);
+        }
+        let mut deepest: Option<(usize, f64)> = None;
+        for (p, fixed) in fixed_of.iter().enumerate() {
+            if matches!(fixed, Some(Choice::Face(_))) {
+                continue;
+            }
+            let pair = qp.pair(p);
+            let o = &qp.obstacles[pair.obstacle];
+            let depth = o.penetration_point(o.project(&points[pair.instant]));
+            if deepest.is_none_or(|(_, d)| depth > d) {
+                deepest = Some((p, depth));
+            }
+        }
+        // The class of the node's optimum, the node's fixed regions respected.
+        let mut class = assignment_of(&qp.obstacles, &qp.faces, qp.m, qp.n, &points);
+        for (p, fixed) in fixed_of.iter().enumerate() {
+            match *fixed {
+                Some(Choice::Face(index)) => class.faces[p] = HeldFace::Face { index },
+                Some(Choice::Sector(a0, a1)) => {
+                    if let HeldFace::Tangent { angle } = class.faces[p] {
+                        class.faces[p] = HeldFace::Tangent {
+                            angle: clamp_angle(angle, a0, a1),
+                        };
+                    }
+                }
+                None => {}
+            }
+        }
+        match deepest {
+            Some((p, d)) if d > FREE_TOLERANCE => {
+                self.try_restriction(&class)?;
+                if bound >= self.prune_level() {
+                    self.pruned += 1;
+                    self.close(bound);
+                } else {
+                    let id = self.next_id;
+                    self.next_id += 1;
+                    self.heap.push(Node {
+                        bound,
+                        depth,
+                        id,
+                        fixed,
+                        branch: p,
+                    });
+                }
+            }
+            _ => {
+                // Collision-free to tolerance: this node's best is (about) its own optimum.
+                if self.strictly_free(&points) {
+                    let cost = qp.cost(&solved.controls);
+                    self.offer(cost, solved.controls, states, class);
+                } else {
+                    self.try_restriction(&class)?;
+                }
+                self.close(bound);
+            }
+        }
+        Ok(())
+    }
+
+    /// The children of a node: its fixed choices plus one region of its branching pair each.
+    fn children(&self, node: &Node) -> Vec<Vec<(usize, Choice)>> {
+        let p = node.branch;
+        let pair = self.qp.pair(p);
+        let current = node.fixed.iter().position(|&(q, _)| q == p);
+        let choices: Vec<Choice> = match (
+            current.map(|i| node.fixed[i].1),
+            &self.qp.obstacles[pair.obstacle].shape,
+        ) {
+            (Some(Choice::Sector(a0, a1)), _) => {
+                let split = 0.5 * (a0 + a1);
+                vec![Choice::Sector(a0, split), Choice::Sector(split, a1)]
+            }
+            (_, Shape::Disc { .. }) => {
+                let s = self.settings.disc_sides;
+                let half = PI / s as f64;
+                (0..s)
+                    .map(|k| {
+                        let a = 2.0 * half * k as f64;
+                        Choice::Sector(a - half, a + half)
+                    })
+                    .collect()
+            }
+            _ => (0..self.qp.faces[pair.obstacle].len())
+                .map(Choice::Face)
+                .collect(),
+        };
+        choices
+            .into_iter()
+            .map(|c| {
+                let mut fixed = node.fixed.clone();
+                match current {
+                    Some(i) => fixed[i].1 = c,
+                    None => fixed.push((p, c)),
+                }
+                fixed
+            })
+            .collect()
+    }
+
+    fn out_of_budget(&self) -> bool {
+        self.nodes >= self.settings.node_limit
+            || self.started.elapsed().as_secs_f64() >= self.settings.time_limit
+    }
+
+    /// Run the search from the root.
+    pub(crate) fn run(mut self) -> Result<GlobalSolution<NX, NU>, ReferenceError> {
+        self.evaluate(Vec::new(), f64::NEG_INFINITY, 0)?;
+        while let Some(node) = self.heap.pop() {
+            if node.bound >= self.prune_level() {
+                // Every open node is at or above this bound.
+                self.pruned += 1 + self.heap.len();
+                self.close(node.bound);
+                self.heap.clear();
+                break;
+            }
+            if self.out_of_budget() {
+                self.heap.push(node);
+                break;
+            }
+            for child in self.children(&node) {
+                self.evaluate(child, node.bound, node.depth + 1)?;
+            }
+        }
+        Ok(self.finish())
+    }
+
+    fn finish(self) -> GlobalSolution<NX, NU> {
+        let qp = self.qp;
+        let open_min = self.heap.peek().map_or(f64::INFINITY, |n| n.bound);
+        let cost = self.incumbent.as_ref().map(|i| i.cost);
+        let lower_bound = self
+            .closed_min
+            .min(self.unresolved_min)
+            .min(open_min)
+            .min(cost.unwrap_or(f64::INFINITY));
+        let status = match cost {
+            Some(c) if c - lower_bound <= self.settings.rel_gap * c.abs() => GlobalStatus::Optimal,
+            None if self.heap.is_empty() && self.pruned == 0 && self.unresolved == 0 => {
+                GlobalStatus::Infeasible
+            }
+            _ => GlobalStatus::GapOpen,
+        };
+        let (controls, states, faces) = match self.incumbent {
+            Some(i) => (i.controls, i.states, i.faces),
+            None => (Vec::new(), Vec::new(), FaceAssignment::default()),
+        };
+        GlobalSolution {
+            status,
+            n_steps: qp.n,
+            terminal: qp.terminal,
+            lower_bound,
+            cost,
+            time_cost: qp.data.time_cost(qp.n),
+            states,
+            controls,
+            faces,
+            nodes: self.nodes,
+            restrictions: self.restrictions,
+            open_nodes: self.heap.len(),
+            unresolved_nodes: self.unresolved,
+            solve_time: self.started.elapsed().as_secs_f64(),
+        }
+    }
+}
+
+/// The rows of a disc's sector [a0, a1]: the two rays from the centre and the chord.
+fn sector_faces(center: [f64; 2], radius: f64, a0: f64, a1: f64) -> [Face; 3] {
+    let through_center = |normal: [f64; 2]| Face {
+        normal,
+        offset: normal[0] * center[0] + normal[1] * center[1],
+    };
+    let mid = 0.5 * (a0 + a1);
+    let chord = [mid.cos(), mid.sin()];
+    [
+        // sin(theta - a0) >= 0 and sin(a1 - theta) >= 0: theta in [a0, a1].
+        through_center([-a0.sin(), a0.cos()]),
+        through_center([a1.sin(), -a1.cos()]),
+        Face {
+            normal: chord,
+            offset: chord[0] * center[0] + chord[1] * center[1] + radius * (0.5 * (a1 - a0)).cos(),
+        },
+    ]
+}
+
+/// `angle` moved into [a0, a1] (modulo 2 pi), clamped to the sector.
+fn clamp_angle(angle: f64, a0: f64, a1: f64) -> f64 {
+    let mid = 0.5 * (a0 + a1);
+    let d = (angle - mid + PI).rem_euclid(2.0 * PI) - PI;
+    (mid + d).clamp(a0, a1)
+}
