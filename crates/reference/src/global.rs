@@ -3,27 +3,38 @@
 //! The problem is [`crate::solve_qp`]'s at horizon N (same cost with the time weight, control
 //! box, state box at the knots, terminal) with the obstacles imposed at every checked instant
 //! t_k + j dt / m, j = 1..m, of every step (the instants of [`ocp::CollisionChecker`], exact
-//! zero-order-hold states in between): each checked state must lie outside at least one face
-//! of each obstacle. That disjunction makes it non-convex; [`global_optimum`] solves it by
-//! branch and bound on Clarabel (see [`bnb`]), keeping the incumbent (a feasible path: an
-//! upper bound) and a certified lower bound apart:
+//! zero-order-hold states x(τ_j) = e^{A τ_j} x_k + Γ(τ_j) u_k in between): each checked state
+//! must lie outside at least one face of each obstacle (outside the disc itself for a disc).
+//! That disjunction makes it non-convex; [`global_optimum`] solves it by best-first branch
+//! and bound on Clarabel, keeping the incumbent (a feasible path: an upper bound) and a
+//! certified lower bound apart.
 //!
-//! - every node's bound is the value of the dual function at Clarabel's multipliers made
-//!   exactly dual feasible (projection onto the cones, the dynamics multipliers recomputed by
-//!   the costate recursion, the minimum over the controls in closed form): a lower bound on
-//!   the node's relaxation whatever Clarabel's accuracy, never above its primal optimum;
-//! - a node relaxes the pairs it does not fix (drops them) and, for a disc, replaces the disc
-//!   by the chord of an angular sector (a superset of "outside the disc" within the sector):
-//!   its optimum is a lower bound on every path of its part of the search;
-//! - the global lower bound is the least bound over the nodes still open or closed without
-//!   children, and the incumbent's cost; infeasible nodes (Clarabel's certificate) drop out.
-//!
-//! Incumbents clear the true shapes (discs included) at every checked instant, with their
-//! controls re-simulated by the exact zero-order hold: restrictions of a face assignment
-//! ([`restricted_optimum`]: the faces, or a disc's tangents, imposed with [`FACE_MARGIN`]) or a
-//! node's optimum when it is strictly collision-free.
+//! - A node fixes, for some (instant, obstacle) pairs, a region the checked state must lie
+//!   in (a face of a box or polygon; for a disc an angular sector about its centre together
+//!   with the sector's chord, which every point of the sector outside the disc satisfies) and
+//!   drops the other pairs: a convex relaxation of its part of the search. The pair of
+//!   deepest penetration of the node's optimum is branched on: one child per face, per sector
+//!   of the inscribed `disc_sides`-gon for a disc, or the two halves of a disc's fixed sector.
+//! - A node's bound is the dual function at Clarabel's multipliers made exactly dual feasible
+//!   (projection onto the cones, the dynamics multipliers recomputed by the costate
+//!   recursion, the minimum over the controls in closed form since the cost is positive
+//!   definite in them): a lower bound on the node's relaxation by weak duality whatever
+//!   Clarabel's accuracy (up to rounding; it agrees with Clarabel's `obj_val_dual` to 1e-7
+//!   relative), and never below its parent's. Nodes are dropped only on a full-accuracy
+//!   infeasibility certificate of Clarabel.
+//! - The global lower bound is the least bound over the open nodes, the nodes closed without
+//!   children (pruned: bound >= incumbent (1 - rel_gap); or resolved: collision-free) and
+//!   those whose QP failed (at their parent's bound), and the incumbent's cost.
+//! - Incumbents clear the true shapes (discs included) at every checked instant, their
+//!   controls re-simulated by the exact zero-order hold: a node's optimum when strictly
+//!   collision-free, else restrictions ([`restricted_optimum`]: the held faces, or tangents of
+//!   a disc, imposed with [`FACE_MARGIN`]) of the node optimum's class (the fixed regions,
+//!   and the face each other checked state is most outside of). Restrictions are tried at
+//!   resolved nodes, at the root, at depths that are powers of two and at every node until an
+//!   incumbent exists; with discs the tangents are moved to the restricted path's own angles
+//!   and re-solved while the cost drops.
 
-pub mod bnb;
+mod bnb;
 pub mod faces;
 mod program;
 pub mod restriction;
@@ -137,7 +148,7 @@ impl<const NX: usize, const NU: usize> GlobalSolution<NX, NU> {
 }
 
 /// The global optimum at `n_steps` among the problem's obstacles, by branch and bound (see
-/// the module documentation). `incumbent_controls` (e.g. a planner's path, N controls from
+/// [`crate::global`]). `incumbent_controls` (e.g. a planner's path, N controls from
 /// x_0) seeds the incumbent: its own cost when its exact re-simulation meets every constraint
 /// (the planner's goal test, the boxes, the obstacles at the checked instants), and the
 /// restriction of its class ([`face_assignment`]) in any case. Without obstacles it is the

@@ -69,10 +69,14 @@ fn measure_the_paper_scene() {
         },
     };
     let p = with_obstacles(&paper_problem(), vec![disc], 4);
-    for n in [14, 18, 25] {
-        let sol = global_optimum(&p, n, ball, None, &GlobalSettings::default()).unwrap();
+    for (n, sides) in [(14, 8), (18, 8), (18, 16), (18, 32), (25, 8)] {
+        let settings = GlobalSettings {
+            disc_sides: sides,
+            ..GlobalSettings::default()
+        };
+        let sol = global_optimum(&p, n, ball, None, &settings).unwrap();
         println!(
-            "disc N = {n}: {:?}, lower {:.9}, cost {:?}, gap {:?}, nodes {}, restrictions {}, unresolved {}, open {}, time {:.3} s",
+            "disc N = {n}, {sides} sides: {:?}, lower {:.9}, cost {:?}, gap {:?}, nodes {}, restrictions {}, unresolved {}, open {}, time {:.3} s",
             sol.status,
             sol.lower_bound,
             sol.cost,
@@ -400,7 +404,7 @@ fn the_incumbents_class_restricts_to_the_incumbent() {
     assert!(collision_checks(&p, &restricted.controls).0);
     let restricted = restricted_optimum(&p, 18, ball, &sol.faces).unwrap();
     assert!(rel(restricted.cost.unwrap(), cost) < 1e-6);
-    // Every checked state of the incumbent is outside the face its class holds.
+    // Every checked state of the incumbent is outside the face each class holds.
     let o = &p.obstacles.as_slice()[0];
     let exact = p.propagator_with(IntegratorKind::Exact).unwrap();
     let checker = p.collision_checker(&exact);
@@ -408,8 +412,10 @@ fn the_incumbents_class_restricts_to_the_incumbent() {
         let mut j = 0;
         let mut check = |x: &SVector<f64, 2>| {
             j += 1;
-            let face = class.get(k, j, 0).unwrap().face(o).unwrap();
-            assert!(face.outside_by(o.project(x)) >= 0.0, "k = {k}, j = {j}");
+            for faces in [&class, &sol.faces] {
+                let face = faces.get(k, j, 0).unwrap().face(o).unwrap();
+                assert!(face.outside_by(o.project(x)) >= 0.0, "k = {k}, j = {j}");
+            }
         };
         checker.for_each_between(&sol.states[k], &sol.controls[k], |x| {
             check(x.unwrap());

@@ -1,18 +1,4 @@
-//! Best-first branch and bound over the faces held at the checked instants.
-//!
-//! A node fixes, for some (instant, obstacle) pairs, a region the checked state must lie in
-//! (a face of a box or polygon; for a disc an angular sector about its centre and the chord
-//! of that sector, which every point of the sector outside the disc satisfies) and drops the
-//! other pairs: a convex relaxation of the node's part of the non-convex problem. Its bound is
-//! the certified dual bound of [`ObstacleQp::solve`] (and never below its parent's). A node
-//! whose optimum is collision-free at every checked instant is closed (its path, or the
-//! restriction of its class when the path only touches a boundary, is a candidate
-//! incumbent); otherwise the pair of deepest penetration is branched on: one child per face,
-//! per inscribed-polygon sector for a disc not yet fixed, or the two halves of a disc's
-//! sector. Every node also tries the restriction of its optimum's class (most-outside faces,
-//! tangents for discs) for an incumbent. Nodes whose bound is within the relative gap of the
-//! incumbent are pruned; the certified lower bound is the least bound of every node open or
-//! closed without children (and the incumbent).
+//! The branch and bound of [`super::global_optimum`] (see the module documentation there).
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -291,7 +277,9 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
         self.nodes += 1;
         match solved.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => return Ok(()),
+            // Only a full-accuracy certificate drops a node; a reduced-accuracy one leaves it
+            // unresolved (in the bound at its parent's value).
+            SolverStatus::PrimalInfeasible => return Ok(()),
             _ => {
                 self.unresolved += 1;
                 self.unresolved_min = self.unresolved_min.min(parent_bound);
@@ -339,7 +327,9 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
         }
         match deepest {
             Some((p, d)) if d > FREE_TOLERANCE => {
-                self.try_restriction(&class)?;
+                if self.incumbent.is_none() || depth.is_power_of_two() || depth == 0 {
+                    self.try_restriction(&class)?;
+                }
                 if bound >= self.prune_level() {
                     self.pruned += 1;
                     self.close(bound);
@@ -358,8 +348,10 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
             _ => {
                 // Collision-free to tolerance: this node's best is (about) its own optimum.
                 if self.strictly_free(&points) {
+                    // Its class: the faces it is most outside of (each holds at its state).
+                    let own = assignment_of(&qp.obstacles, &qp.faces, qp.m, qp.n, &points);
                     let cost = qp.cost(&solved.controls);
-                    self.offer(cost, solved.controls, states, class);
+                    self.offer(cost, solved.controls, states, own);
                 } else {
                     self.try_restriction(&class)?;
                 }

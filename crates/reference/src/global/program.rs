@@ -250,6 +250,15 @@ impl<const NX: usize, const NU: usize> ObstacleQp<NX, NU> {
     /// function is a lower bound on the program's optimum for any multipliers (weak duality),
     /// up to floating-point rounding; it equals the optimum at Clarabel's optimal ones.
     pub fn solve(&self, face_rows: &[FaceRow]) -> Result<Solved<NU>, ReferenceError> {
+        self.solve_with(face_rows, settings())
+    }
+
+    /// [`ObstacleQp::solve`] with other Clarabel settings.
+    pub fn solve_with(
+        &self,
+        face_rows: &[FaceRow],
+        settings: DefaultSettings<f64>,
+    ) -> Result<Solved<NU>, ReferenceError> {
         let mut rows = Rows {
             i: self.base.i.clone(),
             j: self.base.j.clone(),
@@ -277,13 +286,6 @@ impl<const NX: usize, const NU: usize> ObstacleQp<NX, NU> {
             rows.v.clone(),
         );
         let q = vec![0.0; self.n_vars()];
-        let settings = DefaultSettings {
-            verbose: false,
-            tol_gap_abs: QP_TOLERANCE,
-            tol_gap_rel: QP_TOLERANCE,
-            tol_feas: QP_TOLERANCE,
-            ..DefaultSettings::default()
-        };
         let mut solver = DefaultSolver::new(&self.p, &q, &a, &rows.b, &cones, settings)
             .map_err(|e| ReferenceError::Solver(e.to_string()))?;
         solver.solve();
@@ -397,6 +399,22 @@ impl<const NX: usize, const NU: usize> ObstacleQp<NX, NU> {
     }
 }
 
+/// Clarabel's settings for every node: [`crate::solve_qp`]'s tolerances; without iterative
+/// refinement, equilibration and presolve (the programs are small and well scaled: 40% less
+/// time per solve, the same iterations; the bounds do not rest on the solver's accuracy).
+pub(crate) fn settings() -> DefaultSettings<f64> {
+    DefaultSettings {
+        verbose: false,
+        tol_gap_abs: QP_TOLERANCE,
+        tol_gap_rel: QP_TOLERANCE,
+        tol_feas: QP_TOLERANCE,
+        iterative_refinement_enable: false,
+        equilibrate_enable: false,
+        presolve_enable: false,
+        ..DefaultSettings::default()
+    }
+}
+
 /// The checked states of a path: step k at j = 1..m (the knot x_{k+1} for j = m).
 pub(crate) fn checked_states<const NX: usize, const NU: usize>(
     m: usize,
@@ -416,37 +434,11 @@ pub(crate) fn checked_states<const NX: usize, const NU: usize>(
 
 #[cfg(test)]
 mod tests {
-    use nalgebra::{Vector1, Vector2};
-    use ocp::obstacles::{Obstacles, Shape};
-    use ocp::{BoxBounds, IntegratorKind, Oscillator, RunningCost};
+    use nalgebra::Vector1;
+    use ocp::IntegratorKind;
 
+    use super::tests_support::problem;
     use super::*;
-
-    fn problem() -> Problem<2, 1, Oscillator> {
-        Problem {
-            system: Oscillator { omega: 1.0 },
-            cost: RunningCost::control_energy(),
-            x0: Vector2::zeros(),
-            goal: Vector2::new(1.0, 1.0),
-            goal_tol: 0.1,
-            state_box: BoxBounds::new(Vector2::repeat(-2.0), Vector2::repeat(2.0)),
-            control_box: BoxBounds::new(Vector1::new(-3.0), Vector1::new(3.0)),
-            dt: 0.1,
-            t_max: 100.0,
-            integrator: IntegratorKind::Exact,
-            obstacles: Obstacles::new(
-                vec![Obstacle {
-                    name: "box".into(),
-                    axes: [0, 1],
-                    shape: Shape::Box {
-                        min: [-0.1, 0.3],
-                        max: [0.4, 0.6],
-                    },
-                }],
-                4,
-            ),
-        }
-    }
 
     #[test]
     fn the_repaired_dual_bound_matches_clarabel_and_stays_below_the_primal() {
@@ -500,6 +492,39 @@ mod tests {
         assert_eq!(points.len(), expected.len());
         for (a, b) in points.iter().zip(&expected) {
             assert!((a - b).amax() < 1e-15);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests_support {
+    use nalgebra::{Vector1, Vector2};
+    use ocp::obstacles::{Obstacle, Obstacles, Shape};
+    use ocp::{BoxBounds, IntegratorKind, Oscillator, Problem, RunningCost};
+
+    pub(super) fn problem() -> Problem<2, 1, Oscillator> {
+        Problem {
+            system: Oscillator { omega: 1.0 },
+            cost: RunningCost::control_energy(),
+            x0: Vector2::zeros(),
+            goal: Vector2::new(1.0, 1.0),
+            goal_tol: 0.1,
+            state_box: BoxBounds::new(Vector2::repeat(-2.0), Vector2::repeat(2.0)),
+            control_box: BoxBounds::new(Vector1::new(-3.0), Vector1::new(3.0)),
+            dt: 0.1,
+            t_max: 100.0,
+            integrator: IntegratorKind::Exact,
+            obstacles: Obstacles::new(
+                vec![Obstacle {
+                    name: "box".into(),
+                    axes: [0, 1],
+                    shape: Shape::Box {
+                        min: [-0.1, 0.3],
+                        max: [0.4, 0.6],
+                    },
+                }],
+                4,
+            ),
         }
     }
 }
