@@ -60,6 +60,43 @@ fn measure_the_paper_scene() {
             sol.solve_time
         );
     }
+    let best = global_best_horizon(&p, 10..=60, ball, &GlobalSettings::default()).unwrap();
+    println!(
+        "best N in 10..=60: {:?}, [{:.9}, {:?}] at N = {:?}, nodes {}, searched {}, time {:.3} s",
+        best.status,
+        best.lower_bound,
+        best.cost,
+        best.best_steps,
+        best.nodes,
+        best.horizons.iter().filter(|h| !h.dominated).count(),
+        best.solve_time
+    );
+    // The same box with the time-energy cost (rho = 1): an interior best horizon.
+    let mut te = paper_scene(4);
+    te.cost = ocp::RunningCost::control_energy().with_time_weight(1.0);
+    for n in [14, 18, 25, 40] {
+        let sol = global_optimum(&te, n, ball, None, &GlobalSettings::default()).unwrap();
+        println!(
+            "rho = 1, N = {n}: {:?}, lower {:.9}, cost {:?}, gap {:?}, nodes {}, time {:.3} s",
+            sol.status,
+            sol.lower_bound,
+            sol.cost,
+            sol.gap(),
+            sol.nodes,
+            sol.solve_time
+        );
+    }
+    let best = global_best_horizon(&te, 1..=40, ball, &GlobalSettings::default()).unwrap();
+    println!(
+        "rho = 1, best N in 1..=40: {:?}, [{:.9}, {:?}] at N = {:?}, nodes {}, searched {}, time {:.3} s",
+        best.status,
+        best.lower_bound,
+        best.cost,
+        best.best_steps,
+        best.nodes,
+        best.horizons.iter().filter(|h| !h.dominated).count(),
+        best.solve_time
+    );
     let disc = Obstacle {
         name: "disc".into(),
         axes: [0, 1],
@@ -486,11 +523,15 @@ fn limits_leave_the_gap_open_with_valid_numbers() {
 
 #[test]
 fn the_best_horizon_is_bracketed_by_the_per_horizon_optima() {
-    let p = paper_scene(4);
+    // The time-energy cost (rho = 1) has an interior best horizon: measured N = 23.
+    let mut p = paper_scene(4);
+    p.cost = ocp::RunningCost::control_energy().with_time_weight(1.0);
     let ball = Terminal::goal_ball(p.goal_tol);
     let settings = GlobalSettings::default();
-    let best = global_best_horizon(&p, 14..=20, ball, &settings).unwrap();
-    let per_n: Vec<f64> = (14..=20)
+    let range = 19..=27;
+    let best = global_best_horizon(&p, range.clone(), ball, &settings).unwrap();
+    let per_n: Vec<f64> = range
+        .clone()
         .map(|n| {
             global_optimum(&p, n, ball, None, &settings)
                 .unwrap()
@@ -501,24 +542,30 @@ fn the_best_horizon_is_bracketed_by_the_per_horizon_optima() {
     let (n_min, j_min) = per_n
         .iter()
         .enumerate()
-        .map(|(i, j)| (14 + i, *j))
+        .map(|(i, j)| (19 + i, *j))
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .unwrap();
+    assert!(
+        n_min > 19 && n_min < 27,
+        "an interior best horizon, got {n_min}"
+    );
     assert_eq!(best.status, GlobalStatus::Optimal);
     assert!(best.lower_bound <= best.cost.unwrap());
+    assert!(best.lower_bound <= j_min);
     assert!(
         rel(best.cost.unwrap(), j_min) < 1e-6,
         "{:?} vs {j_min}",
         best.cost
     );
     assert_eq!(best.best_steps, Some(n_min));
-    assert_eq!(best.horizons.len(), 7);
+    assert_eq!(best.horizons.len(), 9);
     for h in &best.horizons {
-        let j = per_n[h.n_steps - 14];
+        let j = per_n[h.n_steps - 19];
         assert!(h.lower_bound <= j * (1.0 + 1e-9), "N = {}", h.n_steps);
         if let Some(c) = h.cost {
             assert!(c >= j * (1.0 - 1e-6));
         }
+        assert!(h.dominated || h.cost.is_some());
     }
 }
 

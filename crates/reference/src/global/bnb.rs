@@ -19,6 +19,11 @@ use crate::error::ReferenceError;
 /// units) closes its node: its class's restriction gives the incumbent.
 const FREE_TOLERANCE: f64 = 1e-9;
 
+/// A node's optimum is an incumbent as it stands when its checked states clear every
+/// obstacle by this much (state units; rounding in another re-simulation cannot put them
+/// inside); else the restriction of its class (with [`super::FACE_MARGIN`]) is solved.
+const DIRECT_CLEARANCE: f64 = 1e-10;
+
 /// Re-solves of a restriction with its disc tangents moved to the path's angles.
 const TANGENT_UPDATES: usize = 4;
 
@@ -82,7 +87,6 @@ pub(crate) struct Search<'a, const NX: usize, const NU: usize> {
     closed_min: f64,
     /// Least inherited bound of the nodes whose QP failed numerically.
     unresolved_min: f64,
-    pruned: usize,
     unresolved: usize,
     nodes: usize,
     restrictions: usize,
@@ -104,7 +108,6 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
             heap: BinaryHeap::new(),
             closed_min: f64::INFINITY,
             unresolved_min: f64::INFINITY,
-            pruned: 0,
             unresolved: 0,
             nodes: 0,
             restrictions: 0,
@@ -170,6 +173,27 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
         points
             .iter()
             .all(|x| self.qp.obstacles.iter().all(|o| !o.contains(x)))
+    }
+
+    /// The least distance of a checked state outside an obstacle (negative: inside).
+    fn clearance(&self, points: &[SVector<f64, NX>]) -> f64 {
+        let mut least = f64::INFINITY;
+        for x in points {
+            for (o, faces) in self.qp.obstacles.iter().zip(&self.qp.faces) {
+                let p = o.project(x);
+                let clear = match o.shape {
+                    Shape::Disc { center, radius } => {
+                        (p[0] - center[0]).hypot(p[1] - center[1]) - radius
+                    }
+                    _ => faces
+                        .iter()
+                        .map(|f| f.outside_by(p))
+                        .fold(f64::NEG_INFINITY, f64::max),
+                };
+                least = least.min(clear);
+            }
+        }
+        least
     }
 
     /// A candidate path of the right class: kept when strictly free and cheaper.
@@ -288,7 +312,6 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
         }
         let bound = solved.bound.max(parent_bound);
         if bound >= self.prune_level() {
-            self.pruned += 1;
             self.close(bound);
             return Ok(());
         }
@@ -331,7 +354,6 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
                     self.try_restriction(&class)?;
                 }
                 if bound >= self.prune_level() {
-                    self.pruned += 1;
                     self.close(bound);
                 } else {
                     let id = self.next_id;
@@ -347,7 +369,7 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
             }
             _ => {
                 // Collision-free to tolerance: this node's best is (about) its own optimum.
-                if self.strictly_free(&points) {
+                if self.clearance(&points) >= DIRECT_CLEARANCE {
                     // Its class: the faces it is most outside of (each holds at its state).
                     let own = assignment_of(&qp.obstacles, &qp.faces, qp.m, qp.n, &points);
                     let cost = qp.cost(&solved.controls);
@@ -412,7 +434,6 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
         while let Some(node) = self.heap.pop() {
             if node.bound >= self.prune_level() {
                 // Every open node is at or above this bound.
-                self.pruned += 1 + self.heap.len();
                 self.close(node.bound);
                 self.heap.clear();
                 break;
@@ -439,7 +460,11 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
             .min(cost.unwrap_or(f64::INFINITY));
         let status = match cost {
             Some(c) if c - lower_bound <= self.settings.rel_gap * c.abs() => GlobalStatus::Optimal,
-            None if self.heap.is_empty() && self.pruned == 0 && self.unresolved == 0 => {
+            // Every node infeasible: none open, none closed with a bound, none failed.
+            None if self.heap.is_empty()
+                && self.closed_min == f64::INFINITY
+                && self.unresolved == 0 =>
+            {
                 GlobalStatus::Infeasible
             }
             _ => GlobalStatus::GapOpen,
