@@ -90,7 +90,8 @@ pub enum GlobalStatus {
     /// The node or time limit stopped the search (or a node's QP failed numerically) before
     /// the gap closed; both numbers are valid.
     GapOpen,
-    /// Proven: every node of the search is infeasible (no collision-free path of N steps).
+    /// Proven: every node of the search is infeasible by a full-accuracy certificate of
+    /// Clarabel (no collision-free path of N steps).
     Infeasible,
 }
 

@@ -136,11 +136,10 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
         let qp = self.qp;
         let states = qp.rollout(controls);
         let points = qp.checked_states(&states, controls);
-        if self.path_feasible(&states, controls, &points) {
-            let faces = assignment_of(&qp.obstacles, &qp.faces, qp.m, qp.n, &points);
-            self.offer(qp.cost(controls), controls.to_vec(), states, faces);
-        }
         let faces = assignment_of(&qp.obstacles, &qp.faces, qp.m, qp.n, &points);
+        if self.path_feasible(&states, controls, &points) {
+            self.offer(qp.cost(controls), controls.to_vec(), states, faces.clone());
+        }
         self.try_restriction(&faces)
     }
 
@@ -228,10 +227,8 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
         for _ in 0..=TANGENT_UPDATES {
             let (solved, _) = restrict(self.qp, &faces)?;
             self.restrictions += 1;
-            if !matches!(
-                solved.status,
-                SolverStatus::Solved | SolverStatus::AlmostSolved
-            ) {
+            // A reduced-accuracy solution may miss the goal ball or a box: not a candidate.
+            if solved.status != SolverStatus::Solved {
                 return Ok(());
             }
             let states = self.qp.rollout(&solved.controls);
@@ -369,7 +366,9 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
             }
             _ => {
                 // Collision-free to tolerance: this node's best is (about) its own optimum.
-                if self.clearance(&points) >= DIRECT_CLEARANCE {
+                if solved.status == SolverStatus::Solved
+                    && self.clearance(&points) >= DIRECT_CLEARANCE
+                {
                     // Its class: the faces it is most outside of (each holds at its state).
                     let own = assignment_of(&qp.obstacles, &qp.faces, qp.m, qp.n, &points);
                     let cost = qp.cost(&solved.controls);
