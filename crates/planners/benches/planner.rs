@@ -414,7 +414,7 @@ fn ten_boxes() -> ocp::Obstacles {
 /// The paper's planner (p = 0.5, k-d tree, `exact` step) for 10^4 iterations on the
 /// oscillator with [`ten_boxes`] checked at 4 instants per step, against the same problem
 /// without obstacles (issue 21's target: at most 2x the obstacle-free iteration time). The
-/// hand-timed ratio (mean over 16 seeds, best of 5) is printed.
+/// hand-timed ratio (16 seeds, best of 5; wall and on-CPU) is printed.
 fn obstacles(c: &mut Criterion) {
     let mut group = c.benchmark_group("obstacles_1e4_iterations");
     group.throughput(Throughput::Elements(OBSTACLE_ITERATIONS as u64));
@@ -432,20 +432,22 @@ fn obstacles(c: &mut Criterion) {
     for (name, problem) in &rows {
         let planner = PaperPlanner::new(problem, &settings).expect("valid");
         let r = planner.plan(1, &termination, &mut NoObserver);
-        let (wall, _) = best_of(5, || {
+        let (wall, cpu) = best_of(5, || {
             for seed in 0..16 {
                 black_box(planner.plan(seed, &termination, &mut NoObserver));
             }
         });
-        let per_iteration = wall.as_secs_f64() / (16 * OBSTACLE_ITERATIONS) as f64;
-        times.push(per_iteration);
+        let per_iteration = |d: Duration| d.as_secs_f64() / (16 * OBSTACLE_ITERATIONS) as f64;
+        let (wall, cpu) = (per_iteration(wall), cpu.map(per_iteration));
+        times.push((wall, cpu));
         println!(
-            "obstacles, {name}: {} nodes, {} rejected for collisions, best J {:.4}; {:.1} ns per \
-             iteration",
+            "obstacles, {name}: {} nodes, {} rejected for collisions, best J {:.4}; wall {:.1} ns, \
+             on-CPU {:.1} ns per iteration",
             r.tree.len(),
             r.rejected_collision,
             r.best_cost(),
-            per_iteration * 1e9
+            wall * 1e9,
+            cpu.map_or(f64::NAN, |c| c * 1e9)
         );
         let mut seed = 0;
         group.bench_function(BenchmarkId::new(*name, "exact + kd-tree"), |b| {
@@ -456,10 +458,14 @@ fn obstacles(c: &mut Criterion) {
         });
     }
     group.finish();
+    let cpu_ratio = match (times[1].1, times[0].1) {
+        (Some(a), Some(b)) => a / b,
+        _ => f64::NAN,
+    };
     println!(
-        "obstacles: ten boxes at 4 checks per step take {:.2}x the obstacle-free iteration time \
-         (target <= 2x)",
-        times[1] / times[0]
+        "obstacles: ten boxes at 4 checks per step take {:.2}x (wall) / {cpu_ratio:.2}x (on-CPU) \
+         the obstacle-free iteration time (target <= 2x)",
+        times[1].0 / times[0].0,
     );
 }
 
