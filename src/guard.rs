@@ -68,14 +68,16 @@ pub fn start_outside_goal<const NX: usize, const NU: usize, S: System<NX, NU>, R
 ) -> Result<SVector<f64, NX>> {
     for _ in 0..MAX_START_DRAWS {
         let x = problem.state_box.sample(rng);
-        if !problem.goal_reached(&x) {
+        // Among obstacles a start is a free state (the draw is the same without them).
+        if !problem.goal_reached(&x) && !problem.obstacles.collides(&x) {
             return Ok(x);
         }
     }
     bail!(
-        "starts = \"uniform\": no state outside the goal ball in {MAX_START_DRAWS} uniform draws \
-         from the state box (trial {trial}); the goal ball (problem.goal_tol = {}) covers nearly \
-         all of the box: make it smaller, the box larger, or use starts = \"x0\"",
+        "starts = \"uniform\": no free state outside the goal ball in {MAX_START_DRAWS} uniform \
+         draws from the state box (trial {trial}); the goal ball (problem.goal_tol = {}) and the \
+         obstacles cover nearly all of the box: make them smaller, the box larger, or use \
+         starts = \"x0\"",
         problem.goal_tol
     )
 }

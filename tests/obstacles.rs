@@ -73,7 +73,10 @@ fn every_trial_is_measured_against_a_certified_optimum_among_the_obstacle() {
         // The relaxation ignores the wall: it cannot be above the optimum among it.
         assert!(relaxation <= optimum * (1.0 + 1e-6), "{r:?}");
         assert!(num(r, "penetration").unwrap() <= MAX_PENETRATION, "{r:?}");
-        assert!(num(r, "reference_penetration").unwrap() <= MAX_PENETRATION, "{r:?}");
+        assert!(
+            num(r, "reference_penetration").unwrap() <= MAX_PENETRATION,
+            "{r:?}"
+        );
         if r["optimal_class"] == "false" {
             other_class += 1;
             assert_ne!(r["class"], "same");
@@ -83,10 +86,12 @@ fn every_trial_is_measured_against_a_certified_optimum_among_the_obstacle() {
     assert!(measured >= 4, "{measured} successful trials measured");
     // The wall lies across the obstacle-free optimum: at some trial's N the obstacle raises it.
     assert!(
-        rows.iter().any(|r| match (num(r, "qp_own_cost"), num(r, "relaxation_cost")) {
-            (Some(j), Some(q)) => j > q * 1.001,
-            _ => false,
-        }),
+        rows.iter().any(
+            |r| match (num(r, "qp_own_cost"), num(r, "relaxation_cost")) {
+                (Some(j), Some(q)) => j > q * 1.001,
+                _ => false,
+            }
+        ),
         "the wall raises the optimum somewhere"
     );
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();

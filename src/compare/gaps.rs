@@ -39,15 +39,28 @@ fn start_key(start: &[f64]) -> Vec<u64> {
     start.iter().map(|v| v.to_bits()).collect()
 }
 
+/// What the gaps among obstacles need beyond the problem.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ObstacleGapOptions<'a> {
+    /// The best horizon is searched over N <= this (none: no best horizon).
+    pub best_horizon_max_steps: Option<usize>,
+    /// The iterations at which the anytime tables read each trial's best path: the global
+    /// reference is solved at the N of the path held at each of them and at the end, not at
+    /// every improvement (each is a branch and bound).
+    pub checkpoints: &'a [u64],
+    /// Global references solved by earlier experiments of the same comparison.
+    pub cache: Option<&'a super::obstacle_gaps::GlobalCache>,
+}
+
 /// Add the gaps to every record (references solved in parallel, each distinct (start, N) and
 /// each distinct start once).
 pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     records: Vec<TrialRecord>,
-    best_horizon_max_steps: Option<usize>,
+    obstacles: &ObstacleGapOptions<'_>,
 ) -> anyhow::Result<Vec<TrialRow>> {
     if !problem.obstacles.is_empty() {
-        return among_obstacles(problem, records, best_horizon_max_steps);
+        return among_obstacles(problem, records, obstacles);
     }
     let terminal = Terminal::goal_ball(problem.goal_tol);
     let options = QpOptions { state_box: true };
@@ -170,10 +183,10 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
 fn among_obstacles<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     records: Vec<TrialRecord>,
-    best_horizon_max_steps: Option<usize>,
+    options: &ObstacleGapOptions<'_>,
 ) -> anyhow::Result<Vec<TrialRow>> {
     if problem.system.linear_form().is_some() {
-        return super::obstacle_gaps::with_gaps(problem, records, best_horizon_max_steps);
+        return super::obstacle_gaps::with_gaps(problem, records, options);
     }
     Ok(records
         .into_iter()

@@ -46,7 +46,8 @@ pub fn winding_angles<const NX: usize>(
                 .map(|w| {
                     let d = angle(&w[1]) - angle(&w[0]);
                     // Wrap to (-pi, pi]: the knots of a collision-free path are close.
-                    d - std::f64::consts::TAU * ((d + std::f64::consts::PI) / std::f64::consts::TAU).floor()
+                    d - std::f64::consts::TAU
+                        * ((d + std::f64::consts::PI) / std::f64::consts::TAU).floor()
                 })
                 .sum()
         })

@@ -6,7 +6,9 @@
 //! file's `[collision] best_horizon_max_steps`.
 //!
 //! Each distinct (start, N) is solved once, with the cheapest planner path of that N as the
-//! first incumbent; the solves run in parallel.
+//! first incumbent; the solves run in parallel. Only the N of each trial's final path and of
+//! the paths it held at the anytime checkpoints are solved (each is a branch and bound): the
+//! other points of an anytime curve have no ratio among obstacles.
 
 use std::collections::HashMap;
 
@@ -73,6 +75,18 @@ pub fn settings() -> GlobalSettings {
     GlobalSettings::default()
 }
 
+/// Global references of one comparison by (start, N), and best horizons by start, shared by
+/// its experiments (each is a branch and bound; a certified optimum does not depend on the
+/// incumbent it started from).
+#[derive(Debug, Default)]
+pub struct GlobalCache {
+    own: std::sync::Mutex<HashMap<(Vec<u64>, usize), GlobalRef>>,
+    best: std::sync::Mutex<HashMap<Vec<u64>, BestBracket>>,
+}
+
+/// A start's best-horizon bracket: (N, cost) of the best path, the lower bound, closed.
+type BestBracket = (Option<(usize, f64)>, f64, bool);
+
 fn key(start: &[f64]) -> Vec<u64> {
     start.iter().map(|v| v.to_bits()).collect()
 }
@@ -138,8 +152,9 @@ pub fn global_ref<const NX: usize, const NU: usize, S: System<NX, NU>>(
 pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     records: Vec<TrialRecord>,
-    best_horizon_max_steps: Option<usize>,
+    options: &super::gaps::ObstacleGapOptions<'_>,
 ) -> anyhow::Result<Vec<TrialRow>> {
+    let best_horizon_max_steps = options.best_horizon_max_steps;
     // (start, N) -> the record whose path is the first incumbent: the cheapest path of that
     // N, else any record from that start (an N met only on an anytime curve).
     let mut cheapest: HashMap<(Vec<u64>, usize), usize> = HashMap::new();
@@ -151,7 +166,16 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
         if !starts.iter().any(|(s, _)| *s == k) {
             starts.push((k.clone(), i));
         }
-        for h in r.history.iter().map(|h| h.steps).chain([n]) {
+        // The N held at each checkpoint iteration (the last improvement at or before it).
+        let held = options.checkpoints.iter().filter_map(|&c| {
+            r.history
+                .iter()
+                .take_while(|h| h.iteration as u64 <= c)
+                .last()
+                .map(|h| h.steps)
+        });
+        let wanted: Vec<usize> = held.chain([n]).collect();
+        for h in wanted {
             let entry = (k.clone(), h);
             let has_path = |t: usize| records[t].best_steps == Some(h);
             match cheapest.get(&entry) {
@@ -167,8 +191,12 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
             }
         }
     }
-    let solved: HashMap<(Vec<u64>, usize), GlobalRef> = order
+    let fresh = GlobalCache::default();
+    let cache = options.cache.unwrap_or(&fresh);
+    let known = cache.own.lock().expect("not poisoned").clone();
+    let computed: HashMap<(Vec<u64>, usize), GlobalRef> = order
         .par_iter()
+        .filter(|entry| !known.contains_key(*entry))
         .map(|(k, n)| {
             let r = &records[cheapest[&(k.clone(), *n)]];
             let p = problem.with_start(SVector::<f64, NX>::from_column_slice(&r.start));
@@ -181,15 +209,22 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
             Ok(((k.clone(), *n), g))
         })
         .collect::<anyhow::Result<_>>()?;
+    let solved = {
+        let mut own = cache.own.lock().expect("not poisoned");
+        own.extend(computed);
+        own.clone()
+    };
     // Best horizon per start: [min over N of lower bounds, min over N of costs] over
     // N <= the stated bound (`reference::global_best_horizon`).
-    let best: HashMap<Vec<u64>, (Option<(usize, f64)>, f64, bool)> = match best_horizon_max_steps
-    {
+    let known = cache.best.lock().expect("not poisoned").clone();
+    let computed: HashMap<Vec<u64>, BestBracket> = match best_horizon_max_steps {
         None => HashMap::new(),
         Some(n_max) => starts
             .par_iter()
+            .filter(|(k, _)| !known.contains_key(k))
             .map(|(k, i)| {
-                let p = problem.with_start(SVector::<f64, NX>::from_column_slice(&records[*i].start));
+                let p =
+                    problem.with_start(SVector::<f64, NX>::from_column_slice(&records[*i].start));
                 let b = reference::global_best_horizon(
                     &p,
                     1..=n_max,
@@ -197,9 +232,17 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                     &settings(),
                 )?;
                 let upper = b.best_steps.zip(b.cost);
-                Ok((k.clone(), (upper, b.lower_bound, b.status == GlobalStatus::Optimal)))
+                Ok((
+                    k.clone(),
+                    (upper, b.lower_bound, b.status == GlobalStatus::Optimal),
+                ))
             })
             .collect::<anyhow::Result<_>>()?,
+    };
+    let best = {
+        let mut all = cache.best.lock().expect("not poisoned");
+        all.extend(computed);
+        all.clone()
     };
     let ratio = |c: Option<f64>, j: Option<f64>| match (c, j) {
         (Some(c), Some(j)) if j > ZERO_OPTIMUM => Some(c / j),
@@ -264,9 +307,8 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 qp_own,
                 qp_own_status: own.map(|g| g.status.name().to_string()),
                 ratio_own: ratio(record.best_cost, qp_own),
-                best_horizon_status: bh.map(|b| {
-                    if b.2 { "optimal" } else { "gap_open" }.to_string()
-                }),
+                best_horizon_status: bh
+                    .map(|b| if b.2 { "optimal" } else { "gap_open" }.to_string()),
                 best_horizon_steps: bh.and_then(|b| b.0.map(|(n, _)| n)),
                 qp_best: bh.and_then(|b| b.0.map(|(_, c)| c)),
                 ratio_best: ratio(record.best_cost, bh.and_then(|b| b.0.map(|(_, c)| c))),

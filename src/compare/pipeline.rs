@@ -235,16 +235,9 @@ fn evaluate<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     let (def, problem) = (ctx.def, ctx.problem);
     let mut rows: Vec<TrialRow> = Vec::new();
     let mut experiments = Vec::new();
+    let global_cache = super::obstacle_gaps::GlobalCache::default();
     for run in runs {
         let exp = run.spec;
-        let bound = def
-            .spec
-            .collision
-            .as_ref()
-            .and_then(|c| c.best_horizon_max_steps)
-            .map(|n| n as usize);
-        let exp_rows = gaps::with_gaps(problem, run.records.clone(), bound)
-            .with_context(|| format!("references for experiment `{}`", run.name))?;
         let mut iterations: Vec<u64> = exp.checkpoints.clone();
         iterations.extend(
             def.spec
@@ -255,6 +248,18 @@ fn evaluate<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         );
         iterations.sort_unstable();
         iterations.dedup();
+        let among_obstacles = gaps::ObstacleGapOptions {
+            best_horizon_max_steps: def
+                .spec
+                .collision
+                .as_ref()
+                .and_then(|c| c.best_horizon_max_steps)
+                .map(|n| n as usize),
+            checkpoints: &iterations,
+            cache: Some(&global_cache),
+        };
+        let exp_rows = gaps::with_gaps(problem, run.records.clone(), &among_obstacles)
+            .with_context(|| format!("references for experiment `{}`", run.name))?;
         let names = experiment_planners(def, exp);
         let reference = local_ref::ReferenceKind::of(problem);
         let planners = names

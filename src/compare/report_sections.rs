@@ -440,11 +440,16 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
                     Some(f) => format!("{:.0}% ({}/{})", 100.0 * f, o.optimal_class, o.classified),
                     None => "-".into(),
                 },
-                if classes.is_empty() { "-".into() } else { classes.join(", ") },
+                if classes.is_empty() {
+                    "-".into()
+                } else {
+                    classes.join(", ")
+                },
                 format!(
                     "{} / {}",
                     o.max_penetration.map_or("-".into(), |d| format!("{d:.2e}")),
-                    o.max_reference_penetration.map_or("-".into(), |d| format!("{d:.2e}"))
+                    o.max_reference_penetration
+                        .map_or("-".into(), |d| format!("{d:.2e}"))
                 ),
             );
         }

@@ -212,10 +212,7 @@ impl ObstacleSummary {
             gap_open: status("gap_open"),
             infeasible: status("infeasible"),
             ratio_lower: of(cols.iter().filter_map(|(_, o)| o.ratio_lower).collect()),
-            max_bracket: cols
-                .iter()
-                .filter_map(|(_, o)| o.bracket)
-                .reduce(f64::max),
+            max_bracket: cols.iter().filter_map(|(_, o)| o.bracket).reduce(f64::max),
             obstacle_cost: of(cols
                 .iter()
                 .filter_map(|(r, o)| match (r.qp_own, o.relaxation) {
@@ -232,8 +229,7 @@ impl ObstacleSummary {
                 .collect()),
             classified,
             optimal_class,
-            optimal_class_share: (classified > 0)
-                .then(|| optimal_class as f64 / classified as f64),
+            optimal_class_share: (classified > 0).then(|| optimal_class as f64 / classified as f64),
             classes,
             max_penetration: cols
                 .iter()
