@@ -186,11 +186,13 @@ fn tree_axis(span: Option<TreeSpan>) -> rerun::datatypes::TimeRange {
 /// [`paths::BEST_HORIZON_REFERENCE`] (the QP at the best horizon, e.g. a 1000-step spiral
 /// over 100 s beside 1.4 s paths) is left out of the phase plane and the u(t) series, which
 /// it would scale to itself, and shown in tabs of its own behind them: "Best-horizon
-/// reference" (with the state box, obstacles, goal and start) and "Best-horizon control u(t)". The
-/// controls of `hidden_controls` (entity paths) are left out of the static u(t) plot.
+/// reference" (with the state box, goal and start, and with `obstacles` the obstacles) and
+/// "Best-horizon control u(t)". The controls of `hidden_controls` (entity paths) are left out
+/// of the static u(t) plot.
 pub fn comparison_layout(
     hidden_controls: &[String],
     best_horizon: bool,
+    obstacles: bool,
     span: Option<TreeSpan>,
 ) -> ComparisonLayout {
     let mut series = SeriesAxes::default();
@@ -220,14 +222,15 @@ pub fn comparison_layout(
     let mut middle = vec![controls_plane.into(), series.add(controls, None)];
     if best_horizon {
         let scene = [paths::STATE_BOX, paths::GOAL, paths::START].map(|e| format!("+ /{e}"));
-        let obstacles = format!("+ /{}/**", paths::OBSTACLES);
+        let obstacles = obstacles.then(|| format!("+ /{}/**", paths::OBSTACLES));
         left.push(
             Spatial2DView::new("Best-horizon reference")
                 .with_origin("/")
                 .with_contents(
                     scene
                         .into_iter()
-                        .chain([obstacles, format!("+ {best_phase}/**")]),
+                        .chain(obstacles)
+                        .chain([format!("+ {best_phase}/**")]),
                 )
                 .into(),
         );

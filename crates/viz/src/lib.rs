@@ -42,8 +42,8 @@ pub mod control_plane;
 pub mod error;
 pub mod geometry;
 pub mod labels;
-pub mod obstacles;
 pub mod observer;
+pub mod obstacles;
 pub mod paths;
 pub mod problem;
 #[cfg(feature = "readback")]

@@ -13,9 +13,12 @@
 //!
 //! Nothing is logged for a problem without obstacles.
 
+use std::collections::BTreeSet;
+use std::sync::{Mutex, PoisonError};
+
 use ocp::{Obstacle, Obstacles};
 use rerun::log::TimeColumn;
-use rerun::{LineStrips2D, Points2D, RecordingStream};
+use rerun::{LineStrips2D, Points2D, RecordingStream, StoreId};
 
 use crate::error::VizError;
 use crate::geometry::{Point, all_to_f32, invalid};
@@ -29,6 +32,30 @@ pub const DISC_SIDES: usize = 64;
 
 /// Horizontal chords of the hatch that fills an obstacle's outline.
 pub const FILL_CHORDS: usize = 40;
+
+/// The recordings that an obstacle was drawn in (see [`drawn_in`]).
+static DRAWN: Mutex<BTreeSet<StoreId>> = Mutex::new(BTreeSet::new());
+
+/// Whether [`log_obstacle`] drew an obstacle in `rec`'s recording (the layout then shows the
+/// obstacles in the best-horizon view too).
+pub fn drawn_in(rec: &RecordingStream) -> bool {
+    rec.store_info().is_some_and(|info| {
+        DRAWN
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .contains(&info.store_id)
+    })
+}
+
+/// Drops what was kept for `rec`'s recording (when the recording is finished or dropped).
+pub(crate) fn forget(rec: &RecordingStream) {
+    if let Some(info) = rec.store_info() {
+        DRAWN
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .remove(&info.store_id);
+    }
+}
 
 /// The outline of `obstacle` (closed, a disc by [`DISC_SIDES`] points) in the plane of
 /// `axes`: its coordinates as they are when its axes are `(axes.x, axes.y)`, swapped when they
@@ -99,7 +126,14 @@ pub fn log_obstacle(rec: &RecordingStream, name: &str, outline: &[Point]) -> Res
         .with_labels([name])
         .with_show_labels(true)
         .with_draw_order(style::OBSTACLE_DRAW_ORDER);
-    Ok(rec.log_static(entity, &lines)?)
+    rec.log_static(entity, &lines)?;
+    if let Some(info) = rec.store_info() {
+        DRAWN
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .insert(info.store_id);
+    }
+    Ok(())
 }
 
 /// Logs each obstacle of `obstacles` that lives in the plane of `axes` (see

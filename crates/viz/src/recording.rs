@@ -122,8 +122,14 @@ impl ComparisonRecording {
         if self.comparison_layout {
             let extents = crate::control_plane::extents(&self.stream);
             let best_horizon = extents.has_solver(crate::paths::BEST_HORIZON_REFERENCE);
-            crate::blueprint::comparison_layout(&extents.outliers(), best_horizon, self.tree_span)
-                .send(&self.stream)?;
+            let obstacles = crate::obstacles::drawn_in(&self.stream);
+            crate::blueprint::comparison_layout(
+                &extents.outliers(),
+                best_horizon,
+                obstacles,
+                self.tree_span,
+            )
+            .send(&self.stream)?;
         }
         self.stream
             .flush_blocking()
@@ -147,6 +153,7 @@ impl Drop for ComparisonRecording {
     fn drop(&mut self) {
         crate::control_plane::forget(&self.stream);
         crate::labels::forget(&self.stream);
+        crate::obstacles::forget(&self.stream);
         if !self.finished {
             self.encoder.abandon();
             // Nothing to report from a destructor; a leftover would only be a hidden temp file.

@@ -14,6 +14,7 @@ use ocp::{
 };
 use planners::{Observer, PaperPlanner, PlannerEvent, PlannerSettings, Termination};
 use viz::obstacles::{self, DISC_SIDES, FILL_CHORDS};
+use viz::series::{self, Interpolation, zoh_samples};
 use viz::{Axes, ComparisonRecording, Scene, TreeRecorder, paths, scene, style, tree};
 
 fn oscillator() -> Problem<2, 1, Oscillator> {
@@ -65,17 +66,30 @@ const SCENE: Scene = Scene {
     start: [0.0, 0.0],
 };
 
-/// A recording of the scene, one tree batch and `obstacles` on the plane (0, 1); the
-/// obstacles it did not draw, as the summary lists them.
+/// The scene, one tree batch and a best-horizon control (so the layout has its view).
+fn log_rest(s: &viz::rerun::RecordingStream) {
+    scene::log_scene(s, &SCENE).expect("scene");
+    tree::log_tree_edges(s, "paper", 0, 3, &[[[0.0, 0.0], [0.1, 0.0]]]).expect("tree");
+    let u = zoh_samples(0.1, &[0.5, 0.4]);
+    series::log_control_series(
+        s,
+        paths::BEST_HORIZON_REFERENCE,
+        &u,
+        Interpolation::StepAfter,
+    )
+    .expect("best-horizon control");
+}
+
+/// A recording of [`log_rest`] and `obstacles` on the plane (0, 1); the obstacles it did not
+/// draw, as the summary lists them.
 fn obstacle_recording(name: &str, obstacles: &Obstacles) -> (Rrd, Option<String>) {
     let dir = scratch_dir(name);
     let target = dir.join("obstacles.rrd");
     let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
     let s = rec.stream();
-    scene::log_scene(s, &SCENE).expect("scene");
     let elsewhere = obstacles::log_obstacles(s, obstacles, Axes::new(0, 1)).expect("obstacles");
     let listed = obstacles::elsewhere_markdown(&elsewhere, &["x", "v", "theta"]);
-    tree::log_tree_edges(s, "paper", 0, 3, &[[[0.0, 0.0], [0.1, 0.0]]]).expect("tree");
+    log_rest(s);
     rec.finish().expect("finish");
     (read(&target), listed)
 }
@@ -169,10 +183,14 @@ fn obstacles_of_the_plane_are_drawn_under_the_tree_and_the_others_listed() {
         "{listed}"
     );
 
-    // The phase view shows them (and the checked states, when there are any).
+    // The phase view shows them (and the checked states, when there are any), and so does
+    // the best-horizon view.
     let phase = &rrd.view_layout["Phase plane"];
     assert!(phase.matches("/phase/obstacles/wall"));
     assert!(phase.matches("/phase/checked/paper"));
+    let best = &rrd.view_layout["Best-horizon reference"];
+    assert!(best.matches("/phase/obstacles/post"));
+    assert!(!best.matches("/phase/checked/paper"));
 }
 
 #[test]
@@ -181,16 +199,23 @@ fn an_obstacle_free_recording_gains_no_entity() {
     assert!(listed.is_none());
     assert!(with_none.entities_under("/phase/obstacles").is_empty());
 
-    // The same recording without the obstacle calls has the same rows.
+    // The same recording without the obstacle calls has the same rows and the same layout.
     let dir = scratch_dir("plain");
     let target = dir.join("plain.rrd");
     let rec = ComparisonRecording::create("rrt-control", &target).expect("create");
-    scene::log_scene(rec.stream(), &SCENE).expect("scene");
-    tree::log_tree_edges(rec.stream(), "paper", 0, 3, &[[[0.0, 0.0], [0.1, 0.0]]]).expect("tree");
+    log_rest(rec.stream());
     rec.finish().expect("finish");
     let plain = read(&target);
     assert_eq!(with_none.entities(), plain.entities());
     assert_eq!(with_none.rows.len(), plain.rows.len());
+    let contents = |rrd: &Rrd| {
+        rrd.view_layout
+            .values()
+            .map(|v| v.contents.clone())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(contents(&with_none), contents(&plain));
+    assert!(with_none.view_layout.contains_key("Best-horizon reference"));
 
     // A recorder given the checker of an obstacle-free problem logs no checked states.
     let problem = oscillator();
