@@ -294,6 +294,7 @@ mod tests {
 
     fn row(points: &[(usize, f64, usize, f64)], iterations: usize) -> TrialRow {
         TrialRow {
+            obstacles: None,
             record: TrialRecord {
                 experiment: "e".into(),
                 planner: "p".into(),

@@ -421,13 +421,14 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
         "| experiment | planner | certified / open | J/LB median | widest bracket | J*/relaxation median | local trap / J* median | optimal class | classes | deepest penetration: paths / references |"
     );
     let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---|---:|");
+    let depth = |d: Option<f64>| d.map_or("-".to_string(), |d| format!("{d:.2e}"));
     for e in &s.experiments {
         for p in &e.planners {
             let Some(o) = &p.obstacles else { continue };
             let classes: Vec<String> = o.classes.iter().map(|(c, n)| format!("{c}: {n}")).collect();
             let _ = writeln!(
                 md,
-                "| {} | {} | {} / {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} / {} | {} | {} | {} | {} | {} | {} | {} / {} |",
                 e.name,
                 p.summary.planner,
                 o.certified,
@@ -445,12 +446,8 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
                 } else {
                     classes.join(", ")
                 },
-                format!(
-                    "{} / {}",
-                    o.max_penetration.map_or("-".into(), |d| format!("{d:.2e}")),
-                    o.max_reference_penetration
-                        .map_or("-".into(), |d| format!("{d:.2e}"))
-                ),
+                depth(o.max_penetration),
+                depth(o.max_reference_penetration),
             );
         }
     }
