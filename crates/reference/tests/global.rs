@@ -37,93 +37,29 @@ fn paper_scene(m: u32) -> Problem<2, 1, Oscillator> {
     with_obstacles(&paper_problem(), vec![boxed([-0.1, 0.3], [0.4, 0.6])], m)
 }
 
-/// Measurement of the shipped scene (run with `--ignored --nocapture`, release).
+/// The paper's scene (the box x in [-0.1, 0.4], v in [0.3, 0.6], 4 checks per step, energy
+/// cost): every horizon closes to the certified gap, at the optima measured when the scene was
+/// chosen, and at N = 40 the obstacle-free optimum already clears the box.
 #[test]
-#[ignore = "a measurement, not a check"]
-fn measure_the_paper_scene() {
+fn the_paper_scene_closes_at_every_horizon() {
     let p = paper_scene(4);
     let ball = Terminal::goal_ball(p.goal_tol);
-    for n in [14, 18, 25, 40] {
+    for (n, expected) in [
+        (14, 4.274167),
+        (18, 1.734049),
+        (25, 0.840202),
+        (40, 0.383405),
+    ] {
         let free = solve_qp(&p.without_obstacles(), n, ball, QpOptions::default()).unwrap();
         let sol = global_optimum(&p, n, ball, None, &GlobalSettings::default()).unwrap();
-        println!(
-            "N = {n}: free {:?}, status {:?}, lower {:.9}, cost {:?}, gap {:?}, nodes {}, \
-             restrictions {}, open {}, time {:.3} s",
-            free.cost,
-            sol.status,
-            sol.lower_bound,
-            sol.cost,
-            sol.gap(),
-            sol.nodes,
-            sol.restrictions,
-            sol.open_nodes,
-            sol.solve_time
+        assert_eq!(sol.status, GlobalStatus::Optimal, "N = {n}");
+        let cost = sol.cost.unwrap();
+        assert!(
+            (cost - expected).abs() <= 1e-5 * expected,
+            "N = {n}: {cost}"
         );
-    }
-    let best = global_best_horizon(&p, 10..=60, ball, &GlobalSettings::default()).unwrap();
-    println!(
-        "best N in 10..=60: {:?}, [{:.9}, {:?}] at N = {:?}, nodes {}, searched {}, time {:.3} s",
-        best.status,
-        best.lower_bound,
-        best.cost,
-        best.best_steps,
-        best.nodes,
-        best.horizons.iter().filter(|h| !h.dominated).count(),
-        best.solve_time
-    );
-    // The same box with the time-energy cost (rho = 1): an interior best horizon.
-    let mut te = paper_scene(4);
-    te.cost = ocp::RunningCost::control_energy().with_time_weight(1.0);
-    for n in [14, 18, 25, 40] {
-        let sol = global_optimum(&te, n, ball, None, &GlobalSettings::default()).unwrap();
-        println!(
-            "rho = 1, N = {n}: {:?}, lower {:.9}, cost {:?}, gap {:?}, nodes {}, time {:.3} s",
-            sol.status,
-            sol.lower_bound,
-            sol.cost,
-            sol.gap(),
-            sol.nodes,
-            sol.solve_time
-        );
-    }
-    let best = global_best_horizon(&te, 1..=40, ball, &GlobalSettings::default()).unwrap();
-    println!(
-        "rho = 1, best N in 1..=40: {:?}, [{:.9}, {:?}] at N = {:?}, nodes {}, searched {}, time {:.3} s",
-        best.status,
-        best.lower_bound,
-        best.cost,
-        best.best_steps,
-        best.nodes,
-        best.horizons.iter().filter(|h| !h.dominated).count(),
-        best.solve_time
-    );
-    let disc = Obstacle {
-        name: "disc".into(),
-        axes: [0, 1],
-        shape: Shape::Disc {
-            center: [0.15, 0.45],
-            radius: 0.15,
-        },
-    };
-    let p = with_obstacles(&paper_problem(), vec![disc], 4);
-    for (n, sides) in [(14, 8), (18, 8), (18, 16), (18, 32), (25, 8)] {
-        let settings = GlobalSettings {
-            disc_sides: sides,
-            ..GlobalSettings::default()
-        };
-        let sol = global_optimum(&p, n, ball, None, &settings).unwrap();
-        println!(
-            "disc N = {n}, {sides} sides: {:?}, lower {:.9}, cost {:?}, gap {:?}, nodes {}, restrictions {}, unresolved {}, open {}, time {:.3} s",
-            sol.status,
-            sol.lower_bound,
-            sol.cost,
-            sol.gap(),
-            sol.nodes,
-            sol.restrictions,
-            sol.unresolved_nodes,
-            sol.open_nodes,
-            sol.solve_time
-        );
+        assert!(sol.lower_bound <= cost && (cost - sol.lower_bound) <= 1e-6 * cost);
+        assert!(cost >= free.cost.unwrap() * (1.0 - 1e-7), "N = {n}");
     }
 }
 
