@@ -55,7 +55,11 @@ impl Budget {
 
     /// A trial's termination: its own, stopped at the deadline too (a trial stopped by
     /// it, or not started because it had passed, ends with `StopReason::Deadline`).
+    /// A stop requested through [`crate::cancel`] counts as a passed deadline.
     pub fn trial_termination(&self, own: &Termination) -> Termination {
+        if crate::cancel::stop_requested() {
+            return own.with_deadline(Instant::now());
+        }
         match self.deadline {
             Some(d) => own.with_deadline(d),
             None => *own,

@@ -6,14 +6,17 @@
 //! same pipeline with planners of its own (see `examples/custom_planner.rs`).
 
 pub mod budget;
+pub mod cancel;
 pub mod compare;
 pub mod experiment;
 pub mod fmt;
 pub mod guard;
 pub mod output;
+pub mod planner_selection;
 pub mod polish;
 pub mod problem_path;
 pub mod progress;
+pub mod references;
 pub mod roster;
 pub mod stats;
 pub mod sweep;

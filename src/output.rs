@@ -108,6 +108,9 @@ fn active() -> std::sync::MutexGuard<'static, Vec<(PathBuf, PathBuf)>> {
 /// on its own thread; [`Staging::commit`] holds the same mutex while it swaps, so a signal
 /// during the swap waits for it to finish (milliseconds).
 fn install_signal_handler() {
+    if crate::cancel::host_handles_signals() {
+        return;
+    }
     HANDLER.call_once(|| {
         let installed = ctrlc::set_handler(|| {
             let list = active();

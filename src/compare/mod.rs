@@ -133,6 +133,8 @@ pub fn compare_with(
     let summary = with_problem!(&def.problem, p => {
         pipeline::run(def, p, registry, options, staging.path(), hooks)
     })?;
+    // A stop requested from outside (crate::cancel) leaves the previous report in place.
+    crate::cancel::check()?;
     staging.commit()?;
     Ok(CompareOutcome {
         summary,

@@ -165,6 +165,7 @@ where
 {
     let mut runs = Vec::new();
     for planner in planners {
+        crate::cancel::check()?;
         let mut observer = make_observer(planner);
         let (result, _) = run_trial_observed(
             planner.planner.as_ref(),
