@@ -51,6 +51,7 @@ pub mod settings;
 pub mod shipped;
 pub mod sst;
 pub(crate) mod steer;
+pub mod steering;
 pub mod tree;
 
 pub use ao_rrt::AoRrtPlanner;

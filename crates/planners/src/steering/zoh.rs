@@ -1,0 +1,313 @@
+//! The least-energy zero-order-hold steering between two states of a linear system.
+//!
+//! With the exact ZOH step x_{k+1} = A_d x_k + B_d u_k, N steps from x end at
+//! x_N = A_d^N x + sum_{j<N} A_d^(N-1-j) B_d u_j. Reaching y exactly with least energy
+//! sum_j dt/2 u_j^T R u_j takes u_j = R^-1 (A_d^(N-1-j) B_d)^T W_N^-1 d, d = y - A_d^N x, with
+//! the discrete Gramian W_N = sum_{j<N} A_d^j B_d R^-1 (A_d^j B_d)^T, at energy
+//! dt/2 d^T W_N^-1 d. With a time weight rho the N steps also cost rho N dt whatever the
+//! controls, so the cheapest transfer of N steps is the least-energy one and
+//! [`ZohSteering::steer`] picks the N <= `max_steps` of least rho N dt + energy.
+//!
+//! Pruning the search over N: rho N dt grows with N, so once it reaches the budget (or the
+//! best N so far) no longer N can win; and for each N the energy is at least
+//! dt/2 |d|^2 / lambda_max(W_N), checked before the quadratic form.
+//!
+//! Steering ignores the control bounds: [`ZohSteering::steer`] skips an N whose controls
+//! leave them (never clips). The state box and obstacles are the caller's (re-simulate the
+//! edge through [`crate::Stepper`]). Built once per planner; no query allocates.
+
+use nalgebra::{DMatrix, SMatrix, SVector};
+use ocp::integrator::ZeroOrderHold;
+use ocp::{Problem, System};
+
+/// Gramians with condition number above this are treated as singular (as the goal
+/// connection does).
+pub const MAX_CONDITION: f64 = 1e10;
+
+/// Why steering data cannot be built for a problem.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SteerError {
+    /// The system has no linear form.
+    #[error("the system `{0}` is not linear (exact steering needs x' = A x + B u)")]
+    NotLinear(&'static str),
+    /// No Gramian up to the bound is regular.
+    #[error(
+        "the system `{system}` is not controllable in {steps} steps of dt = {dt} (the discrete \
+         Gramian W_N is singular, condition number above {MAX_CONDITION:e}, for every N <= \
+         {steps})"
+    )]
+    NotControllable {
+        /// The system's name.
+        system: &'static str,
+        /// The bound on N.
+        steps: u32,
+        /// The step.
+        dt: f64,
+    },
+    /// The time weight of the steering cost is negative or not finite.
+    #[error("the steering time weight must be finite and >= 0 (got {0})")]
+    BadTimeWeight(f64),
+    /// A bound of zero steps.
+    #[error("the bound on the steps of an edge must be at least 1")]
+    NoSteps,
+}
+
+/// The data of N steps: A_d^N and W_N^-1.
+#[derive(Debug, Clone, Copy)]
+struct Horizon<const NX: usize> {
+    ad_n: SMatrix<f64, NX, NX>,
+    /// W_N^-1 (zero when W_N is singular).
+    w_inv: SMatrix<f64, NX, NX>,
+    /// The smallest eigenvalue of W_N^-1, 1 / lambda_max(W_N).
+    p_min: f64,
+    regular: bool,
+}
+
+/// One steered edge: its number of steps N, the multiplier lambda = W_N^-1 d (its controls
+/// are u_j = R^-1 (A_d^(N-1-j) B_d)^T lambda), its energy and its cost energy + rho N dt.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZohEdge<const NX: usize> {
+    /// Steps N.
+    pub steps: u32,
+    /// lambda = W_N^-1 (y - A_d^N x).
+    pub lam: SVector<f64, NX>,
+    /// sum_j dt/2 u_j^T R u_j.
+    pub energy: f64,
+    /// energy + rho N dt (rho the steering time weight).
+    pub cost: f64,
+}
+
+/// The least-energy ZOH steering of one problem, for N = 1..=`max_steps`.
+#[derive(Debug, Clone)]
+pub struct ZohSteering<const NX: usize, const NU: usize> {
+    dt: f64,
+    rho: f64,
+    r_inv: SMatrix<f64, NU, NU>,
+    /// g[j] = A_d^j B_d, j < max_steps.
+    g: Vec<SMatrix<f64, NX, NU>>,
+    /// Index N = 0..=max_steps.
+    horizons: Vec<Horizon<NX>>,
+    /// The smallest N with a regular W_N.
+    min_steps: u32,
+    u_min: SVector<f64, NU>,
+    u_max: SVector<f64, NU>,
+}
+
+impl<const NX: usize, const NU: usize> ZohSteering<NX, NU> {
+    /// The steering of `problem` (its A, B, dt, energy weights R and control bounds) for
+    /// the cost energy + `rho` N dt, over N <= `max_steps`. An error unless the system is
+    /// linear and some W_N, N <= `max_steps`, is regular.
+    pub fn new<S: System<NX, NU>>(
+        problem: &Problem<NX, NU, S>,
+        rho: f64,
+        max_steps: u32,
+    ) -> Result<Self, SteerError> {
+        if !(rho.is_finite() && rho >= 0.0) {
+            return Err(SteerError::BadTimeWeight(rho));
+        }
+        if max_steps == 0 {
+            return Err(SteerError::NoSteps);
+        }
+        let lin = problem
+            .system
+            .linear_form()
+            .ok_or(SteerError::NotLinear(problem.system.name()))?;
+        let zoh = ZeroOrderHold::new(&lin.a, &lin.b, problem.dt);
+        let weights = problem.cost.energy_weights();
+        let r_inv = SMatrix::<f64, NU, NU>::from_diagonal(&weights.map(|w| 1.0 / w));
+        let mut g = Vec::with_capacity(max_steps as usize);
+        let mut horizons = Vec::with_capacity(max_steps as usize + 1);
+        let mut ad_n = SMatrix::<f64, NX, NX>::identity();
+        let mut gram = SMatrix::<f64, NX, NX>::zeros();
+        horizons.push(Horizon {
+            ad_n,
+            w_inv: SMatrix::zeros(),
+            p_min: 0.0,
+            regular: false,
+        });
+        let mut min_steps = None;
+        for n in 1..=max_steps {
+            let gj = ad_n * zoh.bd;
+            g.push(gj);
+            gram += gj * r_inv * gj.transpose();
+            ad_n *= zoh.ad;
+            // Set-up only: the dynamic matrix spares the const-generic bounds of the fixed one.
+            let eig = DMatrix::from_column_slice(NX, NX, gram.as_slice()).symmetric_eigen();
+            let (lo, hi) = eig
+                .eigenvalues
+                .iter()
+                .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &v| {
+                    (lo.min(v), hi.max(v))
+                });
+            let regular = lo > 0.0 && hi / lo < MAX_CONDITION;
+            let w_inv = if regular {
+                let q = SMatrix::<f64, NX, NX>::from_column_slice(eig.eigenvectors.as_slice());
+                let p = SVector::<f64, NX>::from_fn(|i, _| 1.0 / eig.eigenvalues[i]);
+                let w = q * SMatrix::from_diagonal(&p) * q.transpose();
+                0.5 * (w + w.transpose())
+            } else {
+                SMatrix::zeros()
+            };
+            if regular && min_steps.is_none() {
+                min_steps = Some(n);
+            }
+            horizons.push(Horizon {
+                ad_n,
+                w_inv,
+                p_min: if regular { 1.0 / hi } else { 0.0 },
+                regular,
+            });
+        }
+        let min_steps = min_steps.ok_or(SteerError::NotControllable {
+            system: problem.system.name(),
+            steps: max_steps,
+            dt: problem.dt,
+        })?;
+        Ok(Self {
+            dt: problem.dt,
+            rho,
+            r_inv,
+            g,
+            horizons,
+            min_steps,
+            u_min: problem.control_box.min,
+            u_max: problem.control_box.max,
+        })
+    }
+
+    /// The bound on N.
+    pub fn max_steps(&self) -> u32 {
+        self.g.len() as u32
+    }
+
+    /// The smallest N with a regular Gramian (the controllability index of the ZOH system).
+    pub fn min_steps(&self) -> u32 {
+        self.min_steps
+    }
+
+    /// The steering time weight rho.
+    pub fn time_weight(&self) -> f64 {
+        self.rho
+    }
+
+    /// A lower bound on the cost of every edge: rho N_min dt.
+    #[inline]
+    pub fn lower_bound(&self) -> f64 {
+        self.rho * f64::from(self.min_steps) * self.dt
+    }
+
+    /// The least-energy edge from `x` to exactly `y` in `n` steps (`None` if W_n is
+    /// singular or n is out of range); the control bounds are not checked.
+    #[inline]
+    pub fn edge_at(
+        &self,
+        x: &SVector<f64, NX>,
+        y: &SVector<f64, NX>,
+        n: u32,
+    ) -> Option<ZohEdge<NX>> {
+        let h = self.horizons.get(n as usize).filter(|h| h.regular)?;
+        let d = y - h.ad_n * x;
+        let lam = h.w_inv * d;
+        let energy = 0.5 * self.dt * d.dot(&lam);
+        Some(ZohEdge {
+            steps: n,
+            lam,
+            energy,
+            cost: energy + self.rho * f64::from(n) * self.dt,
+        })
+    }
+
+    /// The cheapest edge (energy + rho N dt) from `x` to `y` over N <= `max_steps` whose
+    /// controls are within the bounds and whose cost is below `budget` (`None`: there is
+    /// none). The lowest N wins a tie.
+    #[inline]
+    pub fn steer(
+        &self,
+        x: &SVector<f64, NX>,
+        y: &SVector<f64, NX>,
+        budget: f64,
+    ) -> Option<ZohEdge<NX>> {
+        let mut best: Option<ZohEdge<NX>> = None;
+        let mut bound = budget;
+        for n in self.min_steps..=self.max_steps() {
+            let time_cost = self.rho * f64::from(n) * self.dt;
+            // rho N dt grows with N: no longer edge can beat `bound`.
+            if time_cost >= bound {
+                break;
+            }
+            let h = &self.horizons[n as usize];
+            if !h.regular {
+                continue;
+            }
+            let d = y - h.ad_n * x;
+            // The energy is at least dt/2 |d|^2 / lambda_max(W_N).
+            if time_cost + 0.5 * self.dt * h.p_min * d.norm_squared() >= bound {
+                continue;
+            }
+            let lam = h.w_inv * d;
+            let energy = 0.5 * self.dt * d.dot(&lam);
+            let cost = energy + time_cost;
+            if cost >= bound {
+                continue;
+            }
+            let edge = ZohEdge {
+                steps: n,
+                lam,
+                energy,
+                cost,
+            };
+            if self.within_bounds(&edge) {
+                bound = cost;
+                best = Some(edge);
+            }
+        }
+        best
+    }
+
+    /// Whether every control of `edge` is inside the control box.
+    #[inline]
+    pub fn within_bounds(&self, edge: &ZohEdge<NX>) -> bool {
+        (0..edge.steps).all(|j| {
+            let u = self.control(edge, j);
+            (0..NU).all(|i| u[i] >= self.u_min[i] && u[i] <= self.u_max[i])
+        })
+    }
+
+    /// The control of step `j` (0-based) of `edge`.
+    #[inline]
+    pub fn control(&self, edge: &ZohEdge<NX>, j: u32) -> SVector<f64, NU> {
+        let gj = &self.g[(edge.steps - 1 - j) as usize];
+        self.r_inv * gj.transpose() * edge.lam
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector2;
+
+    /// The edge's controls drive the exact step from x to y, at its energy; the cheapest N
+    /// is no worse than every fixed N; a budget at its cost refuses it.
+    #[test]
+    fn steer_hits_the_target_at_the_least_cost() {
+        let mut p = crate::steer::tests::problem(100.0);
+        p.cost = p.cost.with_time_weight(1.0);
+        let st = ZohSteering::new(&p, 1.0, 40).unwrap();
+        assert_eq!(st.min_steps(), 2);
+        let prop = p.propagator().unwrap();
+        let (x, y) = (Vector2::new(0.0, 0.0), Vector2::new(1.0, 1.0));
+        let e = st.steer(&x, &y, f64::INFINITY).unwrap();
+        let (mut xs, mut s) = (x, 0.0);
+        for j in 0..e.steps {
+            (xs, s) = prop.step(&xs, s, &st.control(&e, j)).unwrap();
+        }
+        assert!((xs - y).norm() < 1e-12, "{xs:?}");
+        assert!((s - e.cost).abs() < 1e-12, "{s} against {}", e.cost);
+        for n in 2..=40 {
+            let c = st.edge_at(&x, &y, n).unwrap().cost;
+            assert!(c >= e.cost, "N = {n}: {c} < {}", e.cost);
+        }
+        assert!(st.steer(&x, &y, e.cost).is_none());
+        assert!(st.edge_at(&x, &y, 1).is_none());
+    }
+}
