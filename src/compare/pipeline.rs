@@ -83,11 +83,15 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
             .with_wrap([angles[def.plane[0]], angles[def.plane[1]]]),
         dir,
     };
+    // A stop requested from outside (crate::cancel) ends the run between stages.
     let runs = run_trials(&ctx, hooks.records.as_deref())?;
+    crate::cancel::check()?;
     stages.lap("planner trials");
     let (experiments, rows) = evaluate(&ctx, &runs)?;
+    crate::cancel::check()?;
     stages.lap("references and gaps");
     let anytime_figures = anytime_figures(def, &experiments, &rows);
+    crate::cancel::check()?;
     let checks = checks::evaluate(&def.spec.checks, |e, p| {
         experiments
             .iter()
@@ -198,6 +202,7 @@ fn run_trials<'a, const NX: usize, const NU: usize, S: PontryaginReference<NX, N
             continue;
         }
         for name in experiment_planners(ctx.def, exp) {
+            crate::cancel::check()?;
             let planner = ctx.roster.get(&name)?;
             let progress = Progress::new(
                 &format!("{exp_name}/{name}"),

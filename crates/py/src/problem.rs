@@ -312,6 +312,13 @@ impl Problem {
         let max_iter = with_problem!(&def.problem, p => p.max_iter());
         let mut entry = PlannerEntry::parse(&table, max_iter)
             .map_err(|e| spec_error(rrt_control::roster::settings_error(&def.file, &name, e)))?;
+        if matches!(chosen, Chosen::Python(..)) {
+            // A Python planner has no settings of its own beyond the common keys.
+            planners::registry::deserialize_settings::<crate::python_planner::NoSettings>(
+                &entry.settings,
+            )
+            .map_err(|e| spec_error(rrt_control::roster::settings_error(&def.file, &name, e)))?;
+        }
         if let Some(n) = iterations {
             if n == 0 || n > planners::executor::MAX_ITERATIONS {
                 return Err(PyValueError::new_err(format!(
