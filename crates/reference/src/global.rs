@@ -6,7 +6,9 @@
 //! zero-order-hold states x(τ_j) = e^{A τ_j} x_k + Γ(τ_j) u_k in between): each checked state
 //! must lie outside at least one face of each obstacle (outside the disc itself for a disc).
 //! That disjunction makes it non-convex; [`global_optimum`] solves it by best-first branch
-//! and bound on Clarabel, keeping the incumbent (a feasible path: an upper bound) and a
+//! and bound on Clarabel (with dives: depth first along the least-bound child until an
+//! incumbent exists, and at doubling node counts after), keeping the incumbent (a feasible
+//! path: an upper bound) and a
 //! certified lower bound apart.
 //!
 //! - A node fixes, for some (instant, obstacle) pairs, a region the checked state must lie

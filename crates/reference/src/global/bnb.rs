@@ -24,6 +24,9 @@ const FREE_TOLERANCE: f64 = 1e-9;
 /// inside); else the restriction of its class (with [`super::FACE_MARGIN`]) is solved.
 const DIRECT_CLEARANCE: f64 = 1e-10;
 
+/// Node relaxations after which the first periodic dive starts (then at doubling counts).
+const DIVE_EVERY: usize = 256;
+
 /// Re-solves of a restriction with its disc tangents moved to the path's angles.
 const TANGENT_UPDATES: usize = 4;
 
@@ -286,13 +289,13 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
         rows
     }
 
-    /// Solve a node; close it, or queue it for branching.
+    /// Solve a node; close it, or return it open for branching (the caller queues or dives).
     fn evaluate(
         &mut self,
         fixed: Vec<(usize, Choice)>,
         parent_bound: f64,
         depth: usize,
-    ) -> Result<(), ReferenceError> {
+    ) -> Result<Option<Node>, ReferenceError> {
         let qp = self.qp;
         let solved = qp.solve(&self.rows(&fixed))?;
         self.nodes += 1;
@@ -300,17 +303,17 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {}
             // Only a full-accuracy certificate drops a node; a reduced-accuracy one leaves it
             // unresolved (in the bound at its parent's value).
-            SolverStatus::PrimalInfeasible => return Ok(()),
+            SolverStatus::PrimalInfeasible => return Ok(None),
             _ => {
                 self.unresolved += 1;
                 self.unresolved_min = self.unresolved_min.min(parent_bound);
-                return Ok(());
+                return Ok(None);
             }
         }
         let bound = solved.bound.max(parent_bound);
         if bound >= self.prune_level() {
             self.close(bound);
-            return Ok(());
+            return Ok(None);
         }
         let states = qp.rollout(&solved.controls);
         let points = qp.checked_states(&states, &solved.controls);
@@ -355,13 +358,13 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
                 } else {
                     let id = self.next_id;
                     self.next_id += 1;
-                    self.heap.push(Node {
+                    return Ok(Some(Node {
                         bound,
                         depth,
                         id,
                         fixed,
                         branch: p,
-                    });
+                    }));
                 }
             }
             _ => {
@@ -379,7 +382,7 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
                 self.close(bound);
             }
         }
-        Ok(())
+        Ok(None)
     }
 
     /// The children of a node: its fixed choices plus one region of its branching pair each.
@@ -427,9 +430,14 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
             || self.started.elapsed().as_secs_f64() >= self.settings.time_limit
     }
 
-    /// Run the search from the root.
+    /// Run the search from the root: best first, with dives (depth first along the least
+    /// bound child, the siblings queued) while no incumbent exists and at doubling node
+    /// counts after, so that an upper bound is found early and improved.
     pub(crate) fn run(mut self) -> Result<GlobalSolution<NX, NU>, ReferenceError> {
-        self.evaluate(Vec::new(), f64::NEG_INFINITY, 0)?;
+        if let Some(root) = self.evaluate(Vec::new(), f64::NEG_INFINITY, 0)? {
+            self.heap.push(root);
+        }
+        let mut next_dive = DIVE_EVERY;
         while let Some(node) = self.heap.pop() {
             if node.bound >= self.prune_level() {
                 // Every open node is at or above this bound.
@@ -441,11 +449,57 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
                 self.heap.push(node);
                 break;
             }
-            for child in self.children(&node) {
-                self.evaluate(child, node.bound, node.depth + 1)?;
+            if self.incumbent.is_none() || self.nodes >= next_dive {
+                if self.nodes >= next_dive {
+                    next_dive = 2 * self.nodes.max(DIVE_EVERY);
+                }
+                self.dive(node)?;
+            } else {
+                self.expand(&node)?;
             }
         }
         Ok(self.finish())
+    }
+
+    /// Evaluate the children of `node` and queue the open ones.
+    fn expand(&mut self, node: &Node) -> Result<(), ReferenceError> {
+        for child in self.children(node) {
+            if let Some(open) = self.evaluate(child, node.bound, node.depth + 1)? {
+                self.heap.push(open);
+            }
+        }
+        Ok(())
+    }
+
+    /// Depth first from `node`: expand it, queue every open child but the least bound one,
+    /// and go on from that one, until a node has no open child (each closed: pruned,
+    /// infeasible, or resolved, which offers an incumbent), the budget ends, or the dive's
+    /// node is pruned by an incumbent it found. Every node stays queued or closed, so the
+    /// certificate is that of the plain best-first search.
+    fn dive(&mut self, mut node: Node) -> Result<(), ReferenceError> {
+        loop {
+            let mut best: Option<Node> = None;
+            for child in self.children(&node) {
+                if let Some(open) = self.evaluate(child, node.bound, node.depth + 1)? {
+                    match &best {
+                        Some(b) if b.bound <= open.bound => self.heap.push(open),
+                        _ => {
+                            if let Some(b) = best.replace(open) {
+                                self.heap.push(b);
+                            }
+                        }
+                    }
+                }
+            }
+            let Some(next) = best else {
+                return Ok(());
+            };
+            if next.bound >= self.prune_level() || self.out_of_budget() {
+                self.heap.push(next);
+                return Ok(());
+            }
+            node = next;
+        }
     }
 
     fn finish(self) -> GlobalSolution<NX, NU> {

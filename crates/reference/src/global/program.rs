@@ -249,8 +249,21 @@ impl<const NX: usize, const NU: usize> ObstacleQp<NX, NU> {
     /// is taken in closed form (P = diag(dt r) > 0 on the controls). That value of the dual
     /// function is a lower bound on the program's optimum for any multipliers (weak duality),
     /// up to floating-point rounding; it equals the optimum at Clarabel's optimal ones.
+    ///
+    /// A solve that ends without an answer at full accuracy (neither solved nor certified
+    /// infeasible) is repeated once with Clarabel's equilibration, presolve and iterative
+    /// refinement on ([`robust_settings`]): badly scaled scenes (positions of metres, dt of a
+    /// second) otherwise leave nodes unresolved, each holding the global bound at its
+    /// parent's.
     pub fn solve(&self, face_rows: &[FaceRow]) -> Result<Solved<NU>, ReferenceError> {
-        self.solve_with(face_rows, settings())
+        let fast = self.solve_with(face_rows, settings())?;
+        if matches!(
+            fast.status,
+            SolverStatus::Solved | SolverStatus::PrimalInfeasible
+        ) {
+            return Ok(fast);
+        }
+        self.solve_with(face_rows, robust_settings())
     }
 
     /// [`ObstacleQp::solve`] with other Clarabel settings.
@@ -411,6 +424,19 @@ pub(crate) fn settings() -> DefaultSettings<f64> {
         iterative_refinement_enable: false,
         equilibrate_enable: false,
         presolve_enable: false,
+        ..DefaultSettings::default()
+    }
+}
+
+/// The settings of a second attempt at a node: [`settings`] with Clarabel's equilibration,
+/// presolve and iterative refinement as by default.
+pub(crate) fn robust_settings() -> DefaultSettings<f64> {
+    DefaultSettings {
+        verbose: false,
+        tol_gap_abs: QP_TOLERANCE,
+        tol_gap_rel: QP_TOLERANCE,
+        tol_feas: QP_TOLERANCE,
+        max_iter: 400,
         ..DefaultSettings::default()
     }
 }
