@@ -94,7 +94,7 @@ fn best_of<const NX: usize, const NU: usize>(
     refs: impl IntoIterator<Item = DiscreteRef<NX, NU>>,
 ) -> Option<DiscreteRef<NX, NU>> {
     refs.into_iter()
-        .filter(|r| r.solved && r.cost.is_some())
+        .filter(|r| r.solved && r.cost.is_some() && r.is_reference())
         .min_by(|a, b| {
             a.cost
                 .unwrap_or(f64::INFINITY)
@@ -111,6 +111,9 @@ fn own_reference<const NX: usize, const NU: usize, S: System<NX, NU>>(
 ) -> anyhow::Result<Option<DiscreteRef<NX, NU>>> {
     let ball = Terminal::goal_ball(problem.goal_tol);
     Ok(match ReferenceKind::of(problem) {
+        ReferenceKind::Qp if !problem.obstacles.is_empty() => {
+            best_of([local_ref::global(problem, n, ball, Some(controls))?])
+        }
         ReferenceKind::Qp => best_of([local_ref::qp(problem, n, ball)?]),
         ReferenceKind::Scp => best_of([
             local_ref::scp(problem, n, ball, None)?,
@@ -209,7 +212,12 @@ pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
 ) -> anyhow::Result<String> {
     let axes = figure_axes(problem, axes);
     let names = problem.system.state_names();
-    let kind = ReferenceKind::of(problem).title();
+    // Among obstacles a path's own-N optimum is the certified global one (branch and bound).
+    let kind = if problem.obstacles.is_empty() {
+        ReferenceKind::of(problem).title()
+    } else {
+        "global"
+    };
     let tree = &run.result.tree;
     let edges = tree
         .nodes()
@@ -268,7 +276,12 @@ pub fn phase_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
         let xs: Vec<SVector<f64, NX>> = p.samples.iter().map(|s| s.x).collect();
         references.push(Curve {
             name: format!(
-                "Pontryagin at {}'s T: J* {:.3}",
+                "Pontryagin{} at {}'s T: J* {:.3}",
+                if problem.obstacles.is_empty() {
+                    ""
+                } else {
+                    " (relaxation)"
+                },
                 first.planner,
                 p.cost.unwrap_or(f64::NAN)
             ),
@@ -332,7 +345,12 @@ pub fn controls_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
     refs: &ShowcaseReferences<NX, NU>,
 ) -> anyhow::Result<String> {
     let dt = problem.dt;
-    let kind = ReferenceKind::of(problem).title();
+    // Among obstacles a path's own-N optimum is the certified global one (branch and bound).
+    let kind = if problem.obstacles.is_empty() {
+        ReferenceKind::of(problem).title()
+    } else {
+        "global"
+    };
     let steps = |u: &[SVector<f64, NU>]| ControlSeries {
         times: (0..=u.len()).map(|k| k as f64 * dt).collect(),
         values: u.iter().map(|u| u[0]).collect(),
@@ -385,7 +403,12 @@ pub fn controls_svg<const NX: usize, const NU: usize, S: System<NX, NU>>(
     ) {
         series.push(ControlSeries {
             name: format!(
-                "Pontryagin at {}'s T: J* {:.3}",
+                "Pontryagin{} at {}'s T: J* {:.3}",
+                if problem.obstacles.is_empty() {
+                    ""
+                } else {
+                    " (relaxation)"
+                },
                 first.planner,
                 p.cost.unwrap_or(f64::NAN)
             ),

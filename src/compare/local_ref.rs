@@ -77,16 +77,89 @@ pub struct DiscreteRef<const NX: usize, const NU: usize> {
     pub max_abs_control: f64,
     /// Solve time (s).
     pub solve_time: f64,
+    /// Among obstacles: whether this solve ignores them (the plain QP: a relaxation, a lower
+    /// bound, its path may cross them) or is the certified global optimum (`global`).
+    pub among_obstacles: AmongObstacles,
+}
+
+/// What a discrete reference is when the problem has obstacles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AmongObstacles {
+    /// The problem has none.
+    NoObstacles,
+    /// It ignores them: a relaxation (lower bound), drawn and labelled as such.
+    Relaxation,
+    /// The branch and bound over the faces: the global optimum (or a bracket).
+    Global,
 }
 
 impl<const NX: usize, const NU: usize> DiscreteRef<NX, NU> {
-    /// The legend and table label, e.g. `qp` or `scp (from path)`.
+    /// The legend and table label, e.g. `qp`, `scp (from path)`, `qp (relaxation)`, `global`.
     pub fn label(&self) -> String {
-        if self.warm_start.is_empty() {
-            self.solver.to_string()
-        } else {
-            format!("{} (from {})", self.solver, self.warm_start)
+        match self.among_obstacles {
+            AmongObstacles::Global => "global".into(),
+            AmongObstacles::Relaxation => match self.solver {
+                ReferenceKind::Qp => "qp (relaxation)".into(),
+                // A local optimum of the relaxed problem bounds nothing.
+                ReferenceKind::Scp => format!("scp (from {}, ignores obstacles)", self.warm_start),
+            },
+            AmongObstacles::NoObstacles if self.warm_start.is_empty() => self.solver.to_string(),
+            AmongObstacles::NoObstacles => format!("{} (from {})", self.solver, self.warm_start),
         }
+    }
+
+    /// The name of its entity in the recording (`qp`, `scp_path`, `qp_relaxation`, `global`).
+    pub fn entity_name(&self) -> String {
+        match (self.among_obstacles, self.warm_start) {
+            (AmongObstacles::Global, _) => "global".into(),
+            (AmongObstacles::Relaxation, _) => format!("{}_relaxation", self.solver),
+            (AmongObstacles::NoObstacles, "") => self.solver.to_string(),
+            (AmongObstacles::NoObstacles, w) => format!("{}_{w}", self.solver),
+        }
+    }
+
+    /// Whether it prices the problem's own constraints (not a relaxation).
+    pub fn is_reference(&self) -> bool {
+        self.among_obstacles != AmongObstacles::Relaxation
+    }
+}
+
+/// The certified global optimum among the obstacles at `n` steps from `problem.x0` (linear
+/// systems), `path` (a planner's controls of `n` steps) as its first incumbent.
+pub fn global<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n: usize,
+    terminal: Terminal,
+    path: Option<&[SVector<f64, NU>]>,
+) -> anyhow::Result<DiscreteRef<NX, NU>> {
+    let path = path.filter(|c| c.len() == n);
+    let settings = super::obstacle_gaps::settings();
+    let g = reference::global_optimum(problem, n, terminal, path, &settings)?;
+    let solved = g.cost.is_some();
+    Ok(DiscreteRef {
+        solver: ReferenceKind::Qp,
+        warm_start: "",
+        status: g.status.name().to_string(),
+        solved,
+        cost: g.cost,
+        max_abs_control: g.controls.iter().map(|u| u.amax()).fold(0.0, f64::max),
+        states: g.states,
+        controls: g.controls,
+        n_steps: n,
+        dt: problem.dt,
+        solve_time: g.solve_time,
+        among_obstacles: AmongObstacles::Global,
+    })
+}
+
+/// How a solve that ignores obstacles stands in `problem`.
+fn ignoring_obstacles<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+) -> AmongObstacles {
+    if problem.obstacles.is_empty() {
+        AmongObstacles::NoObstacles
+    } else {
+        AmongObstacles::Relaxation
     }
 }
 
@@ -110,6 +183,7 @@ pub fn qp<const NX: usize, const NU: usize, S: System<NX, NU>>(
         dt: q.dt,
         max_abs_control: q.max_abs_control,
         solve_time: q.solve_time,
+        among_obstacles: ignoring_obstacles(problem),
     })
 }
 
@@ -138,6 +212,7 @@ pub fn scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
         dt: s.dt,
         max_abs_control: s.max_abs_control,
         solve_time: s.solve_time,
+        among_obstacles: ignoring_obstacles(problem),
     })
 }
 

@@ -415,7 +415,19 @@ fn showcase<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         .first()
         .and_then(|r| r.result.best.as_ref())
         .context("the showcase trial has no path")?;
-    let refs = showcase::references(problem, setup.start, best.steps, &best.controls)?;
+    let best_horizon_max_steps = def
+        .spec
+        .collision
+        .as_ref()
+        .and_then(|c| c.best_horizon_max_steps)
+        .map(|n| n as usize);
+    let refs = showcase::references(
+        problem,
+        setup.start,
+        best.steps,
+        &best.controls,
+        best_horizon_max_steps,
+    )?;
     let desc = showcase::describe(exp_name, &setup, &runs, &refs);
     if let Some(rec) = &rec {
         recording::log_static(

@@ -143,14 +143,16 @@ pub fn log_static<const NX: usize, const NU: usize, S: System<NX, NU>>(
     viz::scene::log_scene(rec, &viz::problem::scene_of(problem, axes))?;
     let elsewhere = viz::obstacles::log_obstacles(rec, &problem.obstacles, axes)?;
     if let Some(p) = &refs.pmp_ball {
-        viz::references::log_pmp(rec, "pontryagin", p, axes)?;
+        // Among obstacles Pontryagin ignores them: a relaxation, named so.
+        let name = if problem.obstacles.is_empty() {
+            "pontryagin"
+        } else {
+            "pontryagin_relaxation"
+        };
+        viz::references::log_pmp(rec, name, p, axes)?;
     }
     for r in refs.ball.iter().filter(|r| r.solved) {
-        let name = match r.warm_start {
-            "" => r.solver.to_string(),
-            w => format!("{}_{w}", r.solver),
-        };
-        viz::references::log_discrete(rec, &name, &r.states, &r.controls, r.dt, axes)?;
+        viz::references::log_discrete(rec, &r.entity_name(), &r.states, &r.controls, r.dt, axes)?;
     }
     if let Some(q) = &refs.qp_best {
         viz::references::log_discrete(

@@ -28,7 +28,8 @@ pub struct ShowcaseReferences<const NX: usize, const NU: usize> {
     pub ball: Vec<DiscreteRef<NX, NU>>,
     /// Pontryagin with the goal ball at T = N dt, where the system has it.
     pub pmp_ball: Option<PmpSolution<NX, NU>>,
-    /// The QP at the best horizon (goal ball), for linear systems.
+    /// The QP at the best horizon (goal ball), for linear systems; among obstacles the
+    /// certified global optimum over N <= `[collision] best_horizon_max_steps` (when set).
     pub qp_best: Option<DiscreteRef<NX, NU>>,
     /// The table rows.
     pub values: Vec<ReferenceValue>,
@@ -50,13 +51,21 @@ pub fn discrete_value<const NX: usize, const NU: usize>(
     }
 }
 
+/// A Pontryagin row: `pmp`, or `pmp (relaxation)` when `relaxation` (among obstacles, which
+/// it ignores).
 pub fn pmp_value<const NX: usize, const NU: usize>(
     p: &PmpSolution<NX, NU>,
     steps: usize,
     terminal: &str,
+    relaxation: bool,
 ) -> ReferenceValue {
     ReferenceValue {
-        solver: "pmp".into(),
+        solver: if relaxation {
+            "pmp (relaxation)"
+        } else {
+            "pmp"
+        }
+        .into(),
         terminal: terminal.into(),
         steps,
         horizon: p.horizon,
@@ -80,26 +89,46 @@ pub fn fixed_horizon_references<
     let ball = Terminal::goal_ball(problem.goal_tol);
     let mut values = vec![discrete_value(&local_ref::own_naive(problem, n)?, "ball")];
     if let Some(p) = S::pontryagin(problem, n as f64 * problem.dt, ball).transpose()? {
-        values.push(pmp_value(&p, n, "ball"));
+        values.push(pmp_value(&p, n, "ball", !problem.obstacles.is_empty()));
     }
     Ok(values)
 }
 
 /// Solve the references from `start` at `n` steps (and the best horizon, and with a time
 /// weight Pontryagin's free final time); `path` is the first planner's best path (the warm
-/// start of SCP on a nonlinear system).
+/// start of SCP on a nonlinear system, the first incumbent of the branch and bound).
+///
+/// Among obstacles, for a linear system, the certified global optimum at `n` (and over N <=
+/// `best_horizon_max_steps` for the best horizon) comes first; the QP and Pontryagin, which
+/// ignore the obstacles, are labelled relaxations (lower bounds), never the optimum.
 pub fn references<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     start: SVector<f64, NX>,
     n: usize,
     path: &[SVector<f64, NU>],
+    best_horizon_max_steps: Option<usize>,
 ) -> anyhow::Result<ShowcaseReferences<NX, NU>> {
     let p = problem.with_start(start);
     let ball = Terminal::goal_ball(problem.goal_tol);
+    let relaxation = !problem.obstacles.is_empty();
     let mut values = Vec::new();
     let mut ball_refs = Vec::new();
     let mut qp_best = None;
     match ReferenceKind::of(problem) {
+        ReferenceKind::Qp if relaxation => {
+            ball_refs.push(local_ref::global(&p, n, ball, Some(path))?);
+            ball_refs.push(local_ref::qp(&p, n, ball)?);
+            if let Some(max) = best_horizon_max_steps {
+                let settings = super::obstacle_gaps::settings();
+                let b = reference::global_best_horizon(&p, 1..=max, ball, &settings)?;
+                if let Some(steps) = b.best_steps {
+                    let mut g = local_ref::global(&p, steps, ball, None)?;
+                    g.solve_time = b.solve_time;
+                    g.status = b.status.name().to_string();
+                    qp_best = Some(g);
+                }
+            }
+        }
         ReferenceKind::Qp => {
             let exact = local_ref::qp(&p, n, Terminal::Exact)?;
             values.push(discrete_value(&exact, "exact"));
@@ -128,21 +157,32 @@ pub fn references<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
     let pmp_ball = S::pontryagin(&p, t, ball).transpose()?;
     let pmp_exact = S::pontryagin(&p, t, Terminal::Exact).transpose()?;
     if let Some(pe) = &pmp_exact {
-        values.push(pmp_value(pe, n, "exact"));
+        values.push(pmp_value(pe, n, "exact", relaxation));
     }
     if let Some(pb) = &pmp_ball {
-        values.push(pmp_value(pb, n, "ball"));
+        values.push(pmp_value(pb, n, "ball", relaxation));
     }
     if let Some(qb) = &qp_best {
         let mut v = discrete_value(qb, "ball");
-        v.solver = "qp (best horizon)".into();
+        v.solver = if qb.is_reference() && relaxation {
+            "global (best horizon)"
+        } else {
+            "qp (best horizon)"
+        }
+        .into();
         values.push(v);
     }
     // With a time weight: Pontryagin over the free final time, the continuous best horizon.
     if let Some(free) = super::pmp_free_time::free_time_pmp(&p, ball).transpose()? {
         let (opt, sol) = free;
-        let mut v = pmp_value(&sol, (opt.horizon / problem.dt).round() as usize, "ball");
-        v.solver = "pmp (free time)".into();
+        let steps = (opt.horizon / problem.dt).round() as usize;
+        let mut v = pmp_value(&sol, steps, "ball", relaxation);
+        v.solver = if relaxation {
+            "pmp (free time, relaxation)"
+        } else {
+            "pmp (free time)"
+        }
+        .into();
         values.push(v);
     }
     Ok(ShowcaseReferences {
