@@ -75,6 +75,10 @@ pub fn measure(metric: CheckMetric, r: &PlannerResult, at: Option<u64>) -> Optio
         CheckMetric::SuccessRate => Some(r.summary.success.rate),
         CheckMetric::OptimalClassShare => r.obstacles.as_ref().and_then(|o| o.optimal_class_share),
         CheckMetric::MaxPenetration => r.obstacles.as_ref().and_then(|o| o.max_penetration),
+        CheckMetric::MaxReferencePenetration => r
+            .obstacles
+            .as_ref()
+            .and_then(|o| o.max_reference_penetration),
         CheckMetric::MaxBracket => r.obstacles.as_ref().and_then(|o| o.max_bracket),
         CheckMetric::MedianRatioOwn => r.gaps.ratio_own.map(|s| s.median),
         CheckMetric::MinRatioOwn => r.gaps.ratio_own.map(|s| s.min),

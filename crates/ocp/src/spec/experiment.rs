@@ -118,6 +118,9 @@ pub enum CheckMetric {
     /// Among obstacles: the deepest penetration into an obstacle of any trial's path at 16
     /// times its checked instants.
     MaxPenetration,
+    /// Among obstacles: the deepest penetration of any trial's own-N global reference path at
+    /// 16 times its checked instants (the certified optimum cuts corners between checks too).
+    MaxReferencePenetration,
     /// Among obstacles: the widest relative bracket (cost - lower bound) / cost of the global
     /// reference at a trial's own N (0 when every one is certified).
     MaxBracket,
@@ -139,6 +142,7 @@ impl CheckMetric {
             Self::MedianPolishedCost => "median_polished_cost",
             Self::OptimalClassShare => "optimal_class_share",
             Self::MaxPenetration => "max_penetration",
+            Self::MaxReferencePenetration => "max_reference_penetration",
             Self::MaxBracket => "max_bracket",
         }
     }
