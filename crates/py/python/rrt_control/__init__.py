@@ -81,8 +81,9 @@ class ChecksFailed(AssertionError):
         self.comparison = comparison
         self.failed = failed
         lines = [
-            f"{c['experiment']}/{c['planner']} {c['metric']}: measured {c.get('measured')}"
-            f" (min {c.get('min')}, max {c.get('max')})"
+            f"{c['check']['experiment']}/{c['check']['planner']} {c['check']['metric']}:"
+            f" measured {c.get('measured')} (min {c['check'].get('min')},"
+            f" max {c['check'].get('max')}; {c.get('unfinished', 0)} unfinished trials)"
             for c in failed
         ]
         super().__init__(
@@ -116,7 +117,8 @@ def _read_csv(path: str):
 
 class Comparison:
     """The report ``compare`` wrote: ``report_dir`` (the folder), ``summary`` (summary.json
-    as a dict), ``checks`` (the gap checks, each a dict with ``passed``), ``trials`` and
+    as a dict), ``checks`` (the gap checks of summary.json, each a dict: ``check`` (the
+    file's experiment, planner, metric, min, max, reason), ``measured``, ``passed``), ``trials`` and
     ``anytime`` (trials.csv and anytime.csv: DataFrames with pandas, dicts of arrays
     without), ``files`` (the files written)."""
 
