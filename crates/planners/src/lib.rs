@@ -9,6 +9,9 @@
 //!   `search` (the search state and the pieces of an iteration), `bounds` (cost-to-go
 //!   lower bounds of linear systems), the goal connection (`steer`) and the indices
 //!   ([`kd`], [`nearest`]);
+//! - [`krrt_star`] and [`kfmt_star`]: kinodynamic RRT* and FMT* for linear systems on the
+//!   exact steering of [`steering`] (the least-energy ZOH transfer between two states),
+//!   sharing `kino` (the graph of rewirable vertices and the run's tree);
 //! - [`settings`]: the one settings type of the shipped planners, deserialised from a problem
 //!   file's `[planners.NAME]` table and validated once;
 //! - [`registry`]: planners by algorithm name, the shipped ones and a researcher's own
@@ -37,6 +40,9 @@ pub mod executor;
 pub mod footprint;
 mod index;
 pub mod kd;
+pub mod kfmt_star;
+pub(crate) mod kino;
+pub mod krrt_star;
 pub mod nearest;
 pub mod observer;
 pub mod paper;
@@ -57,6 +63,8 @@ pub mod tree;
 pub use ao_rrt::AoRrtPlanner;
 pub use error::PlanError;
 pub use executor::{Executor, Iteration, Termination};
+pub use kfmt_star::KfmtStarPlanner;
+pub use krrt_star::KrrtStarPlanner;
 pub use nearest::{KdTreeIndex, LinearScan, NearestIndex};
 pub use observer::{NoObserver, Observer, PlannerEvent};
 pub use paper::PaperPlanner;
@@ -67,7 +75,7 @@ pub use sampler::{DrawKind, MixedControlSampler, ProbSchedule};
 pub use seed::trial_seed;
 pub use settings::{
     AoRrtParams, NearestKind, PlannerAlgorithm, PlannerSettings, RankingHeuristic,
-    ScheduleSettings, SstParams,
+    ScheduleSettings, SstParams, SteeringParams,
 };
 pub use shipped::ShippedPlanner;
 pub use sst::SstPlanner;

@@ -277,7 +277,7 @@ impl Default for Registry {
 }
 
 impl Registry {
-    /// The shipped algorithms: `paper`, `ao-rrt`, `sst`.
+    /// The shipped algorithms: `paper`, `ao-rrt`, `sst`, `krrt-star`, `kfmt-star`.
     pub fn shipped() -> Self {
         let mut r = Self {
             plugins: Vec::new(),
@@ -399,12 +399,19 @@ mod tests {
     #[test]
     fn names_are_unique_and_unknown_ones_are_refused() {
         let mut r = Registry::shipped();
-        assert_eq!(r.algorithms(), ["paper", "ao-rrt", "sst"]);
+        assert_eq!(
+            r.algorithms(),
+            ["paper", "ao-rrt", "sst", "krrt-star", "kfmt-star"]
+        );
         assert!(r.register(Shipped(PlannerAlgorithm::Sst)).is_err());
         let entry = PlannerEntry::parse(&table("algorithm = \"rrt-star\""), 10).unwrap();
         let problem = AnyProblem::Oscillator(crate::steer::tests::problem(2.0));
         let e = r.build(&entry, &problem).unwrap_err();
-        assert!(e.reason.contains("known: paper, ao-rrt, sst"), "{e}");
+        assert!(
+            e.reason
+                .contains("known: paper, ao-rrt, sst, krrt-star, kfmt-star"),
+            "{e}"
+        );
         let entry =
             PlannerEntry::parse(&table("algorithm = \"sst\"\ngoal_connection = 5"), 10).unwrap();
         let built = r.build(&entry, &problem).unwrap();

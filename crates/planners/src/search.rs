@@ -455,7 +455,10 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
     /// Weight of the cost coordinate, if the metric has one.
     pub(crate) fn cost_weight(&self) -> Option<f64> {
         match self.algorithm {
-            PlannerAlgorithm::Paper => None,
+            // The kinodynamic planners are not built on this core (kino.rs).
+            PlannerAlgorithm::Paper | PlannerAlgorithm::KrrtStar | PlannerAlgorithm::KfmtStar => {
+                None
+            }
             PlannerAlgorithm::AoRrt => Some(self.settings.ao_rrt_params().cost_weight),
             PlannerAlgorithm::Sst => self.settings.sst_params().cost_weight,
         }

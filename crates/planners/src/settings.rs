@@ -20,11 +20,21 @@ pub enum PlannerAlgorithm {
     AoRrt,
     /// Li, Littlefield & Bekris's Stable Sparse RRT (`sst`).
     Sst,
+    /// Kinodynamic RRT* with exact ZOH steering, linear systems (`krrt-star`).
+    KrrtStar,
+    /// Kinodynamic FMT* with exact ZOH steering, linear systems (`kfmt-star`).
+    KfmtStar,
 }
 
 impl PlannerAlgorithm {
     /// Every shipped algorithm.
-    pub const ALL: [Self; 3] = [Self::Paper, Self::AoRrt, Self::Sst];
+    pub const ALL: [Self; 5] = [
+        Self::Paper,
+        Self::AoRrt,
+        Self::Sst,
+        Self::KrrtStar,
+        Self::KfmtStar,
+    ];
 
     /// The name in problem files.
     pub fn name(self) -> &'static str {
@@ -32,7 +42,15 @@ impl PlannerAlgorithm {
             Self::Paper => "paper",
             Self::AoRrt => "ao-rrt",
             Self::Sst => "sst",
+            Self::KrrtStar => "krrt-star",
+            Self::KfmtStar => "kfmt-star",
         }
+    }
+
+    /// Whether it grows its tree by exact steering (`krrt-star`, `kfmt-star`) rather than
+    /// random controls.
+    pub fn steers(self) -> bool {
+        matches!(self, Self::KrrtStar | Self::KfmtStar)
     }
 
     /// The algorithm a problem file names, if it is a shipped one.
@@ -182,6 +200,73 @@ impl Default for SstParams {
     }
 }
 
+/// `steering = { ... }`: the exact steering and near sets of `krrt-star` and `kfmt-star`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SteeringParams {
+    /// Most ZOH steps of one edge (and of a goal connection): steering picks the N in
+    /// 1..=max_steps of least rho N dt + energy. Default [`SteeringParams::DEFAULT_MAX_STEPS`].
+    #[serde(default = "SteeringParams::default_max_steps")]
+    pub max_steps: u32,
+    /// k of the near rule k_n = ceil(k ln n): the k_n nearest nodes (Euclidean in x) are the
+    /// candidates of choose-parent and rewire (of FMT*'s neighbourhoods), each priced by its
+    /// exact steering cost. Default [`SteeringParams::DEFAULT_K`].
+    #[serde(default = "SteeringParams::default_k")]
+    pub k: f64,
+    /// Instead of k nearest: the nodes within r_n = radius (ln n / n)^(1/NX) (Euclidean in
+    /// x). Default: none (k nearest).
+    #[serde(default)]
+    pub radius: Option<f64>,
+    /// `kfmt-star` only: the number n of state samples of its batch. Default
+    /// [`SteeringParams::DEFAULT_SAMPLES`].
+    #[serde(default)]
+    pub samples: Option<u32>,
+    /// The time weight rho of the steering cost when the problem's cost is energy alone
+    /// (`time_weight = 0` in the file, where the free-time problem has no minimiser):
+    /// required then, refused otherwise (the file's rho is the steering's).
+    #[serde(default)]
+    pub time_weight: Option<f64>,
+}
+
+impl SteeringParams {
+    /// Default `max_steps`.
+    pub const DEFAULT_MAX_STEPS: u32 = 40;
+    /// Default `k` (above Karaman & Frazzoli's k-nearest threshold e (1 + 1/d) for d <= 4).
+    pub const DEFAULT_K: f64 = 6.0;
+    /// Default `samples`.
+    pub const DEFAULT_SAMPLES: u32 = 1000;
+
+    fn default_max_steps() -> u32 {
+        Self::DEFAULT_MAX_STEPS
+    }
+    fn default_k() -> f64 {
+        Self::DEFAULT_K
+    }
+
+    /// `samples`, or its default.
+    pub fn samples(&self) -> u32 {
+        self.samples.unwrap_or(Self::DEFAULT_SAMPLES)
+    }
+}
+
+impl Default for SteeringParams {
+    fn default() -> Self {
+        Self {
+            max_steps: Self::DEFAULT_MAX_STEPS,
+            k: Self::DEFAULT_K,
+            radius: None,
+            samples: None,
+            time_weight: None,
+        }
+    }
+}
+
+/// Most samples of a `kfmt-star` batch.
+pub const MAX_FMT_SAMPLES: u32 = 1_000_000;
+
+/// Most steps of one steered edge.
+pub const MAX_EDGE_STEPS: u32 = 1000;
+
 /// Default weight of time (per second) in the metric of a fixed horizon.
 pub const DEFAULT_TIME_WEIGHT: f64 = 1.0;
 
@@ -230,6 +315,8 @@ pub struct PlannerSettings {
     pub ao_rrt: Option<AoRrtParams>,
     /// Parameters of `sst`; only with that algorithm.
     pub sst: Option<SstParams>,
+    /// Steering and near sets of `krrt-star` and `kfmt-star`; only with those.
+    pub steering: Option<SteeringParams>,
 }
 
 impl Default for PlannerSettings {
@@ -246,6 +333,7 @@ impl Default for PlannerSettings {
             heuristic: RankingHeuristic::None,
             ao_rrt: None,
             sst: None,
+            steering: None,
         }
     }
 }
@@ -264,6 +352,11 @@ impl PlannerSettings {
     /// `sst`, or its defaults.
     pub fn sst_params(&self) -> SstParams {
         self.sst.unwrap_or_default()
+    }
+
+    /// `steering`, or its defaults.
+    pub fn steering_params(&self) -> SteeringParams {
+        self.steering.unwrap_or_default()
     }
 
     /// The weight of time in a fixed horizon's metric.
@@ -394,6 +487,19 @@ impl PlannerSettings {
         if self.sst.is_some() && algorithm != PlannerAlgorithm::Sst {
             return wrong("sst", PlannerAlgorithm::Sst);
         }
+        if algorithm.steers() {
+            return self.validate_steering(algorithm);
+        }
+        if self.steering.is_some() {
+            return invalid(
+                "steering",
+                format!(
+                    "is the parameter table of algorithms \"krrt-star\" and \"kfmt-star\", but \
+                     this planner's algorithm is \"{}\"",
+                    algorithm.name()
+                ),
+            );
+        }
         if self.heuristic != RankingHeuristic::None {
             if algorithm != PlannerAlgorithm::AoRrt {
                 return invalid(
@@ -413,6 +519,96 @@ impl PlannerSettings {
                         .into(),
                 );
             }
+        }
+        Ok(())
+    }
+
+    /// The keys of `krrt-star` and `kfmt-star`: the `steering` table's ranges, and none of
+    /// the keys of the random-control planners (which they do not read).
+    fn validate_steering(&self, algorithm: PlannerAlgorithm) -> Result<(), PlanError> {
+        let invalid =
+            |field: &'static str, reason: String| Err(PlanError::InvalidConfig { field, reason });
+        let d = PlannerSettings::default();
+        let foreign = [
+            ("prob_contr", self.prob_contr != d.prob_contr),
+            ("schedule", self.schedule.is_some()),
+            (
+                "controls_per_extension",
+                self.controls_per_extension != d.controls_per_extension,
+            ),
+            ("fixed_horizon", self.fixed_horizon.is_some()),
+            ("time_weight", self.time_weight.is_some()),
+            ("goal_connection", self.goal_connection.is_some()),
+            ("heuristic", self.heuristic != d.heuristic),
+            (
+                "goal_bias",
+                algorithm == PlannerAlgorithm::KfmtStar && self.goal_bias != 0.0,
+            ),
+        ];
+        if let Some((field, _)) = foreign.iter().find(|(_, set)| *set) {
+            return invalid(
+                field,
+                format!(
+                    "does not apply to \"{}\": it grows its tree by exact steering (the \
+                     steering table sets its edges{}), not by random controls",
+                    algorithm.name(),
+                    if *field == "goal_bias" {
+                        "; its batch holds the goal state already"
+                    } else {
+                        ""
+                    }
+                ),
+            );
+        }
+        let p = self.steering_params();
+        if !(1..=MAX_EDGE_STEPS).contains(&p.max_steps) {
+            return invalid(
+                "steering.max_steps",
+                format!(
+                    "must be in 1..={MAX_EDGE_STEPS} steps (got {})",
+                    p.max_steps
+                ),
+            );
+        }
+        if !(p.k.is_finite() && p.k > 0.0 && p.k <= 1e6) {
+            return invalid(
+                "steering.k",
+                format!("must be finite, > 0 and <= 1e6 (got {})", p.k),
+            );
+        }
+        if let Some(r) = p.radius
+            && !(r.is_finite() && r > 0.0)
+        {
+            return invalid(
+                "steering.radius",
+                format!("must be finite and > 0 (got {r})"),
+            );
+        }
+        if let Some(n) = p.samples {
+            if algorithm != PlannerAlgorithm::KfmtStar {
+                return invalid(
+                    "steering.samples",
+                    format!(
+                        "is the batch size of \"kfmt-star\"; \"{}\" samples one state per \
+                         iteration (max_iter)",
+                        algorithm.name()
+                    ),
+                );
+            }
+            if !(1..=MAX_FMT_SAMPLES).contains(&n) {
+                return invalid(
+                    "steering.samples",
+                    format!("must be in 1..={MAX_FMT_SAMPLES} (got {n})"),
+                );
+            }
+        }
+        if let Some(rho) = p.time_weight
+            && !(rho.is_finite() && rho > 0.0)
+        {
+            return invalid(
+                "steering.time_weight",
+                format!("must be finite and > 0 (got {rho})"),
+            );
         }
         Ok(())
     }

@@ -6,6 +6,8 @@ use ocp::{Problem, Propagator, System};
 use crate::ao_rrt::AoRrtPlanner;
 use crate::error::PlanError;
 use crate::executor::Termination;
+use crate::kfmt_star::KfmtStarPlanner;
+use crate::krrt_star::KrrtStarPlanner;
 use crate::observer::Observer;
 use crate::paper::PaperPlanner;
 use crate::planner::DynPlanner;
@@ -22,6 +24,10 @@ pub enum ShippedPlanner<const NX: usize, const NU: usize, S: System<NX, NU>> {
     AoRrt(AoRrtPlanner<NX, NU, S>),
     /// `sst`.
     Sst(SstPlanner<NX, NU, S>),
+    /// `krrt-star`.
+    KrrtStar(KrrtStarPlanner<NX, NU, S>),
+    /// `kfmt-star`.
+    KfmtStar(KfmtStarPlanner<NX, NU, S>),
 }
 
 macro_rules! each {
@@ -30,6 +36,8 @@ macro_rules! each {
             Self::Paper($p) => $body,
             Self::AoRrt($p) => $body,
             Self::Sst($p) => $body,
+            Self::KrrtStar($p) => $body,
+            Self::KfmtStar($p) => $body,
         }
     };
 }
@@ -45,6 +53,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> ShippedPlanner<NX, NU,
             PlannerAlgorithm::Paper => Self::Paper(PaperPlanner::new(problem, settings)?),
             PlannerAlgorithm::AoRrt => Self::AoRrt(AoRrtPlanner::new(problem, settings)?),
             PlannerAlgorithm::Sst => Self::Sst(SstPlanner::new(problem, settings)?),
+            PlannerAlgorithm::KrrtStar => Self::KrrtStar(KrrtStarPlanner::new(problem, settings)?),
+            PlannerAlgorithm::KfmtStar => Self::KfmtStar(KfmtStarPlanner::new(problem, settings)?),
         })
     }
 
@@ -54,6 +64,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> ShippedPlanner<NX, NU,
             Self::Paper(_) => PlannerAlgorithm::Paper,
             Self::AoRrt(_) => PlannerAlgorithm::AoRrt,
             Self::Sst(_) => PlannerAlgorithm::Sst,
+            Self::KrrtStar(_) => PlannerAlgorithm::KrrtStar,
+            Self::KfmtStar(_) => PlannerAlgorithm::KfmtStar,
         }
     }
 

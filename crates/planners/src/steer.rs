@@ -53,7 +53,7 @@ pub(crate) struct GoalSteer<const NX: usize, const NU: usize> {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Connection<const NX: usize> {
     pub(crate) steps: u32,
-    lam: SVector<f64, NX>,
+    pub(crate) lam: SVector<f64, NX>,
     pub(crate) energy: f64,
     time_cost: f64,
 }
@@ -124,9 +124,10 @@ impl<const NX: usize, const NU: usize> GoalSteer<NX, NU> {
         self.g.len() as u32
     }
 
-    /// The least-energy connection from `x` in `m` steps, if W_m is regular, its cost
-    /// (energy + rho m dt) is below `budget` and its controls are within the bounds.
-    pub(crate) fn connect(
+    /// The least-energy connection from `x` in `m` steps ignoring the control bounds, if
+    /// W_m is regular and its cost (energy + rho m dt) is below `budget`: with the bounds
+    /// ignored, a lower bound on every m-step path into the ball.
+    pub(crate) fn connect_unbounded(
         &self,
         x: &SVector<f64, NX>,
         m: u32,
@@ -179,12 +180,23 @@ impl<const NX: usize, const NU: usize> GoalSteer<NX, NU> {
             return None;
         }
         let lam = h.q * d_eig.component_mul(&p);
-        let c = Connection {
+        Some(Connection {
             steps: m,
             lam,
             energy,
             time_cost,
-        };
+        })
+    }
+
+    /// The least-energy connection from `x` in `m` steps, if W_m is regular, its cost
+    /// (energy + rho m dt) is below `budget` and its controls are within the bounds.
+    pub(crate) fn connect(
+        &self,
+        x: &SVector<f64, NX>,
+        m: u32,
+        budget: f64,
+    ) -> Option<Connection<NX>> {
+        let c = self.connect_unbounded(x, m, budget)?;
         let within = (0..m).all(|j| {
             let u = self.control(&c, j);
             (0..NU).all(|i| u[i] >= self.u_min[i] && u[i] <= self.u_max[i])

@@ -264,6 +264,37 @@ impl<const NX: usize, const NU: usize> ZohSteering<NX, NU> {
         best
     }
 
+    /// A lower bound on every ZOH path from `x` to `y` (whatever its controls, obstacles
+    /// and states): the least cost over N <= `max_steps` with the control bounds ignored,
+    /// or rho (max_steps + 1) dt (what a longer path pays for its time) if that is less;
+    /// `budget` (or more) once it is known to reach `budget`.
+    #[inline]
+    pub fn lower_bound_between(
+        &self,
+        x: &SVector<f64, NX>,
+        y: &SVector<f64, NX>,
+        budget: f64,
+    ) -> f64 {
+        let mut bound = budget.min(self.rho * f64::from(self.max_steps() + 1) * self.dt);
+        for n in self.min_steps..=self.max_steps() {
+            let time_cost = self.rho * f64::from(n) * self.dt;
+            if time_cost >= bound {
+                break;
+            }
+            let h = &self.horizons[n as usize];
+            if !h.regular {
+                continue;
+            }
+            let d = y - h.ad_n * x;
+            if time_cost + 0.5 * self.dt * h.p_min * d.norm_squared() >= bound {
+                continue;
+            }
+            let cost = time_cost + 0.5 * self.dt * d.dot(&(h.w_inv * d));
+            bound = bound.min(cost);
+        }
+        bound
+    }
+
     /// Whether every control of `edge` is inside the control box.
     #[inline]
     pub fn within_bounds(&self, edge: &ZohEdge<NX>) -> bool {
