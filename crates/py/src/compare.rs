@@ -37,11 +37,11 @@ pub fn run_interruptible<T: Send>(
         let mut signal: Option<PyErr> = None;
         while !handle.is_finished() {
             py.detach(|| std::thread::sleep(SIGNAL_POLL));
-            if signal.is_none() {
-                if let Err(e) = py.check_signals() {
-                    rrt_control::cancel::request_stop();
-                    signal = Some(e);
-                }
+            if signal.is_none()
+                && let Err(e) = py.check_signals()
+            {
+                rrt_control::cancel::request_stop();
+                signal = Some(e);
             }
         }
         let result = handle.join().map_err(|_| {

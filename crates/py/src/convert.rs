@@ -75,10 +75,10 @@ pub fn svector_out<'py, const N: usize>(
 /// in errors.
 pub fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     // Lists and tuples of Python floats: no numpy round trip.
-    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
-        if let Ok(v) = obj.extract::<Vec<f64>>() {
-            return Ok(v);
-        }
+    if (obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>())
+        && let Ok(v) = obj.extract::<Vec<f64>>()
+    {
+        return Ok(v);
     }
     if obj.is_instance_of::<PyFloat>() {
         return Err(PyValueError::new_err(format!(

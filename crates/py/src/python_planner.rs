@@ -244,10 +244,10 @@ impl<const NX: usize, const NU: usize> PyPlanner<NX, NU> {
         if answer.is_none() {
             return Ok(Step::Continue);
         }
-        if let Ok(s) = answer.cast::<PyString>() {
-            if s.to_str()? == "exhausted" {
-                return Ok(Step::Exhausted);
-            }
+        if let Ok(s) = answer.cast::<PyString>()
+            && s.to_str()? == "exhausted"
+        {
+            return Ok(Step::Exhausted);
         }
         let bad = || {
             PyValueError::new_err(format!(
