@@ -8,14 +8,19 @@
 //
 // Propagators: `exact`, the closed-form zero-order-hold step (what the project's `exact`
 // integrator computes), or `rk4`, OMPL's ODEBasicSolver (boost::odeint's runge_kutta4) with
-// one step of dt (the project's `rk4` with steps = 1).
+// one step of dt (the project's `rk4` with steps = 1). `wall` is `exact` among the obstacle
+// of problems/oscillator_obstacle.toml (the box x1 in [-0.1, 0.4], x2 in [0.3, 0.6], its
+// open interior forbidden) at that file's checked instants t_k + j dt / 4, j = 1..4: the
+// propagation step is dt / 4 and a control is held for exactly 4 of them, so
+// propagateWhileValid checks the state at each of those instants and control::RRT and SST
+// keep a motion only when all four are valid (the project rejects the child likewise).
 //
 // Every run does exactly ITERATIONS iterations of the planner's loop (a termination
 // condition that counts them): the RRT's goal records the best path cost it sees but never
 // reports success, so control::RRT does not stop at its first solution (the project's
 // planners are run with stop_at_first = false).
 //
-// usage: oscillator_ompl rrt|sst exact|rk4 ITERATIONS REPEATS
+// usage: oscillator_ompl rrt|sst exact|rk4|wall ITERATIONS REPEATS
 // prints one line of key=value pairs: the best and the median per-run wall and on-CPU
 // (CLOCK_THREAD_CPUTIME_ID) times over REPEATS runs, the nodes (PlannerData vertices) and
 // the best cost in the goal ball of the last run.
@@ -56,6 +61,9 @@ constexpr double kStateMin = -2.0, kStateMax = 2.0;
 constexpr double kUMin = -3.0, kUMax = 3.0;
 constexpr double kGoal[2] = {1.0, 1.0};
 constexpr double kGoalTol = 0.1;
+// problems/oscillator_obstacle.toml's wall and checks per step.
+constexpr double kWallMin[2] = {-0.1, 0.3}, kWallMax[2] = {0.4, 0.6};
+constexpr int kChecksPerStep = 4;
 
 using Vec = ob::RealVectorStateSpace::StateType;
 
@@ -157,7 +165,7 @@ double median(std::vector<double> v) {
 }
 
 int usage() {
-    std::fprintf(stderr, "usage: oscillator_ompl rrt|sst exact|rk4 ITERATIONS REPEATS\n");
+    std::fprintf(stderr, "usage: oscillator_ompl rrt|sst exact|rk4|wall ITERATIONS REPEATS\n");
     return 2;
 }
 
@@ -169,8 +177,10 @@ int main(int argc, char **argv) {
     const std::string planner_name = argv[1], propagator = argv[2];
     const long iterations = std::atol(argv[3]), repeats = std::atol(argv[4]);
     if ((planner_name != "rrt" && planner_name != "sst") ||
-        (propagator != "exact" && propagator != "rk4") || iterations <= 0 || repeats <= 0)
+        (propagator != "exact" && propagator != "rk4" && propagator != "wall") ||
+        iterations <= 0 || repeats <= 0)
         return usage();
+    const bool wall = propagator == "wall";
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
     ompl::RNG::setSeed(1);
 
@@ -190,18 +200,27 @@ int main(int argc, char **argv) {
     controls->setBounds(ubounds);
 
     auto si = std::make_shared<oc::SpaceInformation>(space, controls);
-    si->setStateValidityChecker([](const ob::State *st) {
+    si->setStateValidityChecker([wall](const ob::State *st) {
         const double *x = st->as<Vec>()->values;
-        return x[0] >= kStateMin && x[0] <= kStateMax && x[1] >= kStateMin && x[1] <= kStateMax;
+        const bool in_box =
+            x[0] >= kStateMin && x[0] <= kStateMax && x[1] >= kStateMin && x[1] <= kStateMax;
+        const bool in_wall = wall && x[0] > kWallMin[0] && x[0] < kWallMax[0] &&
+                             x[1] > kWallMin[1] && x[1] < kWallMax[1];
+        return in_box && !in_wall;
     });
-    if (propagator == "exact") {
+    if (propagator == "exact" || wall) {
         si->setStatePropagator(std::make_shared<ExactPropagator>(si));
     } else {
         auto ode = std::make_shared<oc::ODEBasicSolver<>>(si, &oscillatorOde, kDt);
         si->setStatePropagator(oc::ODESolver::getStatePropagator(ode));
     }
-    si->setPropagationStepSize(kDt);
-    si->setMinMaxControlDuration(1, 1);
+    if (wall) {
+        si->setPropagationStepSize(kDt / kChecksPerStep);
+        si->setMinMaxControlDuration(kChecksPerStep, kChecksPerStep);
+    } else {
+        si->setPropagationStepSize(kDt);
+        si->setMinMaxControlDuration(1, 1);
+    }
     si->setup();
 
     std::vector<double> walls, cpus;

@@ -16,7 +16,8 @@
 # Cases (planner propagator iterations repeats-per-process): RRT at 10^3, 10^5, 10^6
 # iterations and SST at 10^4 and 10^5 with the exact zero-order-hold step; RRT at 10^5 with
 # RK4 (OMPL's ODEBasicSolver, boost::odeint runge_kutta4, one step of dt; the project's rk4
-# with one step). Set CASES to run others, e.g. CASES="rrt exact 1000 50".
+# with one step). `wall`: the exact step among oscillator_obstacle's box, checked at 4 instants
+# per step on both sides. Set CASES to run others, e.g. CASES="rrt exact 1000 50".
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -47,7 +48,9 @@ rrt exact 100000 3
 rrt exact 1000000 1
 sst exact 10000 5
 sst exact 100000 1
-rrt rk4 100000 3"
+rrt rk4 100000 3
+rrt wall 100000 3
+sst wall 100000 1"
 cases=${CASES:-$default_cases}
 
 log=$(mktemp)

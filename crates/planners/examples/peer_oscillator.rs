@@ -6,7 +6,9 @@
 //!
 //! `cargo run --release -p planners --example peer_oscillator -- rrt|sst exact|rk4 ITERATIONS REPEATS`
 //!
-//! `exact` is the closed-form zero-order-hold step, `rk4` one RK4 step of dt. Prints the same
+//! `exact` is the closed-form zero-order-hold step, `rk4` one RK4 step of dt, `wall` the exact
+//! step among the obstacle of `problems/oscillator_obstacle.toml` at its 4 checked instants
+//! per step (as bench/ompl/oscillator.cpp's `wall`). Prints the same
 //! key=value line as bench/ompl/oscillator.cpp: best and median per-run wall and on-CPU
 //! (`CLOCK_THREAD_CPUTIME_ID`) times over REPEATS runs (seeds 1..=REPEATS), and the nodes
 //! and best cost of the last run.
@@ -25,7 +27,7 @@ use planners::{
     NoObserver, PlannerAlgorithm, PlannerSettings, ShippedPlanner, SstParams, Termination,
 };
 
-const USAGE: &str = "usage: peer_oscillator rrt|sst exact|rk4 ITERATIONS REPEATS";
+const USAGE: &str = "usage: peer_oscillator rrt|sst exact|rk4|wall ITERATIONS REPEATS";
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -36,13 +38,29 @@ fn minimum(v: &[f64]) -> f64 {
     v.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
-fn oscillator(integrator: IntegratorKind) -> Result<Problem<2, 1, Oscillator>, String> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator.toml");
+fn load_oscillator(name: &str) -> Result<Problem<2, 1, Oscillator>, String> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../problems/{name}.toml"));
     let def = ocp::load_problem(&path).map_err(|e| e.to_string())?;
     let ocp::AnyProblem::Oscillator(p) = def.problem else {
         return Err(format!("{} is not an oscillator problem", path.display()));
     };
-    Ok(Problem { integrator, ..p })
+    Ok(p)
+}
+
+/// problems/oscillator.toml with `integrator`, and with oscillator_obstacle.toml's obstacles
+/// (and their checks per step) when `wall`.
+fn oscillator(integrator: IntegratorKind, wall: bool) -> Result<Problem<2, 1, Oscillator>, String> {
+    let p = load_oscillator("oscillator")?;
+    let obstacles = if wall {
+        load_oscillator("oscillator_obstacle")?.obstacles
+    } else {
+        p.obstacles.clone()
+    };
+    Ok(Problem {
+        integrator,
+        obstacles,
+        ..p
+    })
 }
 
 /// The settings matched to OMPL's planner of `name`.
@@ -78,7 +96,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let (algorithm, settings) = settings(planner_name).ok_or(USAGE)?;
     let integrator = match propagator.as_str() {
-        "exact" => IntegratorKind::Exact,
+        "exact" | "wall" => IntegratorKind::Exact,
         "rk4" => IntegratorKind::Rk4 { steps: 1 },
         _ => return Err(USAGE.into()),
     };
@@ -87,7 +105,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if iterations == 0 || repeats == 0 {
         return Err(USAGE.into());
     }
-    let problem = oscillator(integrator)?;
+    let problem = oscillator(integrator, propagator == "wall")?;
     let planner = ShippedPlanner::new(algorithm, &problem, &settings)?;
     let termination = Termination::iterations(iterations);
     let (mut walls, mut cpus) = (Vec::new(), Vec::new());
