@@ -4,7 +4,8 @@
 //! anytime planners (ao-rrt, sst, free and fixed horizon) at 10^3, 10^4 and 10^5 iterations
 //! (`cargo bench -p planners --bench planner -- anytime`), and the paper's planner on
 //! expression systems against the built-in ones (`-- expression_vs_builtin`), and the paper's
-//! planner with ten obstacles against none (`-- obstacles`).
+//! planner with ten obstacles against none (`-- obstacles`), and the kinodynamic planners
+//! beside ao-rrt and sst among a wall (`-- kinodynamic`).
 //!
 //! Every row names its integrator and sets it on the problem (the problem file's integrator
 //! is `exact`; the `dopri5` rows run dopri5 at rtol 1e-8, atol 1e-10).
@@ -469,6 +470,64 @@ fn obstacles(c: &mut Criterion) {
     );
 }
 
+/// The kinodynamic planners on problems/oscillator_obstacle.toml (the wall, 4 checks per
+/// step), with its tables' settings, beside ao-rrt and sst at the same 10^4 iterations
+/// (`cargo bench -p planners --bench planner -- kinodynamic`): krrt-star's iterations are
+/// mostly informed rejections once it has a path; kfmt-star's are expansions of its batch of
+/// 1000 samples (it stops when the wave is exhausted).
+fn kinodynamic(c: &mut Criterion) {
+    use PlannerAlgorithm::{AoRrt, KfmtStar, KrrtStar, Sst};
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator_obstacle.toml");
+    let def = ocp::load_problem(&path).unwrap_or_else(|e| panic!("{e}"));
+    let ocp::AnyProblem::Oscillator(problem) = def.problem else {
+        panic!("problems/oscillator_obstacle.toml is not an oscillator problem")
+    };
+    let table = |name: &str| -> PlannerSettings {
+        let entry = planners::PlannerEntry::parse(&def.spec.planners[name], 1).unwrap();
+        planners::registry::deserialize_settings(&entry.settings).unwrap()
+    };
+    let kfmt = PlannerSettings {
+        steering: table("kfmt-star")
+            .steering
+            .map(|s| planners::SteeringParams {
+                samples: Some(1000),
+                ..s
+            }),
+        ..table("kfmt-star")
+    };
+    let configs = [
+        ("krrt-star", KrrtStar, table("krrt-star")),
+        ("kfmt-star-n1000", KfmtStar, kfmt),
+        ("ao-rrt", AoRrt, table("ao-rrt")),
+        ("sst", Sst, table("sst")),
+    ];
+    let iterations = 10_000;
+    let termination = Termination::iterations(iterations);
+    let mut group = c.benchmark_group("kinodynamic_obstacle_10000_iterations");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
+    for (name, algorithm, settings) in &configs {
+        let planner = ShippedPlanner::new(*algorithm, &problem, settings).expect("valid");
+        let r = planner.plan(1, &termination, &mut NoObserver);
+        println!(
+            "{name}: {} iterations, {} nodes, best J {:.4} ({} steps), {} pruned, {} collisions",
+            r.iterations,
+            r.tree.len(),
+            r.best_cost(),
+            r.best.as_ref().map_or(0, |b| b.steps),
+            r.pruned,
+            r.rejected_collision
+        );
+        group.throughput(Throughput::Elements(r.iterations as u64));
+        group.bench_function(BenchmarkId::new(*name, "exact"), |b| {
+            b.iter(|| black_box(planner.plan(1, &termination, &mut NoObserver)))
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     paper_1000,
@@ -476,6 +535,7 @@ criterion_group!(
     paper_1e6,
     anytime_planners,
     expression_systems,
-    obstacles
+    obstacles,
+    kinodynamic
 );
 criterion_main!(benches);

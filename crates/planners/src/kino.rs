@@ -222,6 +222,11 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KinoCore<NX, NU, S> {
             field: "algorithm",
             reason: format!("`{name}` cannot plan this problem: {reason}"),
         };
+        if problem.system.linear_form().is_none() {
+            return Err(refuse(
+                crate::steering::SteerError::NotLinear(problem.system.name()).to_string(),
+            ));
+        }
         if problem.integrator != IntegratorKind::Exact {
             return Err(refuse(format!(
                 "its edges are exact zero-order-hold transfers, so it needs the exact \
@@ -275,9 +280,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KinoCore<NX, NU, S> {
     /// A graph holding the root at `x0`, reserved for `vertices` vertices.
     pub(crate) fn start_graph(&self, x0: &SVector<f64, NX>, vertices: usize) -> Graph<NX, NU> {
         let vertices = vertices.clamp(1, RESERVE_LIMIT);
-        let nodes = vertices
-            .saturating_mul(self.params.max_steps as usize / 2 + 1)
-            .min(RESERVE_LIMIT);
+        // Edges are a few steps long; beyond this the run's tree grows by doubling.
+        let nodes = vertices.saturating_mul(4).min(RESERVE_LIMIT);
         let mut v = Vec::with_capacity(vertices + 1);
         v.push(Vertex {
             x: *x0,

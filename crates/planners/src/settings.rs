@@ -771,6 +771,74 @@ mod tests {
     }
 
     #[test]
+    fn kinodynamic_settings_name_their_key() {
+        use PlannerAlgorithm::{KfmtStar, KrrtStar, Sst};
+        let with = |f: fn(&mut SteeringParams)| {
+            let mut p = SteeringParams::default();
+            f(&mut p);
+            PlannerSettings {
+                steering: Some(p),
+                ..PlannerSettings::default()
+            }
+        };
+        assert!(with(|_| {}).validate(KrrtStar).is_ok());
+        assert!(with(|p| p.samples = Some(5000)).validate(KfmtStar).is_ok());
+        assert_eq!(
+            field(with(|p| p.radius = Some(0.0)), KrrtStar),
+            "steering.radius"
+        );
+        assert_eq!(
+            field(with(|p| p.radius = Some(-1.0)), KfmtStar),
+            "steering.radius"
+        );
+        assert_eq!(field(with(|p| p.k = 0.0), KrrtStar), "steering.k");
+        assert_eq!(field(with(|p| p.k = -3.0), KfmtStar), "steering.k");
+        assert_eq!(field(with(|p| p.k = f64::NAN), KrrtStar), "steering.k");
+        assert_eq!(
+            field(with(|p| p.max_steps = 0), KrrtStar),
+            "steering.max_steps"
+        );
+        assert_eq!(
+            field(with(|p| p.max_steps = 1001), KrrtStar),
+            "steering.max_steps"
+        );
+        assert_eq!(
+            field(with(|p| p.samples = Some(MAX_FMT_SAMPLES + 1)), KfmtStar),
+            "steering.samples"
+        );
+        assert_eq!(
+            field(with(|p| p.samples = Some(0)), KfmtStar),
+            "steering.samples"
+        );
+        assert_eq!(
+            field(with(|p| p.samples = Some(10)), KrrtStar),
+            "steering.samples"
+        );
+        assert_eq!(
+            field(with(|p| p.time_weight = Some(0.0)), KrrtStar),
+            "steering.time_weight"
+        );
+        // The keys of the random-control planners are refused, and the table elsewhere.
+        let random = PlannerSettings {
+            prob_contr: 1.0,
+            ..PlannerSettings::default()
+        };
+        assert_eq!(field(random, KrrtStar), "prob_contr");
+        let connected = PlannerSettings {
+            goal_connection: Some(10),
+            ..PlannerSettings::default()
+        };
+        assert_eq!(field(connected, KfmtStar), "goal_connection");
+        let biased = PlannerSettings {
+            goal_bias: 0.1,
+            ..PlannerSettings::default()
+        };
+        assert!(biased.validate(KrrtStar).is_ok());
+        assert_eq!(field(biased, KfmtStar), "goal_bias");
+        assert_eq!(field(with(|_| {}), Sst), "steering");
+    }
+
+    #[test]
     fn horizon_must_be_whole_steps() {
         let fixed = |t| PlannerSettings {
             fixed_horizon: Some(t),

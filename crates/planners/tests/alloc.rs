@@ -473,3 +473,108 @@ fn obstacles_allocate_nothing_per_iteration() {
         assert_no_allocation_per_iteration(&label, &problem, 20_000, extra);
     }
 }
+
+/// The kinodynamic planners (`krrt-star` with k-nearest and with radius near sets,
+/// `kfmt-star`), on the paper's energy-only oscillator (steering at rho = 1, edges of at most
+/// 6 steps, so the root cannot reach the ball in one edge) and among the wall of
+/// problems/oscillator_obstacle.toml: vertices, the k-d index, the near-set, candidate and
+/// heap buffers are reserved up front; only growth events (the run's tree and the k-d index
+/// doubling, at most two allocations each, O(log n) of them) and improvements (the new best
+/// path) allocate. The first node event, after kfmt-star's batch is drawn and indexed, is
+/// set-up.
+#[test]
+fn the_kinodynamic_planners_allocate_nothing_per_iteration() {
+    use planners::SteeringParams;
+    let energy = common::oscillator_with(IntegratorKind::Exact);
+    assert_eq!(energy.cost.time_weight(), 0.0);
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator_obstacle.toml");
+    let AnyProblem::Oscillator(walled) = ocp::load_problem(&path).unwrap().problem else {
+        panic!("oscillator_obstacle.toml is an oscillator problem")
+    };
+    assert!(!walled.obstacles.is_empty());
+    let steering = |k: f64, radius: Option<f64>, samples: Option<u32>| {
+        Some(SteeringParams {
+            k,
+            radius,
+            samples,
+            ..SteeringParams::default()
+        })
+    };
+    // The energy-only cost needs the steering's time weight.
+    let energy_only = |s: PlannerSettings| PlannerSettings {
+        steering: s.steering.map(|p| SteeringParams {
+            time_weight: Some(1.0),
+            max_steps: 6,
+            ..p
+        }),
+        ..s
+    };
+    let configs = [
+        (
+            PlannerAlgorithm::KrrtStar,
+            PlannerSettings {
+                goal_bias: 0.05,
+                steering: steering(10.0, None, None),
+                ..PlannerSettings::default()
+            },
+            20_000,
+        ),
+        (
+            PlannerAlgorithm::KrrtStar,
+            PlannerSettings {
+                steering: steering(6.0, Some(3.0), None),
+                ..PlannerSettings::default()
+            },
+            20_000,
+        ),
+        (
+            PlannerAlgorithm::KfmtStar,
+            PlannerSettings {
+                steering: steering(10.0, None, Some(2000)),
+                ..PlannerSettings::default()
+            },
+            5_000,
+        ),
+    ];
+    for (label, problem) in [("energy", &energy), ("wall", &walled)] {
+        for (algorithm, settings, iterations) in &configs {
+            let settings = if label == "energy" {
+                &energy_only(*settings)
+            } else {
+                settings
+            };
+            let planner = ShippedPlanner::new(*algorithm, problem, settings).unwrap();
+            let mut probe = AllocationProbe::new();
+            probe.last = allocations();
+            let result = planner.plan(5, &Termination::iterations(*iterations), &mut probe);
+            eprintln!(
+                "{label}, {algorithm:?} radius {:?}: {} nodes, {} node events, {} improvements, \
+                 allocating node events {:?}",
+                settings.steering.unwrap().radius,
+                result.tree.len(),
+                probe.node_events,
+                probe.improvements,
+                probe.allocating_node_events
+            );
+            assert!(result.solved(), "{label} {algorithm:?}");
+            assert!(
+                probe.node_events > 200,
+                "{label} {algorithm:?}: {} node events",
+                probe.node_events
+            );
+            let max_growth = (2.0 * (probe.node_events as f64).log2()).ceil() as usize;
+            assert!(
+                probe.allocating_node_events.len() <= max_growth,
+                "{label} {algorithm:?}: {} allocating node events of {}",
+                probe.allocating_node_events.len(),
+                probe.node_events
+            );
+            assert!(
+                probe.allocating_node_events.iter().all(|&(_, n)| n <= 2),
+                "{label} {algorithm:?}: (iteration, allocations) {:?}",
+                probe.allocating_node_events
+            );
+        }
+    }
+}
