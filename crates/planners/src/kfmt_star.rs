@@ -32,7 +32,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::error::PlanError;
 use crate::executor::{Executor, Iteration, Termination};
 use crate::index::MetricIndex;
-use crate::kino::{Graph, KinoCore, NONE};
+use crate::kino::{Graph, KinoCore, NONE, NewVertex};
 use crate::observer::Observer;
 use crate::planner::{Outcome, Planner, Step};
 use crate::result::{PlanResult, Solution};
@@ -237,7 +237,17 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
                 continue;
             };
             let edge = core.edge(e.steps, e.lam, c);
-            let new = core.add_vertex(&mut search.graph, vy, end, edge, false, it.index, observer);
+            let new = core.add_vertex(
+                &mut search.graph,
+                NewVertex {
+                    parent: vy,
+                    x: end,
+                    edge,
+                    goal: false,
+                },
+                it.index,
+                observer,
+            );
             search.vertex[x as usize] = new;
             search.opened.push(x);
             core.connect_goal(&mut search.graph, new, it.best_cost, it.index, observer);
@@ -259,6 +269,6 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
     }
 
     fn finish(&self, search: Self::Search, best: Option<Solution<NX, NU>>) -> Outcome<NX, NU> {
-        self.core.into_outcome(search.graph, best)
+        self.core.outcome(search.graph, best)
     }
 }

@@ -21,7 +21,7 @@
 //! The run's tree. A vertex's edge is materialised as a chain of tree nodes (one per step)
 //! when the vertex is added, so observers see the growth; a rewired vertex keeps its old
 //! chain during the run (stale: the tree during a run is a log); a best path is
-//! materialised afresh from the root when it improves, and [`Graph::into_outcome`] rebuilds
+//! materialised afresh from the root when it improves, and [`KinoCore::outcome`] rebuilds
 //! the final tree from the vertices, parents before children, with no stale chain.
 
 use nalgebra::SVector;
@@ -109,6 +109,16 @@ macro_rules! kino_accessors {
     };
 }
 pub(crate) use kino_accessors;
+
+/// A vertex to add: at `x`, below `parent` by `edge`; a goal vertex (in the ball, never
+/// extended nor indexed) or not.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct NewVertex<const NX: usize> {
+    pub(crate) parent: u32,
+    pub(crate) x: SVector<f64, NX>,
+    pub(crate) edge: Edge<NX>,
+    pub(crate) goal: bool,
+}
 
 /// No vertex.
 pub(crate) const NONE: u32 = u32::MAX;
@@ -434,13 +444,16 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KinoCore<NX, NU, S> {
     pub(crate) fn add_vertex<O: Observer<NX, NU> + ?Sized>(
         &self,
         graph: &mut Graph<NX, NU>,
-        parent: u32,
-        x: SVector<f64, NX>,
-        edge: Edge<NX>,
-        goal: bool,
+        new: NewVertex<NX>,
         iteration: usize,
         observer: &mut O,
     ) -> u32 {
+        let NewVertex {
+            parent,
+            x,
+            edge,
+            goal,
+        } = new;
         let id = graph.v.len() as u32;
         let p = graph.v[parent as usize];
         let mut prev = p.mat as usize;
@@ -551,7 +564,13 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KinoCore<NX, NU, S> {
             return;
         }
         let edge = self.edge(c.steps, c.lam, cost);
-        self.add_vertex(graph, from, end, edge, true, iteration, observer);
+        let goal = NewVertex {
+            parent: from,
+            x: end,
+            edge,
+            goal: true,
+        };
+        self.add_vertex(graph, goal, iteration, observer);
     }
 
     /// A lower bound on the search cost of every path from the root through `x` into the
@@ -659,7 +678,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KinoCore<NX, NU, S> {
 
     /// The final tree, rebuilt from the vertices (parents before children, every edge
     /// re-simulated from its parent's node), the best path's end renumbered.
-    pub(crate) fn into_outcome(
+    pub(crate) fn outcome(
         &self,
         mut graph: Graph<NX, NU>,
         best: Option<Solution<NX, NU>>,

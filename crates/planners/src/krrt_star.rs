@@ -33,7 +33,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::error::PlanError;
 use crate::executor::{Executor, Iteration, Termination};
-use crate::kino::{Graph, KinoCore};
+use crate::kino::{Graph, KinoCore, NewVertex};
 use crate::observer::Observer;
 use crate::planner::{Outcome, Planner, Step};
 use crate::result::{PlanResult, Solution};
@@ -150,7 +150,17 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
             return Step::Continue;
         };
         // 4. Insert.
-        let new = core.add_vertex(graph, parent, x_new, edge, false, it.index, observer);
+        let new = core.add_vertex(
+            graph,
+            NewVertex {
+                parent,
+                x: x_new,
+                edge,
+                goal: false,
+            },
+            it.index,
+            observer,
+        );
         // 5. Rewire.
         let g_new = graph.v[new as usize].g;
         for k in 0..graph.near.len() {
@@ -183,6 +193,6 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
     }
 
     fn finish(&self, search: Self::Search, best: Option<Solution<NX, NU>>) -> Outcome<NX, NU> {
-        self.core.into_outcome(search.graph, best)
+        self.core.outcome(search.graph, best)
     }
 }

@@ -8,11 +8,10 @@
 
 use std::path::Path;
 
-use nalgebra::SVector;
 use ocp::{AnyProblem, Problem, System};
 use planners::{
     NoObserver, PlanResult, PlannerAlgorithm, PlannerEntry, PlannerSettings, Registry,
-    ShippedPlanner, SteeringParams, Termination, trial_seed,
+    ShippedPlanner, Termination, trial_seed,
 };
 use reference::{QpOptions, Terminal, best_horizon};
 

@@ -154,7 +154,8 @@ impl<const NX: usize, const NU: usize> ContinuousSteering<NX, NU> {
             // J still falls at the bracket's right end: tau_max (the energy-only case).
             return self.transfer_at(x0, x1, b);
         }
-        if !(slope(a) < 0.0) {
+        let sa = slope(a);
+        if sa.is_nan() || sa >= 0.0 {
             return self.transfer_at(x0, x1, grid[k]);
         }
         for _ in 0..BISECTIONS {
