@@ -24,6 +24,10 @@ const FREE_TOLERANCE: f64 = 1e-9;
 /// inside); else the restriction of its class (with [`super::FACE_MARGIN`]) is solved.
 const DIRECT_CLEARANCE: f64 = 1e-10;
 
+/// A reduced-accuracy node bound within this relative distance below the pruning level is
+/// recomputed at full accuracy.
+const NEAR_PRUNE: f64 = 1e-4;
+
 /// Node relaxations after which the first periodic dive starts (then at doubling counts).
 const DIVE_EVERY: usize = 256;
 
@@ -297,8 +301,18 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
         depth: usize,
     ) -> Result<Option<Node>, ReferenceError> {
         let qp = self.qp;
-        let solved = qp.solve(&self.rows(&fixed))?;
+        let rows = self.rows(&fixed);
+        let mut solved = qp.solve(&rows)?;
         self.nodes += 1;
+        // A reduced-accuracy answer bounds the node a little low; where that matters (the
+        // node is about to be pruned) it is solved again at full accuracy.
+        if solved.status == SolverStatus::AlmostSolved {
+            let level = self.prune_level();
+            let bound = solved.bound.max(parent_bound);
+            if bound < level && bound >= level - NEAR_PRUNE * level.abs() {
+                solved = qp.solve_accurate(&rows)?;
+            }
+        }
         match solved.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {}
             // Only a full-accuracy certificate drops a node; a reduced-accuracy one leaves it
@@ -368,7 +382,22 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
                 }
             }
             _ => {
-                // Collision-free to tolerance: this node's best is (about) its own optimum.
+                // Collision-free to tolerance: this node's best is (about) its own optimum,
+                // and its bound closes it: at full accuracy, so that it is tight.
+                let (solved, bound) = if solved.status == SolverStatus::Solved {
+                    (solved, bound)
+                } else {
+                    let again = qp.solve_accurate(&rows)?;
+                    match again.status {
+                        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                            let b = again.bound.max(bound);
+                            (again, b)
+                        }
+                        _ => (solved, bound),
+                    }
+                };
+                let states = qp.rollout(&solved.controls);
+                let points = qp.checked_states(&states, &solved.controls);
                 if solved.status == SolverStatus::Solved
                     && self.clearance(&points) >= DIRECT_CLEARANCE
                 {

@@ -250,17 +250,36 @@ impl<const NX: usize, const NU: usize> ObstacleQp<NX, NU> {
     /// function is a lower bound on the program's optimum for any multipliers (weak duality),
     /// up to floating-point rounding; it equals the optimum at Clarabel's optimal ones.
     ///
-    /// A solve that ends without an answer at full accuracy (neither solved nor certified
+    /// A solve that ends without an answer (neither solved, almost solved, nor certified
     /// infeasible) is repeated once with Clarabel's equilibration, presolve and iterative
     /// refinement on ([`robust_settings`]): badly scaled scenes (positions of metres, dt of a
     /// second) otherwise leave nodes unresolved, each holding the global bound at its
     /// parent's.
+    ///
+    /// A reduced-accuracy answer (`AlmostSolved`) is kept: the node's bound does not rest on
+    /// the solver's accuracy. [`ObstacleQp::solve_accurate`] repeats that one too.
     pub fn solve(&self, face_rows: &[FaceRow]) -> Result<Solved<NU>, ReferenceError> {
+        self.solve_retrying(face_rows, false)
+    }
+
+    /// [`ObstacleQp::solve`], repeated with [`robust_settings`] also after an `AlmostSolved`:
+    /// for restrictions, whose solution must be accurate to become an incumbent.
+    pub fn solve_accurate(&self, face_rows: &[FaceRow]) -> Result<Solved<NU>, ReferenceError> {
+        self.solve_retrying(face_rows, true)
+    }
+
+    fn solve_retrying(
+        &self,
+        face_rows: &[FaceRow],
+        accurate: bool,
+    ) -> Result<Solved<NU>, ReferenceError> {
         let fast = self.solve_with(face_rows, settings())?;
-        if matches!(
-            fast.status,
-            SolverStatus::Solved | SolverStatus::PrimalInfeasible
-        ) {
+        let answered = match fast.status {
+            SolverStatus::Solved | SolverStatus::PrimalInfeasible => true,
+            SolverStatus::AlmostSolved => !accurate,
+            _ => false,
+        };
+        if answered {
             return Ok(fast);
         }
         self.solve_with(face_rows, robust_settings())

@@ -72,7 +72,7 @@ pub(crate) fn restrict<const NX: usize, const NU: usize>(
     faces: &FaceAssignment,
 ) -> Result<(Solved<NU>, usize), ReferenceError> {
     let rows = restriction_rows(qp, faces)?;
-    Ok((qp.solve(&rows)?, rows.len()))
+    Ok((qp.solve_accurate(&rows)?, rows.len()))
 }
 
 /// A solve of the program as a [`QpSolution`] (states re-simulated exactly).
