@@ -1,5 +1,6 @@
-//! The sampled-control RRT of Dmitrieva & Abbasov (Algorithm 1), AO-RRT and SST, behind one
-//! [`Planner`] trait and one [`Executor`].
+//! The sampled-control RRT of Dmitrieva & Abbasov (Algorithm 1), AO-RRT, SST and, for linear
+//! systems, kinodynamic RRT* and FMT* on exact steering, behind one [`Planner`] trait and one
+//! [`Executor`].
 //!
 //! - [`planner`]: the [`Planner`] trait (one iteration: sample, select, extend, admit) and
 //!   [`DynPlanner`], any planner behind a pointer;

@@ -1,4 +1,5 @@
-//! The settings of the shipped planners (`paper`, `ao-rrt`, `sst`): one type, deserialised
+//! The settings of the shipped planners (`paper`, `ao-rrt`, `sst`, `krrt-star`,
+//! `kfmt-star`): one type, deserialised
 //! from a problem file's `[planners.NAME]` table (less the keys of
 //! [`crate::registry::PlannerEntry`]: `algorithm`, `polish` and the termination keys) or
 //! built in code, and validated once by [`PlannerSettings::validate`]. The rules that need
