@@ -18,7 +18,10 @@ def test_ctrl_c_stops_a_long_compare_and_keeps_the_old_report(tmp_path):
     # 20000 trials per planner of every experiment: minutes of work.
     script = textwrap.dedent(
         f"""
-        import sys, rrt_control
+        import signal, sys, rrt_control
+        # As in a terminal or a notebook kernel: a job started in the background by a
+        # non-interactive shell (CI, nohup) inherits SIGINT ignored, and Python keeps it so.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         try:
             rrt_control.compare("oscillator", out={str(out)!r}, trials=20000)
         except KeyboardInterrupt:
