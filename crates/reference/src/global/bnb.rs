@@ -454,9 +454,13 @@ impl<'a, const NX: usize, const NU: usize> Search<'a, NX, NU> {
             .collect()
     }
 
+    /// The node or time limit is reached, or the process-wide deadline of the command
+    /// (`--time-limit`, [`crate::deadline`]) has passed: the search stops with the bracket it
+    /// has (`gap_open`).
     fn out_of_budget(&self) -> bool {
         self.nodes >= self.settings.node_limit
             || self.started.elapsed().as_secs_f64() >= self.settings.time_limit
+            || crate::deadline::expired()
     }
 
     /// Run the search from the root: best first, with dives (depth first along the least
