@@ -24,6 +24,7 @@ mod pipeline;
 mod pmp_free_time;
 mod recording;
 mod report;
+mod report_anchors;
 mod report_sections;
 mod results;
 mod showcase;

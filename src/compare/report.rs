@@ -271,7 +271,7 @@ fn toml_line<T: Serialize + std::fmt::Debug>(v: &T) -> String {
     }
 }
 
-/// report.md.
+/// report.md, each `## ` section between mdBook anchors (see `report_anchors`).
 pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# Comparison: `{}`\n", s.problem);
@@ -668,5 +668,5 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
     for t in &s.timings {
         let _ = writeln!(md, "| {} | {:.2} s |", t.stage, t.seconds);
     }
-    md
+    super::report_anchors::anchor_sections(&md)
 }
