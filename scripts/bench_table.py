@@ -10,7 +10,7 @@ the time of its run (when criterion wrote its estimate), so a row left over from
 run shows as such. With --log (the output of `cargo bench`, as `just bench-table` saves it)
 the tables also carry the bench's own best-of-N wall and on-CPU timings and the load
 average around the run. With --update the tables replace the regions between
-`<!-- bench-table:NAME -->` and `<!-- /bench-table:NAME -->` in README.md,
+`<!-- bench-table:NAME -->` and `<!-- /bench-table:NAME -->` in docs/src/performance.md,
 crates/planners/BENCHMARKS.md and crates/reference/BENCHMARKS.md (NAME: planners,
 reference, readme); otherwise they go to stdout.
 """
@@ -247,7 +247,7 @@ def anytime_nodes(log_text):
 
 
 TARGETS = {
-    "readme": ROOT / "README.md",
+    "readme": ROOT / "docs/src/performance.md",
     "planners": ROOT / "crates/planners/BENCHMARKS.md",
     "reference": ROOT / "crates/reference/BENCHMARKS.md",
 }

@@ -4,7 +4,7 @@
 #
 #   bench/ompl/run.sh [ROUNDS] [--update]     (default 3; `just bench-ompl`)
 #
-# With --update the ratio table also replaces the `<!-- ompl-ratios -->` region of README.md.
+# With --update the ratio table also replaces the `<!-- ompl-ratios -->` region of docs/src/ompl.md.
 #
 # Installs Debian's libompl-dev if it is missing (apt-get; 1.5.2 on bookworm), builds
 # bench/ompl/oscillator.cpp with g++ -O2 against it and the project's side
@@ -23,7 +23,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 rounds=${1:-3}
 update=()
-[ "${2:-}" = "--update" ] && update=(--update "$root/README.md")
+[ "${2:-}" = "--update" ] && update=(--update "$root/docs/src/ompl.md")
 target=${CARGO_TARGET_DIR:-$root/target}
 out="$target/ompl"
 mkdir -p "$out"
