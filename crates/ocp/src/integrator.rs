@@ -26,8 +26,9 @@ use crate::system::System;
 
 /// Which integrator to use, as written in a problem file's `[integrator]` table.
 ///
-/// It is read through [`IntegratorTable`], so an unknown key is refused whatever `kind` is
-/// (serde ignores the other keys of a unit variant of an internally tagged enum).
+/// It is read through a private mirror of the table (`IntegratorTable`), so an unknown key
+/// is refused whatever `kind` is (serde ignores the other keys of a unit variant of an
+/// internally tagged enum).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(
     tag = "kind",

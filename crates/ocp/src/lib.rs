@@ -15,6 +15,8 @@
 //! built-in linear system) when every Jacobian entry is a constant. A validated file resolves
 //! to an [`AnyProblem`]; [`with_problem!`] runs generic code on whichever system it holds.
 
+#![warn(missing_docs)]
+
 pub mod bounds;
 pub mod collision;
 pub mod cost;

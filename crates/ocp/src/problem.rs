@@ -377,11 +377,11 @@ fn parse_spec(path: &Path, text: &str) -> Result<ProblemFile, SpecError> {
 /// serde lets a struct (and the struct variant of an enum, and an internally or adjacently
 /// tagged enum) deserialize from a sequence, its fields read by position: without this
 /// wrapper `problem = [[0.0, 0.0], [1.0, 1.0], 0.1, ...]` or `sst = [1.0, 0.1]` would be
-/// read as the table whose keys come in that order. [`TablesOnly`] wraps any deserializer
-/// and every deserializer, map, sequence and enum access it hands out, so that wherever the
-/// type asks for a struct or a map, an array is refused with [`NOT_AN_ARRAY`] (wrap it in
-/// `serde_path_to_error` to name the key). Arrays of tables (`[[obstacles]]`) are arrays
-/// of tables, and still read.
+/// read as the table whose keys come in that order. [`TablesOnly`](tables_only::TablesOnly)
+/// wraps any deserializer and every deserializer, map, sequence and enum access it hands
+/// out, so that wherever the type asks for a struct or a map, an array is refused with
+/// [`NOT_AN_ARRAY`](tables_only::NOT_AN_ARRAY) (wrap it in `serde_path_to_error` to name the
+/// key). Arrays of tables (`[[obstacles]]`) are arrays of tables, and still read.
 pub mod tables_only {
     use std::fmt;
 

@@ -34,6 +34,8 @@
 //! }
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod ao_rrt;
 pub(crate) mod bounds;
 pub mod error;

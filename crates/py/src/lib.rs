@@ -10,7 +10,7 @@
 //! - [`convert`]: numpy arrays in and out;
 //! - [`errors`]: `ProblemError`, Rust errors and panics as Python exceptions;
 //! - [`problem`]: `load`, `Problem` (propagate, extend, is_valid, plan, reference);
-//! - [`plan`](crate::plan): `Plan`;
+//! - [`plan`](mod@plan): `Plan`;
 //! - [`tree`]: `Tree`, the search tree of a Python planner;
 //! - [`python_planner`]: a Python planner behind the framework's `Planner` trait;
 //! - [`compare`]: the comparison, interruptible by Ctrl-C.

@@ -13,7 +13,14 @@
 //!   box, goal and start; [`obstacles`] draws a problem's obstacles in the plane;
 //!   [`references`] logs Pontryagin and QP solutions.
 //! * [`blueprint::comparison_layout`] lays out the viewer.
-//! * [`readback`] (feature `readback`) decodes a written `.rrd` for tests.
+#![cfg_attr(
+    feature = "readback",
+    doc = "* [`readback`] (feature `readback`) decodes a written `.rrd` for tests."
+)]
+#![cfg_attr(
+    not(feature = "readback"),
+    doc = "* `readback` (feature `readback`, off in this build) decodes a written `.rrd` for tests."
+)]
 //!
 //! Entity layout: `phase` (a static y-flip, stretched for elongated boxes),
 //! `phase/{state_box,goal,start}` (static), `phase/obstacles/<name>` (static, under the tree,

@@ -1,10 +1,10 @@
-//! Built-in systems: one file each, listed once in [`builtin_systems!`].
+//! Built-in systems: one file each, listed once in [`builtin_systems!`](crate::builtin_systems!).
 //!
 //! A built-in system's file holds everything it needs: the type with its [`System`]
 //! implementation (dynamics, Jacobians, linear form, state names, angle coordinates) and its
 //! [`BuiltinSystem`] implementation (the `kind` name, the `[system]` table as a serde type,
 //! the parameter checks). Adding a built-in system is that file plus one line in
-//! [`builtin_systems!`]; the rest follows from the line: the module and its re-exports,
+//! [`builtin_systems!`](crate::builtin_systems!); the rest follows from the line: the module and its re-exports,
 //! [`SYSTEM_KINDS`], the `[system]` enum [`crate::spec::SystemSpec`], the validation, the
 //! [`crate::AnyProblem`] variant and its arm of [`crate::with_problem!`] (and so every
 //! planner, reference, report and recording; the reference crate's `PontryaginReference`
