@@ -38,3 +38,10 @@ bench-table *args="":
 # bench/ompl/run.sh: OMPL's control::RRT and SST against ours in one run (time ratios).
 bench-ompl rounds="3" *args="":
     bench/ompl/run.sh {{rounds}} {{args}}
+
+# The book (docs/, mdBook 0.4.52: cargo install mdbook --version 0.4.52): build it into
+# docs/book and run its runnable blocks against the release binary, as CI does.
+book:
+    mdbook build docs
+    cargo build --release
+    python3 scripts/run_doc_blocks.py --bin {{env_var_or_default("CARGO_TARGET_DIR", "target")}}/release/rrt-control
