@@ -38,6 +38,7 @@
 
 mod bnb;
 pub mod faces;
+pub mod local;
 mod program;
 pub mod restriction;
 
@@ -49,6 +50,7 @@ use ocp::{Problem, System};
 use serde::{Deserialize, Serialize};
 
 pub use faces::{FaceAssignment, HeldFace, face_assignment};
+pub use local::{LOCAL_TRAP_ROUNDS, LocalTrap, local_from_relaxation};
 pub use restriction::{FACE_MARGIN, restricted_optimum};
 
 use crate::error::ReferenceError;

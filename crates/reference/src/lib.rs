@@ -24,11 +24,13 @@
 //!   the obstacles imposed at every checked instant (branch and bound on Clarabel, a certified
 //!   lower bound and an incumbent kept apart); [`restricted_optimum`] the best path of one
 //!   [`FaceAssignment`] (a planner's class, [`face_assignment`]); [`global_best_horizon`]
-//!   brackets the minimum over a range of N.
+//!   brackets the minimum over a range of N; [`local_from_relaxation`] the local trap (where
+//!   pushing the obstacle-free optimum out through the nearest faces ends).
 //! - [`solve_scp`]: sequential convex programming for any system (nonlinear included) on the
 //!   problem's own integrator: a local optimum from a [`WarmStart`] (a planner's controls to
 //!   polish, or the naive zero controls); on a linear system with the `exact` integrator it
-//!   reproduces [`solve_qp`].
+//!   reproduces [`solve_qp`]; [`solve_scp_among_obstacles`] the same among obstacles, in the
+//!   class of a planner's path (a best known cost, not a bound).
 //!
 //! Every result carries a [`Status`]; an infeasible problem is a status, never an error.
 //! [`ReferenceError`] is for bad input only. Results are serde-serialisable.
@@ -69,6 +71,7 @@ pub mod pontryagin;
 pub mod pontryagin_reference;
 pub mod qp;
 pub mod scp;
+pub mod scp_obstacles;
 pub mod shooting;
 pub mod status;
 pub mod terminal;
@@ -111,8 +114,8 @@ pub use error::ReferenceError;
 pub use free_time::{FreeTimeOptimum, FreeTimeOptions, minimise_over_horizon};
 pub use global::{
     FACE_MARGIN, FaceAssignment, GlobalBestHorizon, GlobalSettings, GlobalSolution, GlobalStatus,
-    HeldFace, HorizonBracket, face_assignment, global_best_horizon, global_optimum,
-    restricted_optimum,
+    HeldFace, HorizonBracket, LOCAL_TRAP_ROUNDS, LocalTrap, face_assignment, global_best_horizon,
+    global_optimum, local_from_relaxation, restricted_optimum,
 };
 pub use horizon::{
     BestHorizon, HorizonCheck, HorizonSearch, MAX_BEST_HORIZON_QPS, QpCache, best_horizon,
@@ -125,5 +128,6 @@ pub use pontryagin::{
 pub use pontryagin_reference::PontryaginReference;
 pub use qp::{Formulation, QpOptions, QpSolution, solve_qp};
 pub use scp::{ScpOptions, ScpSolution, ScpStep, WarmStart, WarmStartKind, solve_scp};
+pub use scp_obstacles::{ObstacleScpOptions, ObstacleScpSolution, solve_scp_among_obstacles};
 pub use status::Status;
 pub use terminal::Terminal;

@@ -59,7 +59,8 @@ use std::time::Instant;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{NonnegativeConeT, SecondOrderConeT, ZeroConeT};
 use nalgebra::{SMatrix, SVector};
-use ocp::{Problem, Propagator, System};
+use ocp::obstacles::Face;
+use ocp::{CollisionChecker, Problem, Propagator, System};
 use serde::{Deserialize, Serialize};
 
 use crate::discretize::{JacobianSource, Linearizer};
@@ -288,6 +289,19 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
     warm_start: &WarmStart<NX, NU>,
     options: &ScpOptions,
 ) -> Result<ScpSolution<NX, NU>, ReferenceError> {
+    solve_scp_with_faces(problem, n_steps, terminal, warm_start, options, None)
+}
+
+/// [`solve_scp`] with soft face rows at checked instants (see [`FaceRows`]); `None` is
+/// [`solve_scp`] exactly (the same subproblems, variable for variable).
+pub(crate) fn solve_scp_with_faces<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n_steps: usize,
+    terminal: Terminal,
+    warm_start: &WarmStart<NX, NU>,
+    options: &ScpOptions,
+    faces: Option<&FaceRows<NX, NU, S>>,
+) -> Result<ScpSolution<NX, NU>, ReferenceError> {
     let started = Instant::now();
     let weights = validate(problem, n_steps, terminal, options)?;
     let linearizer = Linearizer::new(problem, options.jacobians, options.dopri5_substeps)?;
@@ -302,6 +316,7 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
         weights,
         n: n_steps,
         penalty: options.penalty,
+        faces,
     };
 
     let initial = match warm_start {
@@ -331,13 +346,17 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
     let delta_min = options.min_trust_region * range;
     let mut delta = options.trust_region * range;
     let mut model = ctx.linearise(&linearizer, &current);
+    let mut between = ctx.linearise_between(&current);
     let mut best_feasible = current.feasible.then(|| current.clone());
 
     let mut merit = vec![current.merit];
     let mut history = Vec::new();
     let (mut clarabel_time, mut clarabel_iterations) = (0.0, 0u32);
     let (mut converged, mut failures, mut numerical) = (false, 0usize, false);
-    let layout = Layout::<NX, NU> { n: n_steps };
+    let layout = Layout::<NX, NU> {
+        n: n_steps,
+        faces: faces.map_or(0, |f| f.rows.len()),
+    };
 
     for _ in 0..options.max_iterations {
         if crate::deadline::expired() {
@@ -356,7 +375,7 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
             accepted: false,
             corrected: false,
         };
-        let first = ctx.solve_model(&layout, &model, &current.controls, delta)?;
+        let first = ctx.solve_model(&layout, &model, &between, &current.controls, delta)?;
         clarabel_time += first.solve_time;
         clarabel_iterations += first.iterations;
         step.solver_status = first.status.clone();
@@ -413,7 +432,14 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
                             (*a, *b, cc)
                         })
                         .collect();
-                    let second = ctx.solve_model(&layout, &corrected, &current.controls, delta)?;
+                    let corrected_between = ctx.corrected_between(&between, &c);
+                    let second = ctx.solve_model(
+                        &layout,
+                        &corrected,
+                        &corrected_between,
+                        &current.controls,
+                        delta,
+                    )?;
                     clarabel_time += second.solve_time;
                     clarabel_iterations += second.iterations;
                     if let Some(c2) = second.solution.and_then(|(u, _)| ctx.iterate(u)) {
@@ -461,6 +487,7 @@ pub fn solve_scp<const NX: usize, const NU: usize, S: System<NX, NU>>(
             }
             if !converged {
                 model = ctx.linearise(&linearizer, &current);
+                between = ctx.linearise_between(&current);
             }
         }
         history.push(step);
@@ -613,6 +640,9 @@ struct Iterate<const NX: usize, const NU: usize> {
     model_merit: f64,
     terminal_distance: f64,
     max_state_violation: f64,
+    /// The checked states strictly between the knots (index k (m - 1) + j - 1), with face
+    /// rows only (empty otherwise).
+    between: Vec<SVector<f64, NX>>,
     feasible: bool,
 }
 
@@ -626,7 +656,60 @@ struct Context<'a, const NX: usize, const NU: usize, S: System<NX, NU>> {
     n: usize,
     /// The current exact-penalty weight w.
     penalty: f64,
+    /// Face rows among obstacles (none: plain SCP).
+    faces: Option<&'a FaceRows<NX, NU, S>>,
 }
+
+/// The states between the knots that the collision rule checks, and which half-planes SCP
+/// keeps them outside of: row r asks the state at instant `j` (1..=m; m is the knot x_{k+1})
+/// of step `k`, projected onto `axes`, to satisfy normal · p >= offset + margin. The rows are
+/// soft (an exact L1 penalty with the state box's weight w, like the state box), so every
+/// subproblem is feasible; a returned iterate is `feasible` only when every row holds on its
+/// re-simulation to `feasibility_tol`. The in-between states are the collision checker's
+/// own (m - 1 chained sub-steps of dt / m of the file's integrator, or the exact zero-order
+/// hold); they are linearised by the same chain of variational RK4 sub-steps (exact
+/// derivatives of the `rk4` sub-step map; the exact matrices for a linear system).
+pub(crate) struct FaceRows<const NX: usize, const NU: usize, S: System<NX, NU>> {
+    /// Checked instants per step m.
+    pub m: usize,
+    /// The collision checker whose in-between states the rows constrain.
+    pub checker: CollisionChecker<NX, NU, S>,
+    /// How the sub-step map is linearised.
+    pub jacobians: BetweenJacobians<NX, NU>,
+    /// The rows.
+    pub rows: Vec<FaceConstraint>,
+}
+
+/// The derivatives of the checked states between the knots with respect to (x_k, u_k).
+pub(crate) enum BetweenJacobians<const NX: usize, const NU: usize> {
+    /// Constant (E_j, G_j), j = 1..m-1: the exact zero-order hold of a linear system.
+    Exact(Vec<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>)>),
+    /// Chained variational RK4 sub-steps of `sub_dt`, `substeps` each.
+    Chained {
+        sub_dt: f64,
+        substeps: u32,
+        source: JacobianSource,
+    },
+}
+
+/// One face row of [`FaceRows`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FaceConstraint {
+    /// Step k (0..N).
+    pub k: usize,
+    /// Instant j = 1..=m of the step (m: the knot x_{k+1}).
+    pub j: usize,
+    /// The obstacle's plane.
+    pub axes: [usize; 2],
+    /// The half-plane "outside" (normal · p >= offset).
+    pub face: Face,
+    /// Extra clearance demanded (state units).
+    pub margin: f64,
+}
+
+/// The linearised checked state between knots: x(τ) = E x_k + G u_k + d.
+type BetweenModel<const NX: usize, const NU: usize> =
+    (SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>, SVector<f64, NX>);
 
 /// The linearised step k: x_{k+1} = A x_k + B u_k + c.
 type StepModel<const NX: usize, const NU: usize> =
@@ -675,17 +758,50 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
                 }
             }
         }
-        let violation = self.penalty * (excess + sum);
+        let mut between = Vec::new();
+        let (mut face_sum, mut face_max) = (0.0, 0.0f64);
+        if let Some(f) = self.faces {
+            between.reserve(self.n * (f.m - 1));
+            for (k, u) in controls.iter().enumerate() {
+                let mut failed = false;
+                f.checker.for_each_between(&states[k], u, |x| match x {
+                    Some(x) => {
+                        between.push(*x);
+                        true
+                    }
+                    None => {
+                        failed = true;
+                        false
+                    }
+                });
+                if failed || between.len() != (k + 1) * (f.m - 1) {
+                    return None;
+                }
+            }
+            for r in &f.rows {
+                let x = if r.j == f.m {
+                    &states[r.k + 1]
+                } else {
+                    &between[r.k * (f.m - 1) + r.j - 1]
+                };
+                let p = [x[r.axes[0]], x[r.axes[1]]];
+                let v = (r.margin - r.face.outside_by(p)).max(0.0);
+                face_sum += v;
+                face_max = face_max.max(v);
+            }
+        }
+        let violation = self.penalty * (excess + sum + face_sum);
         let tol = self.options.feasibility_tol;
         Some(Iterate {
             merit: cost + violation,
             model_merit: self.energy(&controls) + violation,
             cost,
-            feasible: excess <= tol && max <= tol,
+            feasible: excess <= tol && max <= tol && face_max <= tol,
             controls,
             states,
             terminal_distance,
             max_state_violation: max,
+            between,
         })
     }
 
@@ -694,10 +810,11 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
         &self,
         l: &Layout<NX, NU>,
         model: &[StepModel<NX, NU>],
+        between: &[BetweenModel<NX, NU>],
         ubar: &[SVector<f64, NU>],
         delta: f64,
     ) -> Result<ModelSolve<NU>, ReferenceError> {
-        let out = run(&self.subproblem(l, model, ubar, delta))?;
+        let out = run(&self.subproblem(l, model, between, ubar, delta))?;
         let mut solve = ModelSolve {
             status: format!("{:?}", out.status),
             solution: None,
@@ -714,7 +831,10 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
             .map(|k| SVector::from_fn(|i, _| z[l.u(k, i)]))
             .collect();
         let value = self.energy(&controls)
-            + self.penalty * (z[l.t()] + pairs().map(|(k, i)| z[l.slack(k + 1, i)]).sum::<f64>())
+            + self.penalty
+                * (z[l.t()]
+                    + pairs().map(|(k, i)| z[l.slack(k + 1, i)]).sum::<f64>()
+                    + (0..l.faces).map(|r| z[l.face_slack(r)]).sum::<f64>())
             + self.virtual_penalty()
                 * pairs()
                     .map(|(k, i)| z[l.nu_plus(k, i)] + z[l.nu_minus(k, i)])
@@ -741,11 +861,71 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
             .collect()
     }
 
+    /// (E, G, d) of every checked state between the knots along the iterate (empty without
+    /// face rows).
+    fn linearise_between(&self, it: &Iterate<NX, NU>) -> Vec<BetweenModel<NX, NU>> {
+        let Some(f) = self.faces else {
+            return Vec::new();
+        };
+        let mut out = Vec::with_capacity(self.n * (f.m - 1));
+        for k in 0..self.n {
+            let (x, u) = (&it.states[k], &it.controls[k]);
+            let mut e = SMatrix::<f64, NX, NX>::identity();
+            let mut g = SMatrix::<f64, NX, NU>::zeros();
+            let mut xi = *x;
+            for j in 1..f.m {
+                match &f.jacobians {
+                    BetweenJacobians::Exact(mats) => (e, g) = mats[j - 1],
+                    BetweenJacobians::Chained {
+                        sub_dt,
+                        substeps,
+                        source,
+                    } => {
+                        let (xn, phi, gamma) = crate::discretize::variational_rk4(
+                            &self.problem.system,
+                            *source,
+                            &xi,
+                            u,
+                            *sub_dt,
+                            *substeps,
+                        );
+                        (e, g) = (phi * e, phi * g + gamma);
+                        xi = xn;
+                    }
+                }
+                let xbar = it.between[k * (f.m - 1) + j - 1];
+                out.push((e, g, xbar - e * x - g * u));
+            }
+        }
+        out
+    }
+
+    /// The between-knot model with its affine terms re-evaluated at the candidate `c` (the
+    /// second-order correction of the face rows).
+    fn corrected_between(
+        &self,
+        between: &[BetweenModel<NX, NU>],
+        c: &Iterate<NX, NU>,
+    ) -> Vec<BetweenModel<NX, NU>> {
+        let Some(f) = self.faces else {
+            return Vec::new();
+        };
+        between
+            .iter()
+            .enumerate()
+            .map(|(idx, (e, g, _))| {
+                let k = idx / (f.m - 1);
+                (*e, *g, c.between[idx] - e * c.states[k] - g * c.controls[k])
+            })
+            .collect()
+    }
+
     /// The convex subproblem at ū with trust region Δ.
     fn subproblem(
         &self,
         l: &Layout<NX, NU>,
         model: &[StepModel<NX, NU>],
+        between: &[BetweenModel<NX, NU>],
         ubar: &[SVector<f64, NU>],
         delta: f64,
     ) -> Program {
@@ -804,6 +984,35 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
         }
         // t >= 0.
         rows.push([(l.t(), -1.0)], 0.0);
+        // The soft face rows: c · x(τ) + σ_r >= offset + margin, σ_r >= 0, with
+        // x(τ) = x_{k+1} at the knot, else E x_k + G u_k + d (x_0 a constant).
+        if let Some(f) = self.faces {
+            for (r, row) in f.rows.iter().enumerate() {
+                let (n0, n1) = (row.face.normal[0], row.face.normal[1]);
+                let [a0, a1] = row.axes;
+                let rhs = -(row.face.offset + row.margin);
+                let slack = (l.face_slack(r), -1.0);
+                if row.j == f.m {
+                    rows.push(
+                        [(l.x(row.k + 1, a0), -n0), (l.x(row.k + 1, a1), -n1), slack],
+                        rhs,
+                    );
+                } else {
+                    let (e, g, d) = &between[row.k * (f.m - 1) + row.j - 1];
+                    let cx = e.row(a0) * n0 + e.row(a1) * n1;
+                    let cu = g.row(a0) * n0 + g.row(a1) * n1;
+                    let cd = n0 * d[a0] + n1 * d[a1];
+                    let controls = (0..NU).map(|i| (l.u(row.k, i), -cu[i]));
+                    if row.k == 0 {
+                        rows.push(controls.chain([slack]), rhs + cd + (cx * p.x0)[0]);
+                    } else {
+                        let states = (0..NX).map(|i| (l.x(row.k, i), -cx[i]));
+                        rows.push(controls.chain(states).chain([slack]), rhs + cd);
+                    }
+                }
+                rows.push([slack], 0.0);
+            }
+        }
         let mut cones = vec![ZeroConeT(n_zero), NonnegativeConeT(rows.len() - n_zero)];
         // Second-order cone: s = (tol + t, x_N - x_goal).
         rows.push([(l.t(), -1.0)], self.terminal.radius());
@@ -827,6 +1036,9 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
             }
         }
         q[l.t()] = self.penalty;
+        for r in 0..l.faces {
+            q[l.face_slack(r)] = self.penalty;
+        }
         Program {
             p: CscMatrix::new_from_triplets(l.len(), l.len(), idx.clone(), idx, vals),
             q,
@@ -838,10 +1050,12 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Context<'_, NX, NU, S>
 }
 
 /// Variable indices of the subproblem: z = (u_0..u_{N-1}, x_1..x_N, ν+_0..ν+_{N-1},
-/// ν-_0..ν-_{N-1}, σ_1..σ_N, t).
+/// ν-_0..ν-_{N-1}, σ_1..σ_N, t, the face rows' slacks).
 #[derive(Debug, Clone, Copy)]
 struct Layout<const NX: usize, const NU: usize> {
     n: usize,
+    /// Face rows (one slack each, after t).
+    faces: usize,
 }
 
 impl<const NX: usize, const NU: usize> Layout<NX, NU> {
@@ -865,7 +1079,11 @@ impl<const NX: usize, const NU: usize> Layout<NX, NU> {
     fn t(&self) -> usize {
         self.n * (NU + 4 * NX)
     }
+    /// The slack of face row r.
+    fn face_slack(&self, r: usize) -> usize {
+        self.n * (NU + 4 * NX) + 1 + r
+    }
     fn len(&self) -> usize {
-        self.n * (NU + 4 * NX) + 1
+        self.n * (NU + 4 * NX) + 1 + self.faces
     }
 }
