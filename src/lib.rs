@@ -3,7 +3,30 @@
 //! write its report ([`compare`]).
 //!
 //! The `rrt-control` binary is a thin command line over this; a Rust program can run the
-//! same pipeline with planners of its own (see `examples/custom_planner.rs`).
+//! same pipeline with planners of its own.
+//!
+//! - [`load`]: a problem file, validated, its planner tables checked against a registry;
+//! - [`compare`]: the comparison (trials, polish, anytime curves, references, gaps, report,
+//!   figures, recording, OMPL export) and its options;
+//! - [`sweep`]: grids of planner settings, shards, merge and Slurm scripts;
+//! - [`roster`], [`planner_selection`], [`experiment`], [`references`], [`polish`],
+//!   [`stats`]: the pieces the pipeline is built from; [`budget`], [`cancel`], [`guard`],
+//!   [`output`], [`progress`], [`problem_path`], [`fmt`]: the command line's plumbing.
+//!
+//! # A planner of your own
+//!
+//! A planner implements [`planners::Planner`] (one iteration; the planners crate's docs
+//! show a complete one) and [`planners::PlannerPlugin`] (its settings from a
+//! `[planners.NAME]` table, built for any system); registered in a [`planners::Registry`]
+//! beside the shipped algorithms and named in a problem's experiments, it runs through the
+//! same trials, references, gaps, report, CSVs, figures and recording. The workspace's
+//! `examples/custom_planner.rs` does exactly that; run it with
+//! `cargo run --release --example custom_planner` (it writes `reports/custom_planner/`).
+//! Here it is in full (compiled as a doctest, so it keeps up with the API):
+//!
+//! ```no_run
+#![doc = include_str!("../examples/custom_planner.rs")]
+//! ```
 
 pub mod budget;
 pub mod cancel;

@@ -14,28 +14,34 @@ use crate::obstacles::Obstacles;
 use crate::spec::ProblemFile;
 use crate::system::System;
 
-/// An optimal-control problem with `NX` states and `NU` controls.
+/// An optimal-control problem with `NX` states and `NU` controls: reach the goal ball from
+/// `x0` with piecewise-constant controls held for `dt` each, staying in the state box and out
+/// of the obstacles, at least cost J = ∫ c(u) dt.
+///
+/// A problem loaded from a file ([`load_problem`]) is validated: `x0` lies in the state box
+/// and outside every obstacle, `goal_tol > 0`, `0 < dt <= t_max`, min < max in both boxes.
+/// A problem built by hand is not checked.
 #[derive(Debug, Clone)]
 pub struct Problem<const NX: usize, const NU: usize, S: System<NX, NU>> {
-    /// The dynamics.
+    /// The dynamics x' = f(x, u).
     pub system: S,
-    /// The running cost.
+    /// The running cost c(u) of J.
     pub cost: RunningCost<NU>,
-    /// Start state.
+    /// Start state x0.
     pub x0: SVector<f64, NX>,
-    /// Goal state.
+    /// Centre of the goal ball.
     pub goal: SVector<f64, NX>,
-    /// Goal-ball radius.
+    /// Radius of the goal ball (Euclidean on the raw state coordinates, > 0).
     pub goal_tol: f64,
-    /// Valid states.
+    /// The state box: a child whose knot leaves it is discarded.
     pub state_box: BoxBounds<NX>,
-    /// Admissible controls.
+    /// The control box [u_min, u_max] controls are drawn from.
     pub control_box: BoxBounds<NU>,
-    /// Integration step.
+    /// Time step in seconds: every tree edge holds one control for `dt`.
     pub dt: f64,
-    /// Time budget.
+    /// Time budget in seconds; the paper's iteration budget is [`Problem::max_iter`].
     pub t_max: f64,
-    /// One-step integrator.
+    /// The one-step integrator of the problem file's `[integrator]` table.
     pub integrator: IntegratorKind,
     /// The obstacles of the free space (empty: the state box alone).
     pub obstacles: Obstacles,
@@ -48,13 +54,14 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Problem<NX, NU, S> {
         ((self.t_max / self.dt) * (1.0 + 1e-12)).floor() as usize
     }
 
-    /// Whether `x` is inside the goal ball.
+    /// Whether `x` is inside the closed goal ball: ||x - goal|| <= goal_tol.
     #[inline]
     pub fn goal_reached(&self, x: &SVector<f64, NX>) -> bool {
         (x - self.goal).norm_squared() <= self.goal_tol * self.goal_tol
     }
 
-    /// The one-step propagator for this problem's integrator.
+    /// The one-step propagator for this problem's integrator (an error if the integrator is
+    /// `exact` and the system is not linear).
     pub fn propagator(&self) -> Result<Propagator<NX, NU, S>, NotLinear> {
         self.propagator_with(self.integrator)
     }
@@ -67,7 +74,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Problem<NX, NU, S> {
         Propagator::new(self.system.clone(), self.cost, self.dt, kind)
     }
 
-    /// Whether `x` is a valid state: inside the state box and outside every obstacle.
+    /// Whether `x` is a valid state: inside the state box and outside every obstacle (a knot
+    /// only; a whole step is checked by [`Problem::collision_checker`]).
     #[inline]
     pub fn is_valid(&self, x: &SVector<f64, NX>) -> bool {
         self.state_box.contains(x) && !self.obstacles.collides(x)

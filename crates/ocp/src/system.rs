@@ -16,7 +16,8 @@ pub trait System<const NX: usize, const NU: usize>: Clone + Send + Sync + std::f
     /// The system's name as written in problem files.
     fn name(&self) -> &'static str;
 
-    /// The vector field f(x, u).
+    /// The vector field f(x, u). Called several times per planner iteration: it must not
+    /// allocate.
     fn dynamics(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX>;
 
     /// The linear form, when the system is linear time-invariant.

@@ -173,7 +173,11 @@ pub trait Planner<const NX: usize, const NU: usize> {
     /// The search's tree (as it is during the run).
     fn tree(search: &Self::Search) -> &Tree<NX, NU>;
 
-    /// One iteration, drawing its random numbers from `rng`.
+    /// One iteration, drawing its random numbers from `rng` only (so a seed fixes the run).
+    /// Report every node added as [`crate::PlannerEvent::NodeAdded`] (recorders draw the
+    /// tree from these); return [`Step::Improved`] only for a path into the goal ball
+    /// cheaper than `iteration.best_cost`. Called once per iteration: it must not allocate
+    /// (reserve in [`Planner::start`]).
     fn step<O: Observer<NX, NU> + ?Sized>(
         &self,
         search: &mut Self::Search,

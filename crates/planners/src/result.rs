@@ -238,8 +238,8 @@ impl<const NX: usize, const NU: usize> PlanResult<NX, NU> {
         self.best.is_some()
     }
 
-    /// The best cost after `iteration` iterations (+inf before the first solution), read
-    /// from [`Self::history`].
+    /// The last improvement found at or before iteration `iteration` (`None` before the
+    /// first solution), read from [`Self::history`].
     pub fn best_at(&self, iteration: usize) -> Option<Improvement> {
         let k = self.history.partition_point(|h| h.iteration <= iteration);
         k.checked_sub(1).map(|k| self.history[k])
