@@ -27,6 +27,7 @@ use planners::{
 };
 use rrt_control::compare::{CompareOptions, compare, terminal_table};
 
+// ANCHOR: settings
 /// `[planners.NAME]` keys of `algorithm = "k-best-rrt"`.
 #[derive(Debug, Clone, Copy, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -37,7 +38,9 @@ struct KBestSettings {
     #[serde(default)]
     goal_bias: f64,
 }
+// ANCHOR_END: settings
 
+// ANCHOR: types
 /// The planner for one problem.
 struct KBestRrt<const NX: usize, const NU: usize, S: System<NX, NU>> {
     problem: Problem<NX, NU, S>,
@@ -52,7 +55,9 @@ struct KBestSearch<const NX: usize, const NU: usize> {
     index: KdTreeIndex<NX>,
     counters: Counters,
 }
+// ANCHOR_END: types
 
+// ANCHOR: planner
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU> for KBestRrt<NX, NU, S> {
     type Search = KBestSearch<NX, NU>;
 
@@ -127,7 +132,9 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU> for KB
         }
     }
 }
+// ANCHOR_END: planner
 
+// ANCHOR: plugin
 /// The plugin: `algorithm = "k-best-rrt"` in a problem file.
 struct KBestPlugin;
 
@@ -156,6 +163,7 @@ impl PlannerPlugin for KBestPlugin {
         }))
     }
 }
+// ANCHOR_END: plugin
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -167,6 +175,7 @@ fn main() -> anyhow::Result<()> {
     let out = flag("--out").unwrap_or_else(|| "reports/custom_planner".into());
     let trials = flag("--trials").map(|t| t.parse()).transpose()?;
 
+    // ANCHOR: register
     // Register the planner beside the shipped ones.
     let mut registry = Registry::shipped();
     registry.register(KBestPlugin)?;
@@ -190,6 +199,7 @@ fn main() -> anyhow::Result<()> {
     options.trials = trials;
     options.command = "cargo run --release --example custom_planner".into();
     let outcome = compare(&def, &registry, &options)?;
+    // ANCHOR_END: register
     print!("{}", terminal_table(&outcome.summary));
     println!("wrote {out}/ ({})", outcome.summary.files.join(", "));
     Ok(())
