@@ -28,6 +28,8 @@
 #![doc = include_str!("../examples/custom_planner.rs")]
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod budget;
 pub mod cancel;
 pub mod compare;

@@ -44,6 +44,8 @@
 //! replaying the trees to the first solution and holding there ([`blueprint::time_panel`]);
 //! the other series appear when their timeline is selected.
 
+#![warn(missing_docs)]
+
 pub mod blueprint;
 pub mod control_plane;
 pub mod error;
