@@ -70,42 +70,71 @@ fn every_ocp_key_has_a_row_in_the_chapter() {
     assert_documented(&support::chapter(root()), &ocp_tables());
 }
 
+/// serde's list of expected keys in an "unknown field" error.
+fn expected(keys: &[&str]) -> String {
+    let quoted: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
+    match quoted.len() {
+        0 => "there are no fields".into(),
+        1 => format!("expected {}", quoted[0]),
+        2 => format!("expected {} or {}", quoted[0], quoted[1]),
+        _ => format!("expected one of {}", quoted.join(", ")),
+    }
+}
+
+/// The error the TOML parser gives `T` for `text` plus an unknown key.
+fn refusal<T: serde::de::DeserializeOwned + std::fmt::Debug>(text: &str) -> String {
+    toml::from_str::<T>(&format!("{text}no_such_key = 1\n"))
+        .expect_err("an unknown key is refused")
+        .to_string()
+}
+
 #[test]
 fn the_probe_reads_the_keys_the_parser_accepts() {
-    // The probe's list against what the TOML parser refuses: serde's own error for an
-    // unknown key of [problem] lists the same keys in the same order.
-    let keys = keys_of::<ProblemSection>();
-    assert_eq!(keys.len(), 11, "{keys:?}");
-    let e = toml::from_str::<ProblemSection>("no_such_key = 1")
-        .unwrap_err()
-        .to_string();
-    let listed: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
-    assert!(e.contains(&listed.join(", ")), "{e}");
-    assert_eq!(
-        keys_of::<CollisionSpec>(),
-        ["checks_per_step", "best_horizon_max_steps"]
-    );
-    // The built-in kinds are ocp's SYSTEM_KINDS, plus the expression system.
-    let kinds = tags_of::<SystemSpec>("kind");
-    for kind in ocp::SYSTEM_KINDS {
-        assert!(kinds.contains(kind), "{kind} not in {kinds:?}");
+    // Each list the probe reads is the list serde's own parser gives when it refuses an
+    // unknown key: the same keys in the same order.
+    fn check<T: serde::de::DeserializeOwned + std::fmt::Debug>(text: &str, keys: &[&str]) {
+        let e = refusal::<T>(text);
+        assert!(e.contains(&expected(keys)), "{keys:?} against {e}");
     }
-    assert_eq!(kinds.len(), ocp::SYSTEM_KINDS.len() + 1);
-    assert!(kinds.contains(&"expression"));
-    assert_eq!(
-        tagged_keys_of::<SystemSpec>("kind", "cart-pole"),
-        ["cart_mass", "pole_mass", "pole_half_length", "g"]
-    );
-    assert!(tagged_keys_of::<SystemSpec>("kind", "unicycle").is_empty());
-    assert_eq!(
-        tagged_keys_of::<IntegratorKind>("kind", "dopri5"),
-        ["rtol", "atol"]
-    );
+    check::<ProblemFile>("", &keys_of::<ProblemFile>());
+    check::<ProblemSection>("", &keys_of::<ProblemSection>());
+    check::<PlotSpec>("", &keys_of::<PlotSpec>());
+    check::<ObstacleSpec>("", &keys_of::<ObstacleSpec>());
+    check::<CollisionSpec>("", &keys_of::<CollisionSpec>());
+    check::<ExperimentSpec>("", &keys_of::<ExperimentSpec>());
+    check::<PaperFigures>("", &keys_of::<PaperFigures>());
+    check::<PeerFigures>("", &keys_of::<PeerFigures>());
+    check::<CheckSpec>("", &keys_of::<CheckSpec>());
+    let kinds = tags_of::<SystemSpec>("kind");
+    for kind in &kinds {
+        check::<SystemSpec>(
+            &format!("kind = \"{kind}\"\n"),
+            &tagged_keys_of::<SystemSpec>("kind", kind),
+        );
+    }
+    for kind in tags_of::<IntegratorKind>("kind") {
+        check::<IntegratorKind>(
+            &format!("kind = \"{kind}\"\n"),
+            &tagged_keys_of::<IntegratorKind>("kind", kind),
+        );
+    }
+    // The kinds are ocp's SYSTEM_KINDS and the expression system, as the parser lists them.
+    let mut known: Vec<&str> = ocp::SYSTEM_KINDS.to_vec();
+    known.push("expression");
+    assert_eq!(kinds, known);
+    let e = toml::from_str::<SystemSpec>("kind = \"rocket\"")
+        .expect_err("an unknown kind")
+        .to_string();
+    assert!(e.contains(&expected(&kinds)["expected ".len()..]), "{e}");
+    // The metrics are the names CheckMetric gives them.
     let metrics = support::values_of::<CheckMetric>();
-    assert!(
-        metrics.contains(&CheckMetric::MaxBracket.name()),
-        "{metrics:?}"
-    );
+    for m in &metrics {
+        let spec: CheckSpec = toml::from_str(&format!(
+            "experiment = \"e\"\nplanner = \"p\"\nmetric = \"{m}\"\nmin = 0.0"
+        ))
+        .expect("a check");
+        assert_eq!(spec.metric.name(), *m);
+    }
 }
 
 #[test]
