@@ -177,7 +177,8 @@ pub trait Planner<const NX: usize, const NU: usize> {
     /// Report every node added as [`crate::PlannerEvent::NodeAdded`] (recorders draw the
     /// tree from these); return [`Step::Improved`] only for a path into the goal ball
     /// cheaper than `iteration.best_cost`. Called once per iteration: it must not allocate
-    /// (reserve in [`Planner::start`]).
+    /// (reserve in [`Planner::start`]; only a tree beyond [`Termination::node_capacity`]
+    /// grows, by amortised doubling).
     fn step<O: Observer<NX, NU> + ?Sized>(
         &self,
         search: &mut Self::Search,
