@@ -150,10 +150,19 @@ impl PlannerPlugin for KBestPlugin {
         problem: &Problem<NX, NU, S>,
         settings: &KBestSettings,
     ) -> Result<Box<dyn DynPlanner<NX, NU>>, PlanError> {
-        if settings.k == 0 || !(0.0..=1.0).contains(&settings.goal_bias) {
+        if settings.k == 0 {
             return Err(PlanError::InvalidConfig {
                 field: "k",
-                reason: "k must be at least 1 and goal_bias a probability".into(),
+                reason: "must be at least 1 (got 0)".into(),
+            });
+        }
+        if !(0.0..=1.0).contains(&settings.goal_bias) {
+            return Err(PlanError::InvalidConfig {
+                field: "goal_bias",
+                reason: format!(
+                    "must be a probability in [0, 1] (got {})",
+                    settings.goal_bias
+                ),
             });
         }
         Ok(Box::new(KBestRrt {
