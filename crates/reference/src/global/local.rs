@@ -8,8 +8,8 @@
 //! gradient or penalty method makes (one face per run: a state-by-state nearest face sends
 //! neighbouring states out through different sides, which no path can do; a run next to
 //! held states of the same obstacle slides along their face) — and that face is held from
-//! then on; the convex program with every held face (one
-//! Clarabel solve, [`super::program::ObstacleQp`]) gives the next path. When a round's path
+//! then on; the convex program with every held face (one Clarabel solve, the crate-private
+//! `program::ObstacleQp`) gives the next path. When a round's path
 //! is collision-free at every checked instant, the restriction of its own class (the face
 //! each checked state is most outside of) polishes it: the local optimum it reached. No face
 //! is ever released, so the method cannot cross an obstacle to a cheaper class: that is the
