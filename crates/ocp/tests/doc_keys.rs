@@ -187,3 +187,22 @@ fn an_undocumented_key_is_reported_with_its_table() {
         "{found:#?}"
     );
 }
+
+#[test]
+fn every_limit_is_named_in_the_chapter() {
+    // Each `pub const` of ocp::limits bounds some key: the chapter names it where it applies.
+    let md = support::chapter(root());
+    let source = include_str!("../src/limits.rs");
+    let names: Vec<&str> = source
+        .lines()
+        .filter_map(|l| l.trim_start().strip_prefix("pub const "))
+        .filter_map(|rest| rest.split(':').next())
+        .collect();
+    assert!(!names.is_empty(), "no `pub const` read from limits.rs");
+    let missing: Vec<&&str> = names.iter().filter(|n| !md.contains(**n)).collect();
+    assert!(
+        missing.is_empty(),
+        "{}: no mention of the limit(s) {missing:?} of crates/ocp/src/limits.rs",
+        support::CHAPTER
+    );
+}
