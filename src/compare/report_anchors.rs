@@ -31,22 +31,20 @@ pub fn anchor_sections(md: &str) -> String {
         if line.trim_start().starts_with("```") {
             in_fence = !in_fence;
         }
-        if !in_fence {
-            if let Some(heading) = line.strip_prefix("## ") {
-                if let Some(name) = open.take() {
-                    close(&mut out, &name);
-                }
-                let base = anchor_name(heading);
-                let count = seen.iter().filter(|s| **s == base).count();
-                seen.push(base.clone());
-                let name = if count == 0 {
-                    base
-                } else {
-                    format!("{base}-{}", count + 1)
-                };
-                out.push_str(&format!("<!-- ANCHOR: {name} -->\n"));
-                open = Some(name);
+        if let Some(heading) = line.strip_prefix("## ").filter(|_| !in_fence) {
+            if let Some(name) = open.take() {
+                close(&mut out, &name);
             }
+            let base = anchor_name(heading);
+            let count = seen.iter().filter(|s| **s == base).count();
+            seen.push(base.clone());
+            let name = if count == 0 {
+                base
+            } else {
+                format!("{base}-{}", count + 1)
+            };
+            out.push_str(&format!("<!-- ANCHOR: {name} -->\n"));
+            open = Some(name);
         }
         out.push_str(line);
     }
