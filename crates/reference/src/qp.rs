@@ -379,17 +379,20 @@ impl<const NX: usize, const NU: usize> SparseLayout<NX, NU> {
     }
 }
 
-/// The program with states: dynamics rows, terminal, control box, state box.
-fn sparse_program<const NX: usize, const NU: usize, S: System<NX, NU>>(
+/// The rows of the sparse program before its goal ball, in the layout of [`SparseLayout`]:
+/// the dynamics x_{k+1} - A_d x_k - B_d u_k = 0 (b = A_d x_0 for k = 0) and, for an exact
+/// terminal, x_N = x_goal as the zero cone; the control box and the state box on x_1..x_N as
+/// the nonnegative cone. Returns the rows and the number of zero-cone rows. Shared by
+/// [`solve_qp`] and the obstacle programs of [`crate::global`].
+pub(crate) fn sparse_rows<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     data: &QpData<NX, NU>,
     n: usize,
     terminal: Terminal,
-    layout: &SparseLayout<NX, NU>,
-) -> Program {
+) -> (Rows, usize) {
+    let layout = SparseLayout::<NX, NU> { n };
     let (ad, bd) = (data.zoh.ad, data.zoh.bd);
     let mut rows = Rows::default();
-    // Zero cone: x_{k+1} - A_d x_k - B_d u_k = 0 (b = A_d x_0 for k = 0), then x_N = x_goal.
     let ax0 = ad * problem.x0;
     for k in 0..n {
         for i in 0..NX {
@@ -411,8 +414,6 @@ fn sparse_program<const NX: usize, const NU: usize, S: System<NX, NU>>(
             rows.push([(layout.x(n, i), 1.0)], problem.goal[i]);
         }
     }
-    let mut cones = vec![ZeroConeT(rows.len())];
-    // Nonnegative cone: the control box, then the state box on x_1..x_N.
     let n_zero = rows.len();
     control_box_rows(&mut rows, problem, n, |k, i| layout.u(k, i));
     let (xmin, xmax) = (problem.state_box.min, problem.state_box.max);
@@ -422,7 +423,28 @@ fn sparse_program<const NX: usize, const NU: usize, S: System<NX, NU>>(
             rows.push([(layout.x(k, i), -1.0)], -xmin[i]);
         }
     }
-    cones.push(NonnegativeConeT(rows.len() - n_zero));
+    (rows, n_zero)
+}
+
+/// The exact per-step cost as P over the sparse program's variables.
+pub(crate) fn sparse_cost_matrix<const NX: usize, const NU: usize>(
+    data: &QpData<NX, NU>,
+    n: usize,
+) -> CscMatrix<f64> {
+    let layout = SparseLayout::<NX, NU> { n };
+    cost_matrix(data, layout.len(), n, |k, i| layout.u(k, i))
+}
+
+/// The program with states: dynamics rows, terminal, control box, state box.
+fn sparse_program<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    data: &QpData<NX, NU>,
+    n: usize,
+    terminal: Terminal,
+    layout: &SparseLayout<NX, NU>,
+) -> Program {
+    let (mut rows, n_zero) = sparse_rows(problem, data, n, terminal);
+    let mut cones = vec![ZeroConeT(n_zero), NonnegativeConeT(rows.len() - n_zero)];
     if let Terminal::Ball { tol } = terminal {
         // s = (tol, x_N - x_goal) = b - A z with A's rows (0, -I on x_N).
         rows.push([], tol);
@@ -432,7 +454,7 @@ fn sparse_program<const NX: usize, const NU: usize, S: System<NX, NU>>(
         cones.push(SecondOrderConeT(NX + 1));
     }
     Program {
-        p: cost_matrix(data, layout.len(), n, |k, i| layout.u(k, i)),
+        p: sparse_cost_matrix(data, n),
         q: vec![0.0; layout.len()],
         a: CscMatrix::new_from_triplets(rows.len(), layout.len(), rows.i, rows.j, rows.v),
         b: rows.b,

@@ -8,7 +8,9 @@
 //! gradient or penalty method makes (one face per run: a state-by-state nearest face sends
 //! neighbouring states out through different sides, which no path can do; a run next to
 //! held states of the same obstacle slides along their face) — and that face is held from
-//! then on; the convex program with every held face (one Clarabel solve, the crate-private
+//! then on. When the nearest faces admit no path of N steps, each new run's other faces are
+//! tried in order of depth, one run at a time, and the first choice that admits a path is
+//! kept (a greedy side choice, never revisited); the convex program with every held face (one Clarabel solve, the crate-private
 //! `program::ObstacleQp`) gives the next path. When a round's path
 //! is collision-free at every checked instant, the restriction of its own class (the face
 //! each checked state is most outside of) polishes it: the local optimum it reached. No face
@@ -17,6 +19,7 @@
 //! faces admit no path: stuck), without a result.
 
 use nalgebra::SVector;
+use ocp::obstacles::Face;
 use ocp::{Problem, System};
 use serde::{Deserialize, Serialize};
 
@@ -78,15 +81,17 @@ pub fn local_from_relaxation<const NX: usize, const NU: usize, S: System<NX, NU>
     }
     out.relaxation = Some(qp.cost(&root.controls));
     let n_obs = qp.obstacles.len();
-    let mut held: Vec<Option<ocp::obstacles::Face>> = vec![None; qp.pairs()];
+    let mut held: Vec<Option<Face>> = vec![None; qp.pairs()];
     let mut rows: Vec<FaceRow> = Vec::new();
     let mut controls = root.controls;
     out.outcome = "rounds".into();
     loop {
         let states = qp.rollout(&controls);
         let points = qp.checked_states(&states, &controls);
-        let mut added = false;
         let mut collides = false;
+        // This round's new runs: (obstacle, instants, candidate faces in order of choice;
+        // `None` for a disc: each state's own tangent).
+        let mut runs: Vec<(usize, Vec<usize>, Vec<Option<Face>>)> = Vec::new();
         for (o, ob) in qp.obstacles.iter().enumerate() {
             let inside: Vec<bool> = points
                 .iter()
@@ -105,53 +110,38 @@ pub fn local_from_relaxation<const NX: usize, const NU: usize, S: System<NX, NU>
                 while end + 1 < inside.len() && fresh(end + 1) {
                     end += 1;
                 }
-                let run = start..=end;
-                // A box or polygon: the face the run as a whole is least inside of (least
-                // summed penetration through it); a disc: each point's own tangent.
-                let depth = |f: &ocp::obstacles::Face| -> f64 {
-                    run.clone()
-                        .map(|i| (-f.outside_by(ob.project(&points[i]))).max(0.0))
+                let run: Vec<usize> = (start..=end).collect();
+                // A box or polygon: the faces by how deep the run as a whole is inside them
+                // (summed penetration), the least first; a run next to held instants of the
+                // same obstacle slides along their face first.
+                let depth = |f: &Face| -> f64 {
+                    run.iter()
+                        .map(|&i| (-f.outside_by(ob.project(&points[i]))).max(0.0))
                         .sum()
                 };
-                // A run next to held instants of the same obstacle slides along their face
-                // (the one it is least inside of when both ends have one).
-                let neighbours: Vec<ocp::obstacles::Face> = [
+                let mut candidates: Vec<Face> = qp.faces[o].clone();
+                candidates.sort_by(|a, b| depth(a).total_cmp(&depth(b)));
+                let neighbour = [
                     start.checked_sub(1),
                     (end + 1 < inside.len()).then_some(end + 1),
                 ]
                 .into_iter()
                 .flatten()
                 .filter_map(|i| held[i * n_obs + o])
-                .collect();
-                let run_face = if !qp.faces[o].is_empty() && !neighbours.is_empty() {
-                    neighbours
-                        .iter()
-                        .min_by(|a, b| depth(a).total_cmp(&depth(b)))
-                        .copied()
-                } else {
-                    qp.faces[o]
-                        .iter()
-                        .min_by(|a, b| depth(a).total_cmp(&depth(b)))
-                        .copied()
-                };
-                for i in run.clone() {
-                    let face = run_face.unwrap_or_else(|| {
-                        most_outside(ob, &qp.faces[o], ob.project(&points[i]))
-                            .face(ob)
-                            .expect("most_outside fits its obstacle")
-                    });
-                    held[i * n_obs + o] = Some(face);
-                    rows.push(FaceRow {
-                        pair: qp.pair(i * n_obs + o),
-                        face,
-                        margin: FACE_MARGIN,
-                    });
+                .min_by(|a, b| depth(a).total_cmp(&depth(b)));
+                if let Some(f) = neighbour {
+                    candidates.retain(|c| *c != f);
+                    candidates.insert(0, f);
                 }
-                added = true;
+                let candidates = if candidates.is_empty() {
+                    vec![None]
+                } else {
+                    candidates.into_iter().map(Some).collect()
+                };
+                runs.push((o, run, candidates));
                 start = end + 1;
             }
         }
-        out.held = rows.len();
         if !collides {
             let faces = assignment_of(&qp.obstacles, &qp.faces, qp.m, qp.n, &points);
             let (polished, _) = restrict(&qp, &faces)?;
@@ -167,18 +157,58 @@ pub fn local_from_relaxation<const NX: usize, const NU: usize, S: System<NX, NU>
             out.outcome = "collision_free".into();
             return Ok(out);
         }
-        if !added || out.rounds >= max_rounds || crate::deadline::expired() {
-            if !added {
+        if runs.is_empty() || out.rounds >= max_rounds || crate::deadline::expired() {
+            if runs.is_empty() {
                 out.outcome = "stuck".into();
             }
             return Ok(out);
         }
         out.rounds += 1;
-        let next = qp.solve_accurate(&rows)?;
+        let rows_of = |choice: &[usize]| -> Vec<FaceRow> {
+            let mut all = rows.clone();
+            for ((o, run, candidates), &c) in runs.iter().zip(choice) {
+                let ob = &qp.obstacles[*o];
+                for &i in run {
+                    let face = candidates[c].unwrap_or_else(|| {
+                        most_outside(ob, &qp.faces[*o], ob.project(&points[i]))
+                            .face(ob)
+                            .expect("most_outside fits its obstacle")
+                    });
+                    all.push(FaceRow {
+                        pair: qp.pair(i * n_obs + *o),
+                        face,
+                        margin: FACE_MARGIN,
+                    });
+                }
+            }
+            all
+        };
+        // The first choice of every run; if the program is infeasible, each run's other
+        // faces in turn, one run at a time (the first choice that admits a path is kept).
+        let mut choice = vec![0; runs.len()];
+        let mut next = qp.solve_accurate(&rows_of(&choice))?;
+        'greedy: for r in 0..runs.len() {
+            if map_status(next.status).is_solved() {
+                break;
+            }
+            for c in 1..runs[r].2.len() {
+                choice[r] = c;
+                next = qp.solve_accurate(&rows_of(&choice))?;
+                if map_status(next.status).is_solved() {
+                    break 'greedy;
+                }
+            }
+            choice[r] = 0;
+        }
         if !map_status(next.status).is_solved() {
             out.outcome = "stuck".into();
             return Ok(out);
         }
+        rows = rows_of(&choice);
+        for row in &rows {
+            held[row.pair.instant * n_obs + row.pair.obstacle] = Some(row.face);
+        }
+        out.held = rows.len();
         controls = next.controls;
     }
 }

@@ -18,7 +18,7 @@ use ocp::obstacles::{Face, Obstacle};
 use ocp::{Problem, System};
 
 use crate::error::ReferenceError;
-use crate::qp::{QP_TOLERANCE, QpData, Rows};
+use crate::qp::{QP_TOLERANCE, QpData, Rows, sparse_cost_matrix, sparse_rows};
 use crate::terminal::Terminal;
 
 /// One checked instant of one step and one obstacle: `instant = k m + (j - 1)`.
@@ -160,56 +160,12 @@ impl<const NX: usize, const NU: usize> ObstacleQp<NX, NU> {
         }
     }
 
-    /// The dynamics, the exact terminal, the control and state boxes, and P.
+    /// The dynamics, the exact terminal, the control and state boxes, and P: the QP's own
+    /// sparse assembly ([`crate::qp::sparse_rows`]).
     fn assemble<S: System<NX, NU>>(&mut self, problem: &Problem<NX, NU, S>) {
-        let n = self.n;
-        let (ad, bd) = (self.data.zoh.ad, self.data.zoh.bd);
-        let x = move |k: usize, i: usize| n * NU + (k - 1) * NX + i;
-        let u = |k: usize, i: usize| k * NU + i;
-        let mut rows = Rows::default();
-        let ax0 = ad * self.x0;
-        for k in 0..n {
-            for i in 0..NX {
-                let state = (k > 0)
-                    .then(|| (0..NX).map(move |j| (x(k, j), -ad[(i, j)])))
-                    .into_iter()
-                    .flatten();
-                let control = (0..NU).map(|j| (u(k, j), -bd[(i, j)]));
-                rows.push(
-                    std::iter::once((x(k + 1, i), 1.0))
-                        .chain(state)
-                        .chain(control),
-                    if k == 0 { ax0[i] } else { 0.0 },
-                );
-            }
-        }
-        if self.terminal == Terminal::Exact {
-            for i in 0..NX {
-                rows.push([(x(n, i), 1.0)], self.goal[i]);
-            }
-        }
-        self.n_zero = rows.len();
-        let (umin, umax) = (problem.control_box.min, problem.control_box.max);
-        for k in 0..n {
-            for i in 0..NU {
-                rows.push([(u(k, i), 1.0)], umax[i]);
-                rows.push([(u(k, i), -1.0)], -umin[i]);
-            }
-        }
-        let (xmin, xmax) = (problem.state_box.min, problem.state_box.max);
-        for k in 1..=n {
-            for i in 0..NX {
-                rows.push([(x(k, i), 1.0)], xmax[i]);
-                rows.push([(x(k, i), -1.0)], -xmin[i]);
-            }
-        }
-        let idx: Vec<usize> = (0..n)
-            .flat_map(|k| (0..NU).map(move |i| k * NU + i))
-            .collect();
-        let vals = (0..n)
-            .flat_map(|_| (0..NU).map(|i| self.data.dt * self.data.weights[i]))
-            .collect();
-        self.p = CscMatrix::new_from_triplets(self.n_vars(), self.n_vars(), idx.clone(), idx, vals);
+        let (rows, n_zero) = sparse_rows(problem, &self.data, self.n, self.terminal);
+        self.n_zero = n_zero;
+        self.p = sparse_cost_matrix(&self.data, self.n);
         self.base = rows;
     }
 
