@@ -178,8 +178,7 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
 }
 
 /// Among obstacles: the certified global reference for a linear system; for a nonlinear one
-/// no reference (SCP does not impose the obstacles, so its optimum would be neither a bound
-/// nor a feasible path), only the dense re-check of each path.
+/// the best known cost of SCP among the obstacles from every trial's path (never a bound).
 fn among_obstacles<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     records: Vec<TrialRecord>,
@@ -188,16 +187,5 @@ fn among_obstacles<const NX: usize, const NU: usize, S: System<NX, NU>>(
     if problem.system.linear_form().is_some() {
         return super::obstacle_gaps::with_gaps(problem, records, options);
     }
-    Ok(records
-        .into_iter()
-        .map(|record| {
-            let penetration = record.obstacle_path.as_ref().map(|p| p.penetration);
-            let mut row = TrialRow::without_references(record);
-            row.obstacles = Some(super::obstacle_gaps::ObstacleColumns {
-                penetration,
-                ..Default::default()
-            });
-            row
-        })
-        .collect())
+    super::obstacle_gaps::with_best_known(problem, records)
 }

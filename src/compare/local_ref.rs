@@ -91,6 +91,11 @@ pub enum AmongObstacles {
     Relaxation,
     /// The branch and bound over the faces: the global optimum (or a bracket).
     Global,
+    /// The local trap: the local optimum reached from the obstacle-free optimum by pushing
+    /// it out through the nearest faces (linear systems).
+    LocalTrap,
+    /// SCP among the obstacles from a planner's path (nonlinear systems): best known.
+    BestKnown,
 }
 
 impl<const NX: usize, const NU: usize> DiscreteRef<NX, NU> {
@@ -98,6 +103,8 @@ impl<const NX: usize, const NU: usize> DiscreteRef<NX, NU> {
     pub fn label(&self) -> String {
         match self.among_obstacles {
             AmongObstacles::Global => "global".into(),
+            AmongObstacles::LocalTrap => "local trap (from the relaxation)".into(),
+            AmongObstacles::BestKnown => "scp among obstacles (from path, best known)".into(),
             AmongObstacles::Relaxation => match self.solver {
                 ReferenceKind::Qp => "qp (relaxation)".into(),
                 // A local optimum of the relaxed problem bounds nothing.
@@ -112,6 +119,8 @@ impl<const NX: usize, const NU: usize> DiscreteRef<NX, NU> {
     pub fn entity_name(&self) -> String {
         match (self.among_obstacles, self.warm_start) {
             (AmongObstacles::Global, _) => "global".into(),
+            (AmongObstacles::LocalTrap, _) => "local_trap".into(),
+            (AmongObstacles::BestKnown, _) => "scp_best_known".into(),
             (AmongObstacles::Relaxation, _) => format!("{}_relaxation", self.solver),
             (AmongObstacles::NoObstacles, "") => self.solver.to_string(),
             (AmongObstacles::NoObstacles, w) => format!("{}_{w}", self.solver),
@@ -149,6 +158,66 @@ pub fn global<const NX: usize, const NU: usize, S: System<NX, NU>>(
         dt: problem.dt,
         solve_time: g.solve_time,
         among_obstacles: AmongObstacles::Global,
+    })
+}
+
+/// The local trap at `n` steps from `problem.x0` (linear systems among obstacles).
+pub fn local_trap<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n: usize,
+    terminal: Terminal,
+) -> anyhow::Result<DiscreteRef<NX, NU>> {
+    let started = std::time::Instant::now();
+    let l = reference::local_from_relaxation(problem, n, terminal, reference::LOCAL_TRAP_ROUNDS)?;
+    Ok(DiscreteRef {
+        solver: ReferenceKind::Qp,
+        warm_start: "",
+        status: l.outcome.clone(),
+        solved: l.cost.is_some(),
+        cost: l.cost,
+        max_abs_control: l.controls.iter().map(|u| u.amax()).fold(0.0, f64::max),
+        states: l.states,
+        controls: l.controls,
+        n_steps: n,
+        dt: problem.dt,
+        solve_time: started.elapsed().as_secs_f64(),
+        among_obstacles: AmongObstacles::LocalTrap,
+    })
+}
+
+/// SCP among the obstacles at `n` steps from `problem.x0`, warm-started from `controls` (a
+/// planner's path) and holding its class: a best known cost (nonlinear systems).
+pub fn scp_among_obstacles<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n: usize,
+    terminal: Terminal,
+    controls: &[SVector<f64, NU>],
+) -> anyhow::Result<DiscreteRef<NX, NU>> {
+    let s = reference::solve_scp_among_obstacles(
+        problem,
+        n,
+        terminal,
+        controls,
+        &super::obstacle_gaps::scp_options(),
+        &super::obstacle_gaps::obstacle_scp_options(),
+    )?;
+    Ok(DiscreteRef {
+        solver: ReferenceKind::Scp,
+        warm_start: "path",
+        status: if s.best_known {
+            "best_known".to_string()
+        } else {
+            s.scp.status.name().to_string()
+        },
+        solved: s.best_known,
+        cost: s.cost,
+        max_abs_control: s.scp.max_abs_control,
+        states: s.scp.states,
+        controls: s.scp.controls,
+        n_steps: n,
+        dt: problem.dt,
+        solve_time: s.solve_time,
+        among_obstacles: AmongObstacles::BestKnown,
     })
 }
 

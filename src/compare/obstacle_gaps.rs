@@ -36,9 +36,13 @@ pub struct GlobalRef {
     pub winding: Vec<f64>,
     /// The plain QP that ignores the obstacles (a relaxation: a lower bound).
     pub relaxation: Option<f64>,
-    /// The convex restriction in the class of the relaxation's own path: what a local
-    /// method started from the obstacle-free optimum reaches (the "local trap").
+    /// The local trap: the local optimum reached from the obstacle-free optimum by pushing
+    /// it out through the nearest faces (`reference::local_from_relaxation`); `None` when
+    /// that method got stuck (the held faces admit no path of N steps).
     pub local_from_relaxation: Option<f64>,
+    /// The local trap's class against the global optimum's (`same`, or the obstacles it
+    /// differs at).
+    pub local_class: Option<String>,
     /// Deepest penetration of that path at 16 times the checked instants.
     pub penetration: Option<f64>,
 }
@@ -56,8 +60,12 @@ pub struct ObstacleColumns {
     pub bracket: Option<f64>,
     /// The relaxation (plain QP ignoring the obstacles) at the path's N.
     pub relaxation: Option<f64>,
-    /// The local optimum from the relaxation's class at the path's N.
+    /// The local trap at the path's N (the local optimum reached from the obstacle-free
+    /// optimum, see `reference::local_from_relaxation`).
     pub local_trap: Option<f64>,
+    /// The local trap's class against the optimum's (not a column of trials.csv).
+    #[serde(skip)]
+    pub local_trap_class: Option<String>,
     /// The path's class against the optimum's (`same`, or the obstacles it differs at).
     pub class: Option<String>,
     /// Whether it is the optimum's class.
@@ -113,14 +121,9 @@ pub fn global_ref<const NX: usize, const NU: usize, S: System<NX, NU>>(
         QpOptions { state_box: true },
     )?;
     let relaxation = relaxed.cost.filter(|_| relaxed.status.is_solved());
-    let local_from_relaxation = if relaxed.status.is_solved() {
-        reference::face_assignment(problem, &relaxed.states, &relaxed.controls)
-            .and_then(|faces| reference::restricted_optimum(problem, n, terminal, &faces))
-            .ok()
-            .and_then(|r| r.cost.filter(|_| r.status.is_solved()))
-    } else {
-        None
-    };
+    let local =
+        reference::local_from_relaxation(problem, n, terminal, reference::LOCAL_TRAP_ROUNDS)?;
+    let local_from_relaxation = local.cost;
     let penetration = (!g.states.is_empty())
         .then(|| problem.propagator().ok())
         .flatten()
@@ -137,7 +140,12 @@ pub fn global_ref<const NX: usize, const NU: usize, S: System<NX, NU>>(
     } else {
         homotopy::winding_angles(&problem.obstacles, &g.states)
     };
+    let local_class = (local.cost.is_some() && !winding.is_empty()).then(|| {
+        let w = homotopy::winding_angles(&problem.obstacles, &local.states);
+        homotopy::label(&problem.obstacles, &homotopy::signature(&w, &winding))
+    });
     Ok(GlobalRef {
+        local_class,
         status: g.status,
         lower_bound: g.lower_bound,
         cost: g.cost,
@@ -292,6 +300,7 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 }),
                 relaxation: own.and_then(|g| g.relaxation),
                 local_trap: own.and_then(|g| g.local_from_relaxation),
+                local_trap_class: own.and_then(|g| g.local_class.clone()),
                 class: signature
                     .as_ref()
                     .map(|s| homotopy::label(&problem.obstacles, s)),
@@ -312,6 +321,167 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 best_horizon_steps: bh.and_then(|b| b.0.map(|(n, _)| n)),
                 qp_best: bh.and_then(|b| b.0.map(|(_, c)| c)),
                 ratio_best: ratio(record.best_cost, bh.and_then(|b| b.0.map(|(_, c)| c))),
+                obstacles: Some(columns),
+                record,
+            }
+        })
+        .collect())
+}
+
+/// SCP options of the best-known reference among obstacles (nonlinear systems): SCP's
+/// defaults with at most 15 iterations per round, to keep a comparison's time bounded (a
+/// planner's path of 500 steps costs about 0.1 s of Clarabel per iteration, one run per
+/// trial). The warm start is feasible, so a capped run still returns a path no dearer than
+/// it; the cost is best known either way, and more iterations would lower it.
+pub fn scp_options() -> reference::ScpOptions {
+    reference::ScpOptions {
+        max_iterations: 15,
+        ..Default::default()
+    }
+}
+
+/// Options of SCP among obstacles in the comparison: pairs within 5% of the plane's
+/// diagonal of the warm start enter the first round (the rest only if a round collides
+/// there), at most 2 rounds.
+pub fn obstacle_scp_options() -> reference::ObstacleScpOptions {
+    reference::ObstacleScpOptions {
+        reach: 0.05,
+        max_rounds: 2,
+        ..Default::default()
+    }
+}
+
+/// The best-known path of one SCP run among the obstacles.
+#[derive(Debug, Clone)]
+struct BestKnown {
+    steps: usize,
+    cost: f64,
+    winding: Vec<f64>,
+    penetration: f64,
+}
+
+/// Gaps among obstacles for a nonlinear system: no certified reference, only **best known**
+/// costs. SCP among the obstacles (`reference::solve_scp_among_obstacles`: the class of the
+/// warm start held at every checked instant) is warm-started from every trial's best path at
+/// its own N; the own-N reference is the least cost SCP reached at that (start, N), the
+/// best-horizon one the least over every N from that start. Each trial's ratio is to those
+/// (never "optimal": a ratio below 1 cannot happen at its own N, since SCP from the trial's
+/// own path returns it or better, but the best known may still be beaten), and its class is
+/// against the best-known path's.
+pub fn with_best_known<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    records: Vec<TrialRecord>,
+) -> anyhow::Result<Vec<TrialRow>> {
+    let terminal = Terminal::goal_ball(problem.goal_tol);
+    let jobs: Vec<usize> = records
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.best_steps.is_some() && r.obstacle_path.is_some())
+        .map(|(i, _)| i)
+        .collect();
+    let solved: Vec<(usize, Option<BestKnown>)> = jobs
+        .par_iter()
+        .map(|&i| {
+            let r = &records[i];
+            let n = r.best_steps.expect("filtered");
+            let controls = controls_of::<NU>(&r.obstacle_path.as_ref().expect("filtered").controls);
+            let p = problem.with_start(SVector::<f64, NX>::from_column_slice(&r.start));
+            let s = reference::solve_scp_among_obstacles(
+                &p,
+                n,
+                terminal,
+                &controls,
+                &scp_options(),
+                &obstacle_scp_options(),
+            )?;
+            Ok((
+                i,
+                s.cost.map(|cost| BestKnown {
+                    steps: n,
+                    cost,
+                    winding: homotopy::winding_angles(&p.obstacles, &s.scp.states),
+                    penetration: s.dense_penetration,
+                }),
+            ))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let mut own: HashMap<(Vec<u64>, usize), BestKnown> = HashMap::new();
+    let mut best: HashMap<Vec<u64>, BestKnown> = HashMap::new();
+    for (i, b) in solved {
+        let Some(b) = b else { continue };
+        let k = key(&records[i].start);
+        let better = |old: Option<&BestKnown>| old.is_none_or(|o| b.cost < o.cost);
+        if better(own.get(&(k.clone(), b.steps))) {
+            own.insert((k.clone(), b.steps), b.clone());
+        }
+        if better(best.get(&k)) {
+            best.insert(k, b);
+        }
+    }
+    let ratio = |c: Option<f64>, j: Option<f64>| match (c, j) {
+        (Some(c), Some(j)) if j > ZERO_OPTIMUM => Some(c / j),
+        _ => None,
+    };
+    Ok(records
+        .into_iter()
+        .map(|record| {
+            let k = key(&record.start);
+            let mine = record.best_steps.and_then(|n| own.get(&(k.clone(), n)));
+            let top = record.best_steps.and(best.get(&k));
+            let qp_own = mine.map(|b| b.cost);
+            let anytime = record
+                .history
+                .iter()
+                .map(|h| {
+                    let at_end =
+                        Some(h.steps) == record.best_steps && Some(h.cost) == record.best_cost;
+                    let qp = if at_end { qp_own } else { None };
+                    AnytimePoint {
+                        iteration: h.iteration,
+                        seconds: h.seconds,
+                        cost: h.cost,
+                        steps: h.steps,
+                        connected_steps: h.connected_steps,
+                        qp_own: qp,
+                        ratio_own: ratio(Some(h.cost), qp),
+                    }
+                })
+                .collect();
+            let signature = match (top, &record.obstacle_path) {
+                (Some(b), Some(path)) if !b.winding.is_empty() => {
+                    Some(homotopy::signature(&path.winding, &b.winding))
+                }
+                _ => None,
+            };
+            let has_path = record.best_steps.is_some();
+            let columns = ObstacleColumns {
+                global_status: has_path.then(|| {
+                    if mine.is_some() {
+                        "best_known"
+                    } else {
+                        "not_found"
+                    }
+                    .to_string()
+                }),
+                class: signature
+                    .as_ref()
+                    .map(|s| homotopy::label(&problem.obstacles, s)),
+                optimal_class: signature.as_ref().map(|s| s.iter().all(|k| *k == 0)),
+                penetration: record.obstacle_path.as_ref().map(|p| p.penetration),
+                reference_penetration: mine.map(|b| b.penetration),
+                ..Default::default()
+            };
+            TrialRow {
+                ref_naive: None,
+                anytime,
+                polish_gap: None,
+                qp_own,
+                qp_own_status: columns.global_status.clone(),
+                ratio_own: ratio(record.best_cost, qp_own),
+                best_horizon_status: top.map(|_| "best_known".to_string()),
+                best_horizon_steps: top.map(|b| b.steps),
+                qp_best: top.map(|b| b.cost),
+                ratio_best: ratio(record.best_cost, top.map(|b| b.cost)),
                 obstacles: Some(columns),
                 record,
             }

@@ -395,6 +395,70 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
         .enumerate()
         .map(|(k, o)| o.name.clone().unwrap_or_else(|| format!("obstacle{k}")))
         .collect();
+    let nonlinear = s
+        .experiments
+        .iter()
+        .flat_map(|e| &e.planners)
+        .any(|p| p.gaps.reference == super::ReferenceKind::Scp);
+    if nonlinear {
+        let _ = writeln!(
+            md,
+            "{} obstacle(s) ({}), each step checked at {m} instants (t_k + j dt/{m}, j = 1..{m}). \
+             The system is nonlinear: there is **no certified optimum**, only a **best known** \
+             cost. SCP among the obstacles (Clarabel, trust region) is warm-started from every \
+             trial's best path at its own N and holds that path's class: at every checked \
+             instant the face of each obstacle the path is most outside of, as a soft row at \
+             exactly the planners' instants (the states between knots are the collision \
+             checker's own sub-steps of the file's integrator, linearised through that chain). \
+             A result counts only when it re-simulates with the file's integrator, reaches the \
+             goal ball and is collision-free at every checked instant. The own-N reference above \
+             is the least such cost at the trial's (start, N); the best-horizon one the least \
+             over every N of the experiment's trials from that start. A trial's *class* is \
+             against that best-known path's (`same`: its class). `best known / not found` counts \
+             the trials whose SCP run gave a usable path. Every path is re-checked at {} times \
+             its checked instants; the deepest penetration found is shown, not hidden.\n",
+            names.len(),
+            names.join(", "),
+            ocp::obstacles::DENSE_RECHECK_FACTOR,
+        );
+        let _ = writeln!(
+            md,
+            "| experiment | planner | best known / not found | J / best known (own N) median | J / best known (any N) median | best-known class | classes | deepest penetration: paths / best known |"
+        );
+        let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---|---:|");
+        let depth = |d: Option<f64>| d.map_or("-".to_string(), |d| format!("{d:.2e}"));
+        for e in &s.experiments {
+            for p in &e.planners {
+                let Some(o) = &p.obstacles else { continue };
+                let classes: Vec<String> =
+                    o.classes.iter().map(|(c, n)| format!("{c}: {n}")).collect();
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} / {} | {} | {} | {} | {} | {} / {} |",
+                    e.name,
+                    p.summary.planner,
+                    o.best_known,
+                    o.not_found,
+                    opt(p.gaps.ratio_own.map(|v| v.median), 4),
+                    opt(p.gaps.ratio_best.map(|v| v.median), 4),
+                    match o.optimal_class_share {
+                        Some(f) =>
+                            format!("{:.0}% ({}/{})", 100.0 * f, o.optimal_class, o.classified),
+                        None => "-".into(),
+                    },
+                    if classes.is_empty() {
+                        "-".into()
+                    } else {
+                        classes.join(", ")
+                    },
+                    depth(o.max_penetration),
+                    depth(o.max_reference_penetration),
+                );
+            }
+        }
+        let _ = writeln!(md);
+        return;
+    }
     let _ = writeln!(
         md,
         "{} obstacle(s) ({}), each step checked at {m} instants (t_k + j dt/{m}, j = 1..{m}). \
@@ -406,21 +470,23 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
          stopped it (the ratio is then to the best known cost, and `ratio_lower` to the lower \
          bound). The plain QP and Pontryagin ignore the obstacles: they are relaxations — \
          lower bounds — and appear here only as such (`relaxation_cost` in trials.csv). The \
-         *local trap* is the best path in the class of the relaxation's optimum (the convex \
-         restriction to the faces that path is outside of): what a local method started from \
-         the obstacle-free optimum reaches. A path's *class* is how many whole turns its \
-         winding angle about each obstacle differs from the optimum's (`same`: the \
-         optimum's class). Every path is re-checked at {} times its checked instants; the \
-         deepest penetration found is shown, not hidden.\n",
+         *local trap* is what a local method started from the obstacle-free optimum (the \
+         naive start) reaches: each round pushes every run of checked states inside an \
+         obstacle out through the face nearest to the run and holds it, one convex solve per \
+         round, until the path is collision-free (then polished in its class) or the held \
+         faces admit no path (`stuck`); its classes are against the optimum's. A path's \
+         *class* is how many whole turns its winding angle about each obstacle differs from \
+         the optimum's (`same`: the optimum's class). Every path is re-checked at {} times \
+         its checked instants; the deepest penetration found is shown, not hidden.\n",
         names.len(),
         names.join(", "),
         ocp::obstacles::DENSE_RECHECK_FACTOR,
     );
     let _ = writeln!(
         md,
-        "| experiment | planner | certified / open | J/LB median | widest bracket | J*/relaxation median | local trap / J* median | optimal class | classes | deepest penetration: paths / references |"
+        "| experiment | planner | certified / open | J/LB median | widest bracket | J*/relaxation median | local trap / J* median | local trap: classes, stuck | optimal class | classes | deepest penetration: paths / references |"
     );
-    let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---|---:|");
+    let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|---|---:|---|---:|");
     let depth = |d: Option<f64>| d.map_or("-".to_string(), |d| format!("{d:.2e}"));
     for e in &s.experiments {
         for p in &e.planners {
@@ -428,7 +494,7 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
             let classes: Vec<String> = o.classes.iter().map(|(c, n)| format!("{c}: {n}")).collect();
             let _ = writeln!(
                 md,
-                "| {} | {} | {} / {} | {} | {} | {} | {} | {} | {} | {} / {} |",
+                "| {} | {} | {} / {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |",
                 e.name,
                 p.summary.planner,
                 o.certified,
@@ -437,6 +503,21 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
                 o.max_bracket.map_or("-".into(), |b| format!("{b:.1e}")),
                 opt(o.obstacle_cost.map(|v| v.median), 4),
                 opt(o.local_trap.map(|v| v.median), 4),
+                {
+                    let mut c: Vec<String> = o
+                        .local_trap_classes
+                        .iter()
+                        .map(|(c, n)| format!("{c}: {n}"))
+                        .collect();
+                    if o.local_trap_stuck > 0 {
+                        c.push(format!("stuck: {}", o.local_trap_stuck));
+                    }
+                    if c.is_empty() {
+                        "-".into()
+                    } else {
+                        c.join(", ")
+                    }
+                },
                 match o.optimal_class_share {
                     Some(f) => format!("{:.0}% ({}/{})", 100.0 * f, o.optimal_class, o.classified),
                     None => "-".into(),

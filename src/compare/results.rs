@@ -149,6 +149,10 @@ pub struct ObstacleSummary {
     pub certified: usize,
     /// Trials whose bracket stayed open at the node or time limit.
     pub gap_open: usize,
+    /// Nonlinear systems: trials with a best-known (SCP among the obstacles) reference.
+    pub best_known: usize,
+    /// Nonlinear systems: trials whose SCP run gave no usable path.
+    pub not_found: usize,
     /// Trials whose own N was proven infeasible among the obstacles (cannot happen for a
     /// collision-free path; counted to show it).
     pub infeasible: usize,
@@ -161,6 +165,11 @@ pub struct ObstacleSummary {
     /// Local trap(N) / J*(N): the local optimum from the relaxation's class against the
     /// global one.
     pub local_trap: Option<Summary>,
+    /// The local trap's classes against the optimum's and how often, and how many trials'
+    /// local method got stuck (no local optimum at their N).
+    pub local_trap_classes: Vec<(String, usize)>,
+    /// Trials whose local method got stuck.
+    pub local_trap_stuck: usize,
     /// Trials with a class (a path and a global reference path).
     pub classified: usize,
     /// Of those, in the optimum's class.
@@ -207,9 +216,26 @@ impl ObstacleSummary {
             }
         }
         classes.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let mut local_trap_classes: Vec<(String, usize)> = Vec::new();
+        for (_, o) in &cols {
+            if let Some(c) = &o.local_trap_class {
+                match local_trap_classes.iter_mut().find(|(n, _)| n == c) {
+                    Some(e) => e.1 += 1,
+                    None => local_trap_classes.push((c.clone(), 1)),
+                }
+            }
+        }
+        local_trap_classes.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
         Some(Self {
+            local_trap_classes,
+            local_trap_stuck: cols
+                .iter()
+                .filter(|(_, o)| o.relaxation.is_some() && o.local_trap.is_none())
+                .count(),
             certified: status("optimal"),
             gap_open: status("gap_open"),
+            best_known: status("best_known"),
+            not_found: status("not_found"),
             infeasible: status("infeasible"),
             ratio_lower: of(cols.iter().filter_map(|(_, o)| o.ratio_lower).collect()),
             max_bracket: cols.iter().filter_map(|(_, o)| o.bracket).reduce(f64::max),

@@ -117,6 +117,7 @@ pub fn references<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
     match ReferenceKind::of(problem) {
         ReferenceKind::Qp if relaxation => {
             ball_refs.push(local_ref::global(&p, n, ball, Some(path))?);
+            ball_refs.push(local_ref::local_trap(&p, n, ball)?);
             ball_refs.push(local_ref::qp(&p, n, ball)?);
             if let Some(max) = best_horizon_max_steps {
                 let settings = super::obstacle_gaps::settings();
@@ -146,8 +147,13 @@ pub fn references<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
             }
         }
         ReferenceKind::Scp => {
+            if relaxation && path.len() == n {
+                ball_refs.push(local_ref::scp_among_obstacles(&p, n, ball, path)?);
+            }
             ball_refs.push(local_ref::scp(&p, n, ball, None)?);
-            if path.len() == n {
+            // Among obstacles SCP from the path that ignores them bounds nothing and is a
+            // long solve: only the run that holds the path's class (above) is shown.
+            if path.len() == n && !relaxation {
                 ball_refs.push(local_ref::scp(&p, n, ball, Some(path))?);
             }
         }
