@@ -345,7 +345,17 @@ pub fn report_markdown(s: &CompareSummary, command: &str) -> String {
         .iter()
         .flat_map(|e| &e.planners)
         .any(|p| p.gaps.reference == super::ReferenceKind::Scp);
-    if scp {
+    if scp && !s.spec.obstacles.is_empty() {
+        // Among obstacles a nonlinear system's reference is SCP holding each path's class.
+        let _ = writeln!(md, "\n## Gaps to the best known cost\n");
+        let _ = writeln!(
+            md,
+            "The system is nonlinear and has obstacles: the reference at a path's own N is the \
+             least cost SCP among the obstacles reached from the paths of that N (warm-started \
+             from each, holding its class; see *Among the obstacles*), the best-horizon one \
+             the least over every N. Both are **best known** costs, not bounds.\n"
+        );
+    } else if scp {
         let _ = writeln!(md, "\n## Gaps to the SCP local optimum\n");
         let _ = writeln!(
             md,
