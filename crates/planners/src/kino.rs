@@ -110,6 +110,22 @@ macro_rules! kino_accessors {
 }
 pub(crate) use kino_accessors;
 
+/// The [`crate::Planner`] items `krrt-star` and `kfmt-star` share, inside their `impl
+/// Planner`: the run's tree and the final outcome, for a search holding its [`Graph`] as
+/// `graph` and a planner holding its [`KinoCore`] as `core`.
+macro_rules! kino_planner_common {
+    () => {
+        fn tree(search: &Self::Search) -> &Tree<NX, NU> {
+            &search.graph.tree
+        }
+
+        fn finish(&self, search: Self::Search, best: Option<Solution<NX, NU>>) -> Outcome<NX, NU> {
+            self.core.outcome(search.graph, best)
+        }
+    };
+}
+pub(crate) use kino_planner_common;
+
 /// A vertex to add: at `x`, below `parent` by `edge`; a goal vertex (in the ball, never
 /// extended nor indexed) or not.
 #[derive(Debug, Clone, Copy)]

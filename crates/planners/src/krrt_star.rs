@@ -74,9 +74,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
         KrrtSearch { graph, cands }
     }
 
-    fn tree(search: &Self::Search) -> &Tree<NX, NU> {
-        &search.graph.tree
-    }
+    crate::kino::kino_planner_common!();
 
     fn step<O: Observer<NX, NU> + ?Sized>(
         &self,
@@ -190,9 +188,5 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
             },
             None => Step::Continue,
         }
-    }
-
-    fn finish(&self, search: Self::Search, best: Option<Solution<NX, NU>>) -> Outcome<NX, NU> {
-        self.core.outcome(search.graph, best)
     }
 }

@@ -12,12 +12,11 @@
 //! energy connection of m steps is then the cheapest of m steps, and connections of
 //! different m are compared (and held against the budget) by energy + rho m dt.
 
-use nalgebra::{DMatrix, SMatrix, SVector};
+use nalgebra::{SMatrix, SVector};
 use ocp::integrator::ZeroOrderHold;
 use ocp::{Problem, System};
 
-/// Gramians of W_m with condition number above this are treated as singular.
-const MAX_CONDITION: f64 = 1e10;
+use crate::steering::zoh::discrete_gramians;
 
 /// Per number of steps m, the eigen-decomposition of W_m.
 #[derive(Debug, Clone, Copy)]
@@ -76,36 +75,19 @@ impl<const NX: usize, const NU: usize> GoalSteer<NX, NU> {
         let zoh = ZeroOrderHold::new(&lin.a, &lin.b, problem.dt);
         let weights = problem.cost.energy_weights();
         let r_inv = SMatrix::<f64, NU, NU>::from_diagonal(&weights.map(|w| 1.0 / w));
-        let mut g = Vec::with_capacity(max_steps as usize);
         let mut horizons = Vec::with_capacity(max_steps as usize + 1);
-        let mut ad_m = SMatrix::<f64, NX, NX>::identity();
-        let mut gram = SMatrix::<f64, NX, NX>::zeros();
         horizons.push(Horizon {
-            ad_m,
+            ad_m: SMatrix::identity(),
             q: SMatrix::identity(),
             p: None,
         });
-        for _ in 0..max_steps {
-            let gj = ad_m * zoh.bd;
-            g.push(gj);
-            gram += gj * r_inv * gj.transpose();
-            ad_m *= zoh.ad;
-            // Set-up only: the dynamic matrix spares the const-generic bounds of the fixed one.
-            let eig = DMatrix::from_column_slice(NX, NX, gram.as_slice()).symmetric_eigen();
-            let (lo, hi) = eig
-                .eigenvalues
-                .iter()
-                .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &v| {
-                    (lo.min(v), hi.max(v))
-                });
-            let p = (lo > 0.0 && hi / lo < MAX_CONDITION)
-                .then(|| SVector::<f64, NX>::from_fn(|i, _| 1.0 / eig.eigenvalues[i]));
+        let g = discrete_gramians(&zoh, &r_inv, max_steps, |_, gram| {
             horizons.push(Horizon {
-                ad_m,
-                q: SMatrix::<f64, NX, NX>::from_column_slice(eig.eigenvectors.as_slice()),
-                p,
+                ad_m: gram.ad_n,
+                q: gram.q,
+                p: gram.regular.then(|| gram.eigenvalues.map(|v| 1.0 / v)),
             });
-        }
+        });
         Some(Self {
             dt: problem.dt,
             step_time_cost: problem.cost.time_cost(problem.dt),

@@ -52,6 +52,62 @@ pub enum SteerError {
     NoSteps,
 }
 
+/// The discrete Gramian W_N = sum_{j<N} A_d^j B_d R^-1 (A_d^j B_d)^T of one N, as
+/// [`discrete_gramians`] hands it over.
+pub(crate) struct Gramian<const NX: usize> {
+    /// A_d^N.
+    pub(crate) ad_n: SMatrix<f64, NX, NX>,
+    /// Orthonormal eigenvectors of W_N (columns).
+    pub(crate) q: SMatrix<f64, NX, NX>,
+    /// The eigenvalues of W_N, in the order of `q`'s columns.
+    pub(crate) eigenvalues: SVector<f64, NX>,
+    /// The largest eigenvalue.
+    pub(crate) hi: f64,
+    /// W_N is regular: its smallest eigenvalue is > 0 and its condition number below
+    /// [`MAX_CONDITION`].
+    pub(crate) regular: bool,
+}
+
+/// Accumulate the discrete Gramians of the ZOH step `zoh` with weights `r_inv` = R^-1 for
+/// N = 1..=`max_steps`, handing each to `each(N, W_N)` in order; the blocks
+/// g[j] = A_d^j B_d, j < `max_steps`, that the controls are made of. Set-up only (the
+/// exact steering and the goal connection share it).
+pub(crate) fn discrete_gramians<const NX: usize, const NU: usize>(
+    zoh: &ZeroOrderHold<NX, NU>,
+    r_inv: &SMatrix<f64, NU, NU>,
+    max_steps: u32,
+    mut each: impl FnMut(u32, &Gramian<NX>),
+) -> Vec<SMatrix<f64, NX, NU>> {
+    let mut g = Vec::with_capacity(max_steps as usize);
+    let mut ad_n = SMatrix::<f64, NX, NX>::identity();
+    let mut gram = SMatrix::<f64, NX, NX>::zeros();
+    for n in 1..=max_steps {
+        let gj = ad_n * zoh.bd;
+        g.push(gj);
+        gram += gj * r_inv * gj.transpose();
+        ad_n *= zoh.ad;
+        // The dynamic matrix spares the const-generic bounds of the fixed one.
+        let eig = DMatrix::from_column_slice(NX, NX, gram.as_slice()).symmetric_eigen();
+        let (lo, hi) = eig
+            .eigenvalues
+            .iter()
+            .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        each(
+            n,
+            &Gramian {
+                ad_n,
+                q: SMatrix::from_column_slice(eig.eigenvectors.as_slice()),
+                eigenvalues: SVector::from_fn(|i, _| eig.eigenvalues[i]),
+                hi,
+                regular: lo > 0.0 && hi / lo < MAX_CONDITION,
+            },
+        );
+    }
+    g
+}
+
 /// The data of N steps: A_d^N and W_N^-1.
 #[derive(Debug, Clone, Copy)]
 struct Horizon<const NX: usize> {
@@ -115,49 +171,32 @@ impl<const NX: usize, const NU: usize> ZohSteering<NX, NU> {
         let zoh = ZeroOrderHold::new(&lin.a, &lin.b, problem.dt);
         let weights = problem.cost.energy_weights();
         let r_inv = SMatrix::<f64, NU, NU>::from_diagonal(&weights.map(|w| 1.0 / w));
-        let mut g = Vec::with_capacity(max_steps as usize);
         let mut horizons = Vec::with_capacity(max_steps as usize + 1);
-        let mut ad_n = SMatrix::<f64, NX, NX>::identity();
-        let mut gram = SMatrix::<f64, NX, NX>::zeros();
         horizons.push(Horizon {
-            ad_n,
+            ad_n: SMatrix::identity(),
             w_inv: SMatrix::zeros(),
             p_min: 0.0,
             regular: false,
         });
         let mut min_steps = None;
-        for n in 1..=max_steps {
-            let gj = ad_n * zoh.bd;
-            g.push(gj);
-            gram += gj * r_inv * gj.transpose();
-            ad_n *= zoh.ad;
-            // Set-up only: the dynamic matrix spares the const-generic bounds of the fixed one.
-            let eig = DMatrix::from_column_slice(NX, NX, gram.as_slice()).symmetric_eigen();
-            let (lo, hi) = eig
-                .eigenvalues
-                .iter()
-                .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &v| {
-                    (lo.min(v), hi.max(v))
-                });
-            let regular = lo > 0.0 && hi / lo < MAX_CONDITION;
-            let w_inv = if regular {
-                let q = SMatrix::<f64, NX, NX>::from_column_slice(eig.eigenvectors.as_slice());
-                let p = SVector::<f64, NX>::from_fn(|i, _| 1.0 / eig.eigenvalues[i]);
-                let w = q * SMatrix::from_diagonal(&p) * q.transpose();
+        let g = discrete_gramians(&zoh, &r_inv, max_steps, |n, gram| {
+            let w_inv = if gram.regular {
+                let p = gram.eigenvalues.map(|v| 1.0 / v);
+                let w = gram.q * SMatrix::from_diagonal(&p) * gram.q.transpose();
                 0.5 * (w + w.transpose())
             } else {
                 SMatrix::zeros()
             };
-            if regular && min_steps.is_none() {
+            if gram.regular && min_steps.is_none() {
                 min_steps = Some(n);
             }
             horizons.push(Horizon {
-                ad_n,
+                ad_n: gram.ad_n,
                 w_inv,
-                p_min: if regular { 1.0 / hi } else { 0.0 },
-                regular,
+                p_min: if gram.regular { 1.0 / gram.hi } else { 0.0 },
+                regular: gram.regular,
             });
-        }
+        });
         let min_steps = min_steps.ok_or(SteerError::NotControllable {
             system: problem.system.name(),
             steps: max_steps,
