@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Markdown tables of the criterion benchmarks (`just bench`), written into the docs.
 
-usage: scripts/bench_table.py [--criterion DIR] [--log BENCH_LOG] [--update]
+usage: scripts/bench_table.py [--criterion DIR] [--log BENCH_LOG] [--update] [--only NAME]
 
 Reads criterion's results (DIR/**/new/benchmark.json and estimates.json; DIR defaults to
 $CARGO_TARGET_DIR/criterion, else target/criterion) and prints three tables: the planners'
@@ -12,7 +12,13 @@ the tables also carry the bench's own best-of-N wall and on-CPU timings and the 
 average around the run. With --update the tables replace the regions between
 `<!-- bench-table:NAME -->` and `<!-- /bench-table:NAME -->` in docs/src/performance.md,
 crates/planners/BENCHMARKS.md and crates/reference/BENCHMARKS.md (NAME: planners,
-reference, readme); otherwise they go to stdout.
+reference, readme); otherwise they go to stdout. With --only NAME just that table is
+printed or rewritten. Rows of a planners or reference table that the criterion directory no
+longer holds (a group not re-run since the directory was cleaned, or run elsewhere) are kept
+from the table being replaced, with the run time they carry, so one group can be re-run and
+merged (`cargo bench -p planners --bench planner -- GROUP`, then
+`scripts/bench_table.py --update --only planners`); the machine line and the bench's own
+timings then stay those of the run that wrote them, and the groups re-run are named.
 """
 
 import argparse
@@ -56,6 +62,35 @@ README_ROWS = [
     ("scp/oscillator N=18 ball naive", "SCP, oscillator N = 18, naive start"),
     ("scp/pendulum N=40 ball naive", "SCP, pendulum swing-up N = 40, naive start"),
 ]
+
+
+# The planners' criterion groups (crates/planners/benches/planner.rs); every other group is
+# the reference crate's.
+PLANNER_GROUPS = ("paper_", "grow_", "anytime_", "expression_", "obstacles_", "kinodynamic_")
+
+ROW = re.compile(r"^\| `([^`]+)` \|")
+
+
+def parse_rows(text):
+    """id -> row line of the benchmark rows in `text`."""
+    out = {}
+    for line in text.splitlines():
+        m = ROW.match(line)
+        if m:
+            out[m.group(1)] = line
+    return out
+
+
+def old_region(path, name):
+    """The text of `path`'s bench-table:NAME region (empty if none)."""
+    if not path.exists():
+        return ""
+    region = re.search(
+        re.escape(f"<!-- bench-table:{name} -->") + r"(.*?)" + re.escape(f"<!-- /bench-table:{name} -->"),
+        path.read_text(),
+        re.S,
+    )
+    return region.group(1) if region else ""
 
 
 def criterion_dir(arg):
@@ -143,13 +178,17 @@ def machine(log_text):
     return text
 
 
-def row_table(rows, bench, with_id):
+def row_table(rows, bench, with_id, kept=None):
+    kept = kept or {}
     head = "| benchmark | integrator | median | 95% CI of the median | it/s | run (UTC) |"
     if not with_id:
         head = "| what | integrator | median | it/s | run (UTC) |"
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for id_, label in rows:
         b = bench.get(id_)
+        if b is None and id_ in kept:
+            lines.append(kept[id_])
+            continue
         if b is None:
             lines.append(f"| {label or id_} | | not run | | |" if not with_id else f"| `{id_}` | | not run | | | |")
             continue
@@ -184,22 +223,31 @@ def expression_ratios(bench):
     return out
 
 
-def section(name, bench, log_text):
+def section(name, bench, log_text, previous=""):
     command = (
         "just bench-table   # scripts/bench.sh: cargo bench -p planners -p reference "
         "--bench planner --bench reference, then scripts/bench_table.py --update"
     )
-    lines = ["```sh", command, "```", "", f"Machine: {machine(log_text)}.", ""]
+    kept = {}
+    if name != "readme" and previous:
+        mine = lambda i: i.split("/", 1)[0].startswith(PLANNER_GROUPS) == (name == "planners")
+        kept = {i: line for i, line in parse_rows(previous).items() if i not in bench and mine(i)}
+    old_machine = re.search(r"^Machine: .*$", previous, re.M) if previous else None
+    if kept and old_machine:
+        groups = sorted({b["group"] for b in bench.values() if b["group"].startswith(PLANNER_GROUPS) == (name == "planners")})
+        lines = ["```sh", command, "```", "", old_machine.group(0), "",
+                 "Re-run since and merged into this table (rows keep their own run time): "
+                 + ", ".join(f"`{g}`" for g in groups) + f", on {machine(log_text)}.", ""]
+    else:
+        lines = ["```sh", command, "```", "", f"Machine: {machine(log_text)}.", ""]
     if name == "readme":
         lines += row_table(README_ROWS, bench, with_id=False)
     else:
-        planner_groups = ("paper_", "grow_", "anytime_", "expression_")
-        ids = [
-            (i, "")
-            for i, b in bench.items()
-            if b["group"].startswith(planner_groups) == (name == "planners")
-        ]
-        lines += row_table(ids, bench, with_id=True)
+        ids = sorted(
+            [(i, "") for i, b in bench.items() if b["group"].startswith(PLANNER_GROUPS) == (name == "planners")]
+            + [(i, "") for i in kept]
+        )
+        lines += row_table(ids, bench, with_id=True, kept=kept)
     if name in ("planners", "readme"):
         ratios = expression_ratios(bench)
         if ratios:
@@ -207,7 +255,10 @@ def section(name, bench, log_text):
                       "issue 12's target: at most 3): " + ", ".join(ratios) + "."]
     if name == "planners":
         timed = hand_timed(log_text)
-        if timed:
+        old_timed = re.search(r"\nThe bench's own best-of-N timings.*?```text\n.*?```", previous, re.S)
+        if not timed and kept and old_timed:
+            lines += [old_timed.group(0).replace("from the same run", "from the run of the machine line above")]
+        elif timed:
             lines += ["", "The bench's own best-of-N timings (wall and on-CPU) from the same run:", "", "```text"]
             lines += timed + ["```"]
     return "\n".join(lines)
@@ -271,6 +322,7 @@ def main():
     ap.add_argument("--criterion", help="criterion's output directory")
     ap.add_argument("--log", help="the output of `cargo bench` (for on-CPU figures and load)")
     ap.add_argument("--update", action="store_true", help="rewrite the marked doc regions")
+    ap.add_argument("--only", choices=sorted(TARGETS), help="just this table")
     args = ap.parse_args()
     dir_ = criterion_dir(args.criterion)
     bench = load(dir_)
@@ -278,12 +330,14 @@ def main():
         sys.exit(f"{dir_}: no criterion results (run `cargo bench -p planners -p reference`)")
     log_text = pathlib.Path(args.log).read_text(errors="replace") if args.log else ""
     for name, path in TARGETS.items():
-        body = section(name, bench, log_text)
+        if args.only and name != args.only:
+            continue
+        body = section(name, bench, log_text, old_region(path, name))
         if args.update:
             update(path, name, body)
         else:
             print(f"## {name} ({path.relative_to(ROOT)})\n\n{body}\n")
-    nodes = anytime_nodes(log_text)
+    nodes = anytime_nodes(log_text) if args.only in (None, "planners") else None
     if nodes and args.update:
         update(TARGETS["planners"], "anytime nodes", nodes, "<!-- anytime-nodes -->", "<!-- /anytime-nodes -->")
     elif nodes:
