@@ -68,6 +68,9 @@ README_ROWS = [
 # the reference crate's.
 PLANNER_GROUPS = ("paper_", "grow_", "anytime_", "expression_", "obstacles_", "kinodynamic_")
 
+# The kinodynamic group's seed-1 runs: "NAME: N iterations, M nodes, best J ...".
+KINO_LINE = re.compile(r"^\S+: \d+ iterations, \d+ nodes, best J ")
+
 ROW = re.compile(r"^\| `([^`]+)` \|")
 
 
@@ -208,7 +211,11 @@ def row_table(rows, bench, with_id, kept=None):
 def hand_timed(log_text):
     """The bench's own best-of-N lines (wall and on-CPU), as printed."""
     keep = ("paper 1000 iterations,", "grow to ", "paper 1000000 iterations")
-    return [l.strip() for l in log_text.splitlines() if l.strip().startswith(keep)]
+    return [
+        l.strip()
+        for l in log_text.splitlines()
+        if l.strip().startswith(keep) or KINO_LINE.match(l.strip())
+    ]
 
 
 def expression_ratios(bench):
@@ -243,21 +250,31 @@ def section(name, bench, log_text, previous=""):
     if name == "readme":
         lines += row_table(README_ROWS, bench, with_id=False)
     else:
-        ids = sorted(
-            [(i, "") for i, b in bench.items() if b["group"].startswith(PLANNER_GROUPS) == (name == "planners")]
-            + [(i, "") for i in kept]
-        )
+        fresh = [i for i, b in bench.items() if b["group"].startswith(PLANNER_GROUPS) == (name == "planners")]
+        # The replaced table's order for its rows, the fresh ones after; grouped by group.
+        order = [i for i in parse_rows(previous) if i in kept or i in fresh]
+        order += [i for i in fresh if i not in order]
+        ids = [(i, "") for i in sorted(order, key=lambda i: i.split("/", 1)[0])]
         lines += row_table(ids, bench, with_id=True, kept=kept)
     if name in ("planners", "readme"):
         ratios = expression_ratios(bench)
+        old_ratios = re.search(r"^Expression system / built-in, .*$", previous, re.M) if previous else None
         if ratios:
             lines += ["", "Expression system / built-in, per 1000-iteration plan (criterion medians; "
                       "issue 12's target: at most 3): " + ", ".join(ratios) + "."]
+        elif kept and old_ratios:
+            lines += ["", old_ratios.group(0)]
     if name == "planners":
         timed = hand_timed(log_text)
         old_timed = re.search(r"\nThe bench's own best-of-N timings.*?```text\n.*?```", previous, re.S)
-        if not timed and kept and old_timed:
-            lines += [old_timed.group(0).replace("from the same run", "from the run of the machine line above")]
+        if kept and old_machine and old_timed:
+            # Merging: the replaced table's timings stay, and of the re-run only the lines of
+            # the groups it re-ran (the kinodynamic group's; the others print theirs whatever
+            # the filter, beside criterion rows that were not re-run).
+            lines += ["", old_timed.group(0).strip("\n").replace("from the same run", "from the run of the machine line above")]
+            mine = [l for l in timed if KINO_LINE.match(l)]
+            if mine:
+                lines += ["", "From the re-run named above:", "", "```text"] + mine + ["```"]
         elif timed:
             lines += ["", "The bench's own best-of-N timings (wall and on-CPU) from the same run:", "", "```text"]
             lines += timed + ["```"]
