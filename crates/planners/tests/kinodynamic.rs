@@ -1,8 +1,8 @@
-//! `krrt-star` and `kfmt-star` on the shipped time-energy oscillators: every path they report
-//! is a valid ZOH path of the problem (re-simulated from x0 with its controls, re-checked
-//! against the state box, the control bounds and the obstacles at the checked instants,
-//! ending in the goal ball, at the reported cost) whose cost is at least the reference
-//! optimum; they reach the free-time optimum without obstacles and come within 2% of the
+//! `krrt-star` and `kfmt-star` on the shipped time-energy oscillators and planar double
+//! integrators: every path they report is a valid ZOH path of the problem (re-simulated from
+//! x0 with its controls, re-checked against the state box, the control bounds and the
+//! obstacles at the checked instants, ending in the goal ball, at the reported cost) whose
+//! cost is at least the reference optimum; they reach the free-time optimum without obstacles and come within 2% of the
 //! certified optimum among the wall; bad settings and unsuitable systems are refused with
 //! the key or the reason named.
 
@@ -154,6 +154,45 @@ fn obstacle_oscillator_comes_within_two_percent_of_the_certified_optimum() {
         let m = median(ratios);
         let max = if planner == "krrt-star" { 1.02 } else { 1.05 };
         assert!(m <= max, "{planner}: median ratio {m}");
+    }
+}
+
+/// The certified global optima of problems/double_integrator_2d_forest.toml (13.72024989 at
+/// N* = 10) and problems/double_integrator_2d_bugtrap.toml (9.97357547 at N* = 15), less their
+/// brackets' width (at most 1e-6 relative): lower bounds on every collision-free path of any
+/// N (`compare double_integrator_2d_forest`, `compare double_integrator_2d_bugtrap`).
+const PLANAR_LOWER: [(&str, f64); 2] = [
+    ("double_integrator_2d_forest", 13.720_249_89 * (1.0 - 1e-6)),
+    ("double_integrator_2d_bugtrap", 9.973_575_47 * (1.0 - 1e-6)),
+];
+
+/// The planar double integrators (4 states, 2 controls, an expression system) among their
+/// obstacles, with the files' tables: every path is a valid ZOH path of the problem
+/// (re-simulated and re-checked) and costs at least the certified global optimum.
+#[test]
+fn planar_double_integrator_paths_are_valid_and_above_the_certified_optimum() {
+    for (name, lower) in PLANAR_LOWER {
+        let AnyProblem::Expression(ocp::ExpressionProblem::X4U2(p)) = load(name).problem else {
+            panic!("{name} is a 4-state, 2-control expression problem")
+        };
+        assert!(!p.obstacles.is_empty());
+        for planner in ["krrt-star", "kfmt-star"] {
+            let (algorithm, settings, termination) = table(name, planner);
+            let built = ShippedPlanner::new(algorithm, &p, &settings).unwrap();
+            for k in 0..2 {
+                let r = built.plan(trial_seed(1, k), &termination, &mut NoObserver);
+                let (c, n) = check_path(&p, &r)
+                    .unwrap_or_else(|| panic!("{name} {planner} seed {k}: no path"));
+                assert!(
+                    c >= lower,
+                    "{name} {planner}: {c} (N = {n}) below the certified optimum {lower}"
+                );
+                eprintln!(
+                    "{name} {planner} seed {k}: J {c} (N = {n}), ratio {}",
+                    c / lower
+                );
+            }
+        }
     }
 }
 
