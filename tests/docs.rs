@@ -22,9 +22,12 @@ fn read(path: &Path) -> String {
 fn anchored(text: &str, name: &str) -> Result<Vec<String>, String> {
     let is_marker = |line: &str, tag: &str| {
         line.split_once(tag)
-            .map(|(_, rest)| rest.trim_start().starts_with(name) && {
-                let after = &rest.trim_start()[name.len()..];
-                after.is_empty() || !after.starts_with(|c: char| c.is_alphanumeric() || c == '_' || c == '-')
+            .map(|(_, rest)| {
+                rest.trim_start().starts_with(name) && {
+                    let after = &rest.trim_start()[name.len()..];
+                    after.is_empty()
+                        || !after.starts_with(|c: char| c.is_alphanumeric() || c == '_' || c == '-')
+                }
             })
             .unwrap_or(false)
     };
@@ -61,9 +64,12 @@ fn report_table_regions(readme: &[&str]) -> Vec<(String, String, std::ops::Range
     while i < readme.len() {
         if let Some(spec) = readme[i].strip_prefix("<!-- report-table:") {
             let spec = spec.trim_end_matches("-->").trim();
-            let (problem, anchor) = spec
-                .split_once(' ')
-                .unwrap_or_else(|| panic!("README.md:{}: want `<!-- report-table: PROBLEM ANCHOR -->`", i + 1));
+            let (problem, anchor) = spec.split_once(' ').unwrap_or_else(|| {
+                panic!(
+                    "README.md:{}: want `<!-- report-table: PROBLEM ANCHOR -->`",
+                    i + 1
+                )
+            });
             let end = (i + 1..readme.len())
                 .find(|&j| readme[j].starts_with("<!-- /report-table -->"))
                 .unwrap_or_else(|| panic!("README.md:{}: no `<!-- /report-table -->`", i + 1));
@@ -88,10 +94,18 @@ fn readme_tables_match_their_reports() {
     let mut stale = Vec::new();
     for (problem, anchor, range) in &regions {
         let report = root().join("reports").join(problem).join("report.md");
-        let section = anchored(&read(&report), anchor)
-            .unwrap_or_else(|e| panic!("{}: {e} (README.md's report-table names it)", report.display()));
+        let section = anchored(&read(&report), anchor).unwrap_or_else(|e| {
+            panic!(
+                "{}: {e} (README.md's report-table names it)",
+                report.display()
+            )
+        });
         let want = first_table(&section);
-        assert!(!want.is_empty(), "{}: section `{anchor}` has no table", report.display());
+        assert!(
+            !want.is_empty(),
+            "{}: section `{anchor}` has no table",
+            report.display()
+        );
         let have: Vec<String> = lines[range.clone()].iter().map(|s| s.to_string()).collect();
         if have != want {
             stale.push(format!("{problem} {anchor}"));
@@ -116,8 +130,14 @@ fn readme_tables_match_their_reports() {
 fn readme_is_a_landing_page_with_the_two_commands_first() {
     let text = read(&root().join("README.md"));
     let n = text.lines().count();
-    assert!(n <= 250, "README.md has {n} lines; the limit is 250 (detail belongs in docs/src)");
-    let first_section = text.split("\n## ").nth(1).expect("README.md has no ## section");
+    assert!(
+        n <= 250,
+        "README.md has {n} lines; the limit is 250 (detail belongs in docs/src)"
+    );
+    let first_section = text
+        .split("\n## ")
+        .nth(1)
+        .expect("README.md has no ## section");
     assert!(
         first_section.starts_with("The two commands"),
         "README.md's first section is `{}`, not the two commands",
@@ -127,8 +147,14 @@ fn readme_is_a_landing_page_with_the_two_commands_first() {
         .split("```")
         .nth(1)
         .expect("the two commands' section has no code block");
-    for command in ["cargo run --release -- compare oscillator", "cargo test --workspace"] {
-        assert!(block.contains(command), "the first code block lacks `{command}`");
+    for command in [
+        "cargo run --release -- compare oscillator",
+        "cargo test --workspace",
+    ] {
+        assert!(
+            block.contains(command),
+            "the first code block lacks `{command}`"
+        );
     }
 }
 
@@ -149,7 +175,10 @@ fn readme_links_resolve() {
         .into_iter()
         .filter(|t| !root().join(t).exists())
         .collect();
-    assert!(missing.is_empty(), "README.md links to missing files: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "README.md links to missing files: {missing:?}"
+    );
 }
 
 fn chapters() -> Vec<PathBuf> {
@@ -169,12 +198,18 @@ fn the_summary_lists_every_chapter_and_every_problem_report() {
     let summary = read(&src.join("SUMMARY.md"));
     let targets = link_targets(&summary);
     for t in &targets {
-        assert!(src.join(t).is_file(), "docs/src/SUMMARY.md links to missing {t}");
+        assert!(
+            src.join(t).is_file(),
+            "docs/src/SUMMARY.md links to missing {t}"
+        );
     }
     for chapter in chapters() {
         let name = chapter.file_name().unwrap().to_string_lossy().to_string();
         if name != "SUMMARY.md" {
-            assert!(targets.contains(&name), "docs/src/{name} is not in SUMMARY.md");
+            assert!(
+                targets.contains(&name),
+                "docs/src/{name} is not in SUMMARY.md"
+            );
         }
     }
     for entry in fs::read_dir(root().join("problems")).expect("problems/") {
@@ -182,7 +217,10 @@ fn the_summary_lists_every_chapter_and_every_problem_report() {
         if path.extension().is_some_and(|x| x == "toml") {
             let name = path.file_stem().unwrap().to_string_lossy();
             let page = format!("reports/{name}/report.md");
-            assert!(targets.contains(&page), "SUMMARY.md has no page for problems/{name}.toml ({page})");
+            assert!(
+                targets.contains(&page),
+                "SUMMARY.md has no page for problems/{name}.toml ({page})"
+            );
         }
     }
 }
@@ -199,8 +237,14 @@ fn every_include_names_a_file_and_anchor_that_exist() {
                 None => (arg, None),
             };
             let path = chapter.parent().unwrap().join(file);
-            assert!(path.is_file(), "{}: includes missing {file}", chapter.display());
-            if let Some(anchor) = anchor.filter(|a| !a.chars().next().is_some_and(|c| c.is_ascii_digit())) {
+            assert!(
+                path.is_file(),
+                "{}: includes missing {file}",
+                chapter.display()
+            );
+            if let Some(anchor) =
+                anchor.filter(|a| !a.chars().next().is_some_and(|c| c.is_ascii_digit()))
+            {
                 if let Err(e) = anchored(&read(&path), anchor) {
                     panic!("{}: includes {file}:{anchor}: {e}", chapter.display());
                 }
@@ -215,12 +259,26 @@ fn every_include_names_a_file_and_anchor_that_exist() {
 fn the_checks_fail_on_what_they_guard() {
     let report = "intro\n<!-- ANCHOR: gaps -->\n## Gaps\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\ntext\n<!-- ANCHOR_END: gaps -->\n";
     let section = anchored(report, "gaps").unwrap();
-    assert_eq!(first_table(&section), ["| a | b |", "|---|---|", "| 1 | 2 |"]);
-    assert!(anchored(report, "gap").is_err(), "a prefix of an anchor is not that anchor");
+    assert_eq!(
+        first_table(&section),
+        ["| a | b |", "|---|---|", "| 1 | 2 |"]
+    );
+    assert!(
+        anchored(report, "gap").is_err(),
+        "a prefix of an anchor is not that anchor"
+    );
     assert!(anchored(report, "missing").is_err());
     assert!(anchored("<!-- ANCHOR: open -->\n", "open").is_err());
-    let readme = ["x", "<!-- report-table: p gaps -->", "| old |", "<!-- /report-table -->"];
+    let readme = [
+        "x",
+        "<!-- report-table: p gaps -->",
+        "| old |",
+        "<!-- /report-table -->",
+    ];
     let regions = report_table_regions(&readme);
     assert_eq!(regions, vec![("p".to_string(), "gaps".to_string(), 2..3)]);
-    assert_eq!(link_targets("[a](b.md#x) [c](https://e) [d](docs/src/e.md)"), ["b.md", "docs/src/e.md"]);
+    assert_eq!(
+        link_targets("[a](b.md#x) [c](https://e) [d](docs/src/e.md)"),
+        ["b.md", "docs/src/e.md"]
+    );
 }
