@@ -242,12 +242,14 @@ fn every_include_names_a_file_and_anchor_that_exist() {
                 "{}: includes missing {file}",
                 chapter.display()
             );
-            if let Some(anchor) =
-                anchor.filter(|a| !a.chars().next().is_some_and(|c| c.is_ascii_digit()))
-            {
-                if let Err(e) = anchored(&read(&path), anchor) {
-                    panic!("{}: includes {file}:{anchor}: {e}", chapter.display());
-                }
+            // A line range (`file:10:20`) is not an anchor.
+            let named = anchor.filter(|a| !a.chars().next().is_some_and(|c| c.is_ascii_digit()));
+            if let Some(Err(e)) = named.map(|a| anchored(&read(&path), a)) {
+                panic!(
+                    "{}: includes {file}:{}: {e}",
+                    chapter.display(),
+                    named.unwrap_or("")
+                );
             }
             includes += 1;
         }
