@@ -39,6 +39,30 @@ fn start_key(start: &[f64]) -> Vec<u64> {
     start.iter().map(|v| v.to_bits()).collect()
 }
 
+/// The anytime curve of a trial: each improvement of `history` with `reference(h)` (the
+/// reference at its N, if any) and its ratio (none against a zero optimum). Shared by every
+/// kind of gap.
+pub(super) fn anytime_points(
+    history: &[planners::Improvement],
+    mut reference: impl FnMut(&planners::Improvement) -> Option<f64>,
+) -> Vec<AnytimePoint> {
+    history
+        .iter()
+        .map(|h| {
+            let qp = reference(h);
+            AnytimePoint {
+                iteration: h.iteration,
+                seconds: h.seconds,
+                cost: h.cost,
+                steps: h.steps,
+                connected_steps: h.connected_steps,
+                qp_own: qp,
+                ratio_own: qp.filter(|j| *j > ZERO_OPTIMUM).map(|j| h.cost / j),
+            }
+        })
+        .collect()
+}
+
 /// What the gaps among obstacles need beyond the problem.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ObstacleGapOptions<'a> {
@@ -136,25 +160,13 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 (a, b) => a.or(b),
             };
             let qp_best = best.and_then(|b| b.cost);
-            let anytime = record
-                .history
-                .iter()
-                .map(|h| {
-                    let mut qp = own.get(&(key.clone(), h.steps)).and_then(|q| q.cost);
-                    if Some(h.steps) == record.best_steps && Some(h.cost) == record.best_cost {
-                        qp = qp_own;
-                    }
-                    AnytimePoint {
-                        iteration: h.iteration,
-                        seconds: h.seconds,
-                        cost: h.cost,
-                        steps: h.steps,
-                        connected_steps: h.connected_steps,
-                        qp_own: qp,
-                        ratio_own: qp.filter(|j| *j > ZERO_OPTIMUM).map(|j| h.cost / j),
-                    }
-                })
-                .collect();
+            let anytime = anytime_points(&record.history, |h| {
+                if Some(h.steps) == record.best_steps && Some(h.cost) == record.best_cost {
+                    qp_own
+                } else {
+                    own.get(&(key.clone(), h.steps)).and_then(|q| q.cost)
+                }
+            });
             let polish_gap = match (&record.polished, qp_own) {
                 (Some(p), Some(j)) if j > ZERO_OPTIMUM => Some((p.cost - j).abs() / j),
                 _ => None,

@@ -20,7 +20,7 @@ use serde::Serialize;
 
 use super::gaps::ZERO_OPTIMUM;
 use super::homotopy;
-use super::results::{AnytimePoint, TrialRow};
+use super::results::TrialRow;
 use crate::experiment::TrialRecord;
 
 /// The global reference of one (start, N).
@@ -261,22 +261,9 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
         .map(|record| {
             let k = key(&record.start);
             let own = record.best_steps.and_then(|n| solved.get(&(k.clone(), n)));
-            let anytime = record
-                .history
-                .iter()
-                .map(|h| {
-                    let qp = solved.get(&(k.clone(), h.steps)).and_then(|g| g.cost);
-                    AnytimePoint {
-                        iteration: h.iteration,
-                        seconds: h.seconds,
-                        cost: h.cost,
-                        steps: h.steps,
-                        connected_steps: h.connected_steps,
-                        qp_own: qp,
-                        ratio_own: ratio(Some(h.cost), qp),
-                    }
-                })
-                .collect();
+            let anytime = super::gaps::anytime_points(&record.history, |h| {
+                solved.get(&(k.clone(), h.steps)).and_then(|g| g.cost)
+            });
             let qp_own = own.and_then(|g| g.cost);
             let polish_gap = match (&record.polished, qp_own) {
                 (Some(p), Some(j)) if j > ZERO_OPTIMUM => Some((p.cost - j).abs() / j),
@@ -429,24 +416,10 @@ pub fn with_best_known<const NX: usize, const NU: usize, S: System<NX, NU>>(
             let mine = record.best_steps.and_then(|n| own.get(&(k.clone(), n)));
             let top = record.best_steps.and(best.get(&k));
             let qp_own = mine.map(|b| b.cost);
-            let anytime = record
-                .history
-                .iter()
-                .map(|h| {
-                    let at_end =
-                        Some(h.steps) == record.best_steps && Some(h.cost) == record.best_cost;
-                    let qp = if at_end { qp_own } else { None };
-                    AnytimePoint {
-                        iteration: h.iteration,
-                        seconds: h.seconds,
-                        cost: h.cost,
-                        steps: h.steps,
-                        connected_steps: h.connected_steps,
-                        qp_own: qp,
-                        ratio_own: ratio(Some(h.cost), qp),
-                    }
-                })
-                .collect();
+            let anytime = super::gaps::anytime_points(&record.history, |h| {
+                let at_end = Some(h.steps) == record.best_steps && Some(h.cost) == record.best_cost;
+                if at_end { qp_own } else { None }
+            });
             let signature = match (top, &record.obstacle_path) {
                 (Some(b), Some(path)) if !b.winding.is_empty() => {
                     Some(homotopy::signature(&path.winding, &b.winding))
