@@ -364,10 +364,15 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Core<NX, NU, S> {
                     Some(_) => "schedule.p_end",
                     None => "prob_contr",
                 };
-                PlanError::InvalidConfig {
-                    field,
-                    reason: format!("is below 1, so integer controls are drawn, but {e}"),
-                }
+                // The sampler's own message starts "integer controls are drawn": say it once.
+                let reason = match e {
+                    PlanError::NoIntegerControl { dim, u_min, u_max } => format!(
+                        "is below 1, so integer controls are drawn, but [u_min[{dim}], \
+                         u_max[{dim}]] = [{u_min}, {u_max}] contains no integer"
+                    ),
+                    other => format!("is below 1, so integer controls are drawn, but {other}"),
+                };
+                PlanError::InvalidConfig { field, reason }
             })?
         } else {
             MixedControlSampler::new(problem.control_box)

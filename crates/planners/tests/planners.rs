@@ -577,3 +577,29 @@ fn goal_connection_needs_a_linear_system() {
         })
     ));
 }
+
+#[test]
+fn a_control_range_without_integers_is_refused_once_naming_prob_contr() {
+    let mut p = problem();
+    p.control_box.min[0] = 0.2;
+    p.control_box.max[0] = 0.8;
+    match PlannerConfig::paper(100).planner(&p) {
+        Err(PlanError::InvalidConfig { field, reason }) => {
+            assert_eq!(field, "prob_contr");
+            assert_eq!(
+                reason,
+                "is below 1, so integer controls are drawn, but [u_min[0], u_max[0]] = \
+                 [0.2, 0.8] contains no integer"
+            );
+        }
+        Err(other) => panic!("wrong error: {other}"),
+        Ok(_) => panic!("a range without integers was accepted at p = 0.5"),
+    }
+    // At p = 1 no integer is drawn, so the same range is fine.
+    assert!(
+        PlannerConfig::paper(100)
+            .with(|s| s.prob_contr = 1.0)
+            .planner(&p)
+            .is_ok()
+    );
+}
