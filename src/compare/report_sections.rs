@@ -426,12 +426,9 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
             "| experiment | planner | best known / not found | J / best known (own N) median | J / best known (any N) median | best-known class | classes | deepest penetration: paths / best known |"
         );
         let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---|---:|");
-        let depth = |d: Option<f64>| d.map_or("-".to_string(), |d| format!("{d:.2e}"));
         for e in &s.experiments {
             for p in &e.planners {
                 let Some(o) = &p.obstacles else { continue };
-                let classes: Vec<String> =
-                    o.classes.iter().map(|(c, n)| format!("{c}: {n}")).collect();
                 let _ = writeln!(
                     md,
                     "| {} | {} | {} / {} | {} | {} | {} | {} | {} / {} |",
@@ -441,18 +438,10 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
                     o.not_found,
                     opt(p.gaps.ratio_own.map(|v| v.median), 4),
                     opt(p.gaps.ratio_best.map(|v| v.median), 4),
-                    match o.optimal_class_share {
-                        Some(f) =>
-                            format!("{:.0}% ({}/{})", 100.0 * f, o.optimal_class, o.classified),
-                        None => "-".into(),
-                    },
-                    if classes.is_empty() {
-                        "-".into()
-                    } else {
-                        classes.join(", ")
-                    },
-                    depth(o.max_penetration),
-                    depth(o.max_reference_penetration),
+                    class_share_cell(o),
+                    classes_cell(&o.classes, 0),
+                    depth_cell(o.max_penetration),
+                    depth_cell(o.max_reference_penetration),
                 );
             }
         }
@@ -487,11 +476,9 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
         "| experiment | planner | certified / open | J/LB median | widest bracket | J*/relaxation median | local trap / J* median | local trap: classes, stuck | optimal class | classes | deepest penetration: paths / references |"
     );
     let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|---|---:|---|---:|");
-    let depth = |d: Option<f64>| d.map_or("-".to_string(), |d| format!("{d:.2e}"));
     for e in &s.experiments {
         for p in &e.planners {
             let Some(o) = &p.obstacles else { continue };
-            let classes: Vec<String> = o.classes.iter().map(|(c, n)| format!("{c}: {n}")).collect();
             let _ = writeln!(
                 md,
                 "| {} | {} | {} / {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |",
@@ -503,34 +490,39 @@ pub fn obstacles(md: &mut String, s: &CompareSummary) {
                 o.max_bracket.map_or("-".into(), |b| format!("{b:.1e}")),
                 opt(o.obstacle_cost.map(|v| v.median), 4),
                 opt(o.local_trap.map(|v| v.median), 4),
-                {
-                    let mut c: Vec<String> = o
-                        .local_trap_classes
-                        .iter()
-                        .map(|(c, n)| format!("{c}: {n}"))
-                        .collect();
-                    if o.local_trap_stuck > 0 {
-                        c.push(format!("stuck: {}", o.local_trap_stuck));
-                    }
-                    if c.is_empty() {
-                        "-".into()
-                    } else {
-                        c.join(", ")
-                    }
-                },
-                match o.optimal_class_share {
-                    Some(f) => format!("{:.0}% ({}/{})", 100.0 * f, o.optimal_class, o.classified),
-                    None => "-".into(),
-                },
-                if classes.is_empty() {
-                    "-".into()
-                } else {
-                    classes.join(", ")
-                },
-                depth(o.max_penetration),
-                depth(o.max_reference_penetration),
+                classes_cell(&o.local_trap_classes, o.local_trap_stuck),
+                class_share_cell(o),
+                classes_cell(&o.classes, 0),
+                depth_cell(o.max_penetration),
+                depth_cell(o.max_reference_penetration),
             );
         }
     }
     let _ = writeln!(md);
+}
+
+/// A penetration depth, `-` when none was measured.
+fn depth_cell(d: Option<f64>) -> String {
+    d.map_or("-".to_string(), |d| format!("{d:.2e}"))
+}
+
+/// The share of paths in the reference's class, with its counts.
+fn class_share_cell(o: &super::results::ObstacleSummary) -> String {
+    match o.optimal_class_share {
+        Some(f) => format!("{:.0}% ({}/{})", 100.0 * f, o.optimal_class, o.classified),
+        None => "-".into(),
+    }
+}
+
+/// `class: count` pairs, then `stuck: n` when n > 0; `-` when there is nothing.
+fn classes_cell(classes: &[(String, usize)], stuck: usize) -> String {
+    let mut c: Vec<String> = classes.iter().map(|(c, n)| format!("{c}: {n}")).collect();
+    if stuck > 0 {
+        c.push(format!("stuck: {stuck}"));
+    }
+    if c.is_empty() {
+        "-".into()
+    } else {
+        c.join(", ")
+    }
 }

@@ -206,26 +206,11 @@ impl ObstacleSummary {
             .iter()
             .filter(|(_, o)| o.optimal_class == Some(true))
             .count();
-        let mut classes: Vec<(String, usize)> = Vec::new();
-        for (_, o) in &cols {
-            if let Some(c) = &o.class {
-                match classes.iter_mut().find(|(n, _)| n == c) {
-                    Some(e) => e.1 += 1,
-                    None => classes.push((c.clone(), 1)),
-                }
-            }
-        }
-        classes.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-        let mut local_trap_classes: Vec<(String, usize)> = Vec::new();
-        for (_, o) in &cols {
-            if let Some(c) = &o.local_trap_class {
-                match local_trap_classes.iter_mut().find(|(n, _)| n == c) {
-                    Some(e) => e.1 += 1,
-                    None => local_trap_classes.push((c.clone(), 1)),
-                }
-            }
-        }
-        local_trap_classes.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let classes = class_counts(cols.iter().filter_map(|(_, o)| o.class.as_deref()));
+        let local_trap_classes = class_counts(
+            cols.iter()
+                .filter_map(|(_, o)| o.local_trap_class.as_deref()),
+        );
         Some(Self {
             local_trap_classes,
             local_trap_stuck: cols
@@ -407,4 +392,17 @@ pub struct StageTime {
     pub stage: String,
     /// Seconds of wall time.
     pub seconds: f64,
+}
+
+/// How many times each class occurs, most frequent first (ties by name).
+fn class_counts<'a>(classes: impl Iterator<Item = &'a str>) -> Vec<(String, usize)> {
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for c in classes {
+        match counts.iter_mut().find(|(n, _)| n == c) {
+            Some(e) => e.1 += 1,
+            None => counts.push((c.to_string(), 1)),
+        }
+    }
+    counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    counts
 }
