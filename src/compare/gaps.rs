@@ -65,7 +65,7 @@ pub(super) fn anytime_points(
 
 /// What the gaps among obstacles need beyond the problem.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct ObstacleGapOptions<'a> {
+pub struct ObstacleGapOptions<'a, const NX: usize, const NU: usize> {
     /// The best horizon is searched over N <= this (none: no best horizon).
     pub best_horizon_max_steps: Option<usize>,
     /// The iterations at which the anytime tables read each trial's best path: the global
@@ -73,7 +73,7 @@ pub struct ObstacleGapOptions<'a> {
     /// every improvement (each is a branch and bound).
     pub checkpoints: &'a [u64],
     /// Global references solved by earlier experiments of the same comparison.
-    pub cache: Option<&'a super::obstacle_gaps::GlobalCache>,
+    pub cache: Option<&'a super::obstacle_gaps::GlobalCache<NX, NU>>,
 }
 
 /// Add the gaps to every record (references solved in parallel, each distinct (start, N) and
@@ -81,7 +81,7 @@ pub struct ObstacleGapOptions<'a> {
 pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     records: Vec<TrialRecord>,
-    obstacles: &ObstacleGapOptions<'_>,
+    obstacles: &ObstacleGapOptions<'_, NX, NU>,
 ) -> anyhow::Result<Vec<TrialRow>> {
     if !problem.obstacles.is_empty() {
         return among_obstacles(problem, records, obstacles);
@@ -194,7 +194,7 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
 fn among_obstacles<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     records: Vec<TrialRecord>,
-    options: &ObstacleGapOptions<'_>,
+    options: &ObstacleGapOptions<'_, NX, NU>,
 ) -> anyhow::Result<Vec<TrialRow>> {
     if problem.system.linear_form().is_some() {
         return super::obstacle_gaps::with_gaps(problem, records, options);

@@ -144,21 +144,29 @@ pub fn global<const NX: usize, const NU: usize, S: System<NX, NU>>(
     let path = path.filter(|c| c.len() == n);
     let settings = super::obstacle_gaps::settings();
     let g = reference::global_optimum(problem, n, terminal, path, &settings)?;
-    let solved = g.cost.is_some();
-    Ok(DiscreteRef {
+    Ok(global_of(&g, problem.dt))
+}
+
+/// The reference of a branch and bound already solved (`g`, at steps of `dt`): what
+/// [`global`] returns for it.
+pub fn global_of<const NX: usize, const NU: usize>(
+    g: &reference::GlobalSolution<NX, NU>,
+    dt: f64,
+) -> DiscreteRef<NX, NU> {
+    DiscreteRef {
         solver: ReferenceKind::Qp,
         warm_start: "",
         status: g.status.name().to_string(),
-        solved,
+        solved: g.cost.is_some(),
         cost: g.cost,
         max_abs_control: g.controls.iter().map(|u| u.amax()).fold(0.0, f64::max),
-        states: g.states,
-        controls: g.controls,
-        n_steps: n,
-        dt: problem.dt,
+        states: g.states.clone(),
+        controls: g.controls.clone(),
+        n_steps: g.n_steps,
+        dt,
         solve_time: g.solve_time,
         among_obstacles: AmongObstacles::Global,
-    })
+    }
 }
 
 /// The local trap at `n` steps from `problem.x0` (linear systems among obstacles).
@@ -169,20 +177,36 @@ pub fn local_trap<const NX: usize, const NU: usize, S: System<NX, NU>>(
 ) -> anyhow::Result<DiscreteRef<NX, NU>> {
     let started = std::time::Instant::now();
     let l = reference::local_from_relaxation(problem, n, terminal, reference::LOCAL_TRAP_ROUNDS)?;
-    Ok(DiscreteRef {
+    Ok(local_trap_of(
+        &l,
+        n,
+        problem.dt,
+        started.elapsed().as_secs_f64(),
+    ))
+}
+
+/// The reference of a local trap already found (`l`, `n` steps of `dt`, found in `seconds`):
+/// what [`local_trap`] returns for it.
+pub fn local_trap_of<const NX: usize, const NU: usize>(
+    l: &reference::LocalTrap<NX, NU>,
+    n: usize,
+    dt: f64,
+    seconds: f64,
+) -> DiscreteRef<NX, NU> {
+    DiscreteRef {
         solver: ReferenceKind::Qp,
         warm_start: "",
         status: l.outcome.clone(),
         solved: l.cost.is_some(),
         cost: l.cost,
         max_abs_control: l.controls.iter().map(|u| u.amax()).fold(0.0, f64::max),
-        states: l.states,
-        controls: l.controls,
+        states: l.states.clone(),
+        controls: l.controls.clone(),
         n_steps: n,
-        dt: problem.dt,
-        solve_time: started.elapsed().as_secs_f64(),
+        dt,
+        solve_time: seconds,
         among_obstacles: AmongObstacles::LocalTrap,
-    })
+    }
 }
 
 /// SCP among the obstacles at `n` steps from `problem.x0`, warm-started from `controls` (a

@@ -5,10 +5,12 @@
 //! the trial's homotopy class against the optimum's, and the best horizon over N up to the
 //! file's `[collision] best_horizon_max_steps`.
 //!
-//! Each distinct (start, N) is solved once, with the cheapest planner path of that N as the
-//! first incumbent; the solves run in parallel. Only the N of each trial's final path and of
-//! the paths it held at the anytime checkpoints are solved (each is a branch and bound): the
-//! other points of an anytime curve have no ratio among obstacles.
+//! Each distinct (start, N) is solved once per comparison (the [`GlobalCache`], which the
+//! showcase reads too), with the cheapest planner path of that N as the first incumbent; the
+//! solves of every experiment run in one parallel batch ([`prefetch`]), and the best horizon
+//! takes them as they are instead of searching their N again. Only the N of each trial's
+//! final path and of the paths it held at the anytime checkpoints are solved (each is a
+//! branch and bound): the other points of an anytime curve have no ratio among obstacles.
 
 use std::collections::HashMap;
 
@@ -25,21 +27,21 @@ use crate::experiment::TrialRecord;
 
 /// The global reference of one (start, N).
 #[derive(Debug, Clone)]
-pub struct GlobalRef {
-    /// `optimal`, `gap_open` or `infeasible`.
-    pub status: GlobalStatus,
-    /// Certified lower bound on every path of N steps among the obstacles.
-    pub lower_bound: f64,
-    /// Cost of the best path found (the optimum when `status` is `optimal`).
-    pub cost: Option<f64>,
+pub struct GlobalRef<const NX: usize, const NU: usize> {
+    /// The branch and bound at N: its status (`optimal`, `gap_open` or `infeasible`), the
+    /// certified lower bound on every path of N steps among the obstacles, and the best path
+    /// found (the optimum when `optimal`).
+    pub solution: reference::GlobalSolution<NX, NU>,
     /// Winding angles of that path about each obstacle.
     pub winding: Vec<f64>,
     /// The plain QP that ignores the obstacles (a relaxation: a lower bound).
     pub relaxation: Option<f64>,
     /// The local trap: the local optimum reached from the obstacle-free optimum by pushing
-    /// it out through the nearest faces (`reference::local_from_relaxation`); `None` when
+    /// it out through the nearest faces (`reference::local_from_relaxation`); no cost when
     /// that method got stuck (the held faces admit no path of N steps).
-    pub local_from_relaxation: Option<f64>,
+    pub local: reference::LocalTrap<NX, NU>,
+    /// Seconds the local trap took.
+    pub local_seconds: f64,
     /// The local trap's class against the global optimum's (`same`, or the obstacles it
     /// differs at).
     pub local_class: Option<String>,
@@ -84,12 +86,30 @@ pub fn settings() -> GlobalSettings {
 }
 
 /// Global references of one comparison by (start, N), and best horizons by start, shared by
-/// its experiments (each is a branch and bound; a certified optimum does not depend on the
-/// incumbent it started from).
+/// its experiments and its showcase (each is a branch and bound; a certified optimum does not
+/// depend on the incumbent it started from).
 #[derive(Debug, Default)]
-pub struct GlobalCache {
-    own: std::sync::Mutex<HashMap<(Vec<u64>, usize), GlobalRef>>,
-    best: std::sync::Mutex<HashMap<Vec<u64>, BestBracket>>,
+pub struct GlobalCache<const NX: usize, const NU: usize> {
+    own: std::sync::Mutex<HashMap<(Vec<u64>, usize), GlobalRef<NX, NU>>>,
+    /// The (start, N) that the gaps of the experiments read so far needed: an anytime point
+    /// of an experiment has a ratio at those only (its own and earlier experiments' N), as
+    /// when each experiment solved its own, whatever [`prefetch`] solved ahead.
+    needed: std::sync::Mutex<std::collections::HashSet<(Vec<u64>, usize)>>,
+    best: std::sync::Mutex<HashMap<Vec<u64>, reference::GlobalBestHorizon<NX, NU>>>,
+}
+
+impl<const NX: usize, const NU: usize> GlobalCache<NX, NU> {
+    /// The global reference from `start` at `n` steps, if solved.
+    pub fn own(&self, start: &SVector<f64, NX>, n: usize) -> Option<GlobalRef<NX, NU>> {
+        let own = self.own.lock().expect("not poisoned");
+        own.get(&(key(start.as_slice()), n)).cloned()
+    }
+
+    /// The best horizon from `start`, if searched.
+    pub fn best(&self, start: &SVector<f64, NX>) -> Option<reference::GlobalBestHorizon<NX, NU>> {
+        let best = self.best.lock().expect("not poisoned");
+        best.get(&key(start.as_slice())).cloned()
+    }
 }
 
 /// A start's best-horizon bracket: (N, cost) of the best path, the lower bound, closed.
@@ -111,7 +131,7 @@ pub fn global_ref<const NX: usize, const NU: usize, S: System<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     n: usize,
     incumbent: Option<&[SVector<f64, NU>]>,
-) -> anyhow::Result<GlobalRef> {
+) -> anyhow::Result<GlobalRef<NX, NU>> {
     let terminal = Terminal::goal_ball(problem.goal_tol);
     let g = reference::global_optimum(problem, n, terminal, incumbent, &settings())?;
     let relaxed = reference::solve_qp(
@@ -121,9 +141,10 @@ pub fn global_ref<const NX: usize, const NU: usize, S: System<NX, NU>>(
         QpOptions { state_box: true },
     )?;
     let relaxation = relaxed.cost.filter(|_| relaxed.status.is_solved());
+    let started = std::time::Instant::now();
     let local =
         reference::local_from_relaxation(problem, n, terminal, reference::LOCAL_TRAP_ROUNDS)?;
-    let local_from_relaxation = local.cost;
+    let local_seconds = started.elapsed().as_secs_f64();
     let penetration = (!g.states.is_empty())
         .then(|| problem.propagator().ok())
         .flatten()
@@ -145,37 +166,28 @@ pub fn global_ref<const NX: usize, const NU: usize, S: System<NX, NU>>(
         homotopy::label(&problem.obstacles, &homotopy::signature(&w, &winding))
     });
     Ok(GlobalRef {
-        local_class,
-        status: g.status,
-        lower_bound: g.lower_bound,
-        cost: g.cost,
+        solution: g,
         winding,
         relaxation,
-        local_from_relaxation,
+        local,
+        local_seconds,
+        local_class,
         penetration,
     })
 }
 
-/// The gaps of every record among obstacles (see the module docs).
-pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
-    problem: &Problem<NX, NU, S>,
-    records: Vec<TrialRecord>,
-    options: &super::gaps::ObstacleGapOptions<'_>,
-) -> anyhow::Result<Vec<TrialRow>> {
-    let best_horizon_max_steps = options.best_horizon_max_steps;
-    // (start, N) -> the record whose path is the first incumbent: the cheapest path of that
-    // N, else any record from that start (an N met only on an anytime curve).
+/// The (start, N) whose global reference `records` need, in order of first need, each with
+/// the record whose path is its first incumbent: the cheapest path of that N, else any
+/// record from that start (an N met only on an anytime curve). The N are those of each
+/// trial's final path and of the paths it held at the `checkpoints` iterations.
+fn wanted(records: &[TrialRecord], checkpoints: &[u64]) -> Vec<((Vec<u64>, usize), usize)> {
     let mut cheapest: HashMap<(Vec<u64>, usize), usize> = HashMap::new();
     let mut order: Vec<(Vec<u64>, usize)> = Vec::new();
-    let mut starts: Vec<(Vec<u64>, usize)> = Vec::new();
     for (i, r) in records.iter().enumerate() {
         let Some(n) = r.best_steps else { continue };
         let k = key(&r.start);
-        if !starts.iter().any(|(s, _)| *s == k) {
-            starts.push((k.clone(), i));
-        }
         // The N held at each checkpoint iteration (the last improvement at or before it).
-        let held = options.checkpoints.iter().filter_map(|&c| {
+        let held = checkpoints.iter().filter_map(|&c| {
             r.history
                 .iter()
                 .take_while(|h| h.iteration as u64 <= c)
@@ -199,14 +211,55 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
             }
         }
     }
-    let fresh = GlobalCache::default();
-    let cache = options.cache.unwrap_or(&fresh);
-    let known = cache.own.lock().expect("not poisoned").clone();
-    let computed: HashMap<(Vec<u64>, usize), GlobalRef> = order
+    order
+        .into_iter()
+        .map(|e| {
+            let i = cheapest[&e];
+            (e, i)
+        })
+        .collect()
+}
+
+/// Solve into `cache` every global reference that the gaps of `experiments` (each one's
+/// records and checkpoint iterations, in the comparison's order) need and it lacks, for a
+/// linear system among obstacles (nothing otherwise): the (start, N) of [`wanted`], each once
+/// with the first experiment's incumbent that needs it, all in one parallel batch (the
+/// longest horizons first, so that the two cores finish together), then the best horizon of
+/// each start over N <= `best_horizon_max_steps`, which takes the searches of the batch at
+/// their N as they are (`reference::global_best_horizon_given`) instead of solving them again.
+pub fn prefetch<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    experiments: &[(&[TrialRecord], &[u64])],
+    best_horizon_max_steps: Option<usize>,
+    cache: &GlobalCache<NX, NU>,
+) -> anyhow::Result<()> {
+    if problem.obstacles.is_empty() || problem.system.linear_form().is_none() {
+        return Ok(());
+    }
+    let known: Vec<(Vec<u64>, usize)> = {
+        let own = cache.own.lock().expect("not poisoned");
+        own.keys().cloned().collect()
+    };
+    // (start, N) -> the incumbent's record; and each start's first record with a path.
+    let mut jobs: Vec<((Vec<u64>, usize), &TrialRecord)> = Vec::new();
+    let mut starts: Vec<(Vec<u64>, &TrialRecord)> = Vec::new();
+    for (records, checkpoints) in experiments {
+        for (entry, i) in wanted(records, checkpoints) {
+            if !known.contains(&entry) && !jobs.iter().any(|(e, _)| *e == entry) {
+                jobs.push((entry, &records[i]));
+            }
+        }
+        for r in records.iter().filter(|r| r.best_steps.is_some()) {
+            let k = key(&r.start);
+            if !starts.iter().any(|(s, _)| *s == k) {
+                starts.push((k, r));
+            }
+        }
+    }
+    jobs.sort_by_key(|((_, n), _)| std::cmp::Reverse(*n));
+    let computed: Vec<((Vec<u64>, usize), GlobalRef<NX, NU>)> = jobs
         .par_iter()
-        .filter(|entry| !known.contains_key(*entry))
-        .map(|(k, n)| {
-            let r = &records[cheapest[&(k.clone(), *n)]];
+        .map(|((k, n), r)| {
             let p = problem.with_start(SVector::<f64, NX>::from_column_slice(&r.start));
             let incumbent = r
                 .obstacle_path
@@ -217,40 +270,78 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
             Ok(((k.clone(), *n), g))
         })
         .collect::<anyhow::Result<_>>()?;
-    let solved = {
-        let mut own = cache.own.lock().expect("not poisoned");
-        own.extend(computed);
-        own.clone()
-    };
+    cache.own.lock().expect("not poisoned").extend(computed);
     // Best horizon per start: [min over N of lower bounds, min over N of costs] over
     // N <= the stated bound (`reference::global_best_horizon`).
-    let known = cache.best.lock().expect("not poisoned").clone();
-    let computed: HashMap<Vec<u64>, BestBracket> = match best_horizon_max_steps {
-        None => HashMap::new(),
-        Some(n_max) => starts
-            .par_iter()
-            .filter(|(k, _)| !known.contains_key(k))
-            .map(|(k, i)| {
-                let p =
-                    problem.with_start(SVector::<f64, NX>::from_column_slice(&records[*i].start));
-                let b = reference::global_best_horizon(
-                    &p,
-                    1..=n_max,
-                    Terminal::goal_ball(p.goal_tol),
-                    &settings(),
-                )?;
-                let upper = b.best_steps.zip(b.cost);
-                Ok((
-                    k.clone(),
-                    (upper, b.lower_bound, b.status == GlobalStatus::Optimal),
-                ))
-            })
-            .collect::<anyhow::Result<_>>()?,
+    let Some(n_max) = best_horizon_max_steps else {
+        return Ok(());
     };
-    let best = {
-        let mut all = cache.best.lock().expect("not poisoned");
-        all.extend(computed);
-        all.clone()
+    let searched: Vec<Vec<u64>> = {
+        let best = cache.best.lock().expect("not poisoned");
+        best.keys().cloned().collect()
+    };
+    starts.retain(|(k, _)| !searched.contains(k));
+    let computed: Vec<(Vec<u64>, reference::GlobalBestHorizon<NX, NU>)> = starts
+        .par_iter()
+        .map(|(k, r)| {
+            let p = problem.with_start(SVector::<f64, NX>::from_column_slice(&r.start));
+            let given: Vec<reference::GlobalSolution<NX, NU>> = {
+                let own = cache.own.lock().expect("not poisoned");
+                own.iter()
+                    .filter(|((s, _), _)| s == k)
+                    .map(|(_, g)| g.solution.clone())
+                    .collect()
+            };
+            let b = reference::global_best_horizon_given(
+                &p,
+                1..=n_max,
+                Terminal::goal_ball(p.goal_tol),
+                &settings(),
+                &given,
+            )?;
+            Ok((k.clone(), b))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    cache.best.lock().expect("not poisoned").extend(computed);
+    Ok(())
+}
+
+/// The gaps of every record among obstacles (see the module docs).
+pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    records: Vec<TrialRecord>,
+    options: &super::gaps::ObstacleGapOptions<'_, NX, NU>,
+) -> anyhow::Result<Vec<TrialRow>> {
+    let fresh = GlobalCache::default();
+    let cache = options.cache.unwrap_or(&fresh);
+    prefetch(
+        problem,
+        &[(&records, options.checkpoints)],
+        options.best_horizon_max_steps,
+        cache,
+    )?;
+    let solved: HashMap<(Vec<u64>, usize), GlobalRef<NX, NU>> = {
+        let mut needed = cache.needed.lock().expect("not poisoned");
+        needed.extend(
+            wanted(&records, options.checkpoints)
+                .into_iter()
+                .map(|(e, _)| e),
+        );
+        let own = cache.own.lock().expect("not poisoned");
+        own.iter()
+            .filter(|(e, _)| needed.contains(*e))
+            .map(|(e, g)| (e.clone(), g.clone()))
+            .collect()
+    };
+    let best: HashMap<Vec<u64>, BestBracket> = {
+        let all = cache.best.lock().expect("not poisoned");
+        all.iter()
+            .map(|(k, b)| {
+                let upper = b.best_steps.zip(b.cost);
+                let closed = b.status == GlobalStatus::Optimal;
+                (k.clone(), (upper, b.lower_bound, closed))
+            })
+            .collect()
     };
     let ratio = |c: Option<f64>, j: Option<f64>| match (c, j) {
         (Some(c), Some(j)) if j > ZERO_OPTIMUM => Some(c / j),
@@ -262,9 +353,11 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
             let k = key(&record.start);
             let own = record.best_steps.and_then(|n| solved.get(&(k.clone(), n)));
             let anytime = super::gaps::anytime_points(&record.history, |h| {
-                solved.get(&(k.clone(), h.steps)).and_then(|g| g.cost)
+                solved
+                    .get(&(k.clone(), h.steps))
+                    .and_then(|g| g.solution.cost)
             });
-            let qp_own = own.and_then(|g| g.cost);
+            let qp_own = own.and_then(|g| g.solution.cost);
             let polish_gap = match (&record.polished, qp_own) {
                 (Some(p), Some(j)) if j > ZERO_OPTIMUM => Some((p.cost - j).abs() / j),
                 _ => None,
@@ -277,16 +370,17 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 _ => None,
             };
             let columns = ObstacleColumns {
-                global_status: own.map(|g| g.status.name().to_string()),
-                lower_bound: own.map(|g| g.lower_bound),
-                ratio_lower: ratio(record.best_cost, own.map(|g| g.lower_bound)),
+                global_status: own.map(|g| g.solution.status.name().to_string()),
+                lower_bound: own.map(|g| g.solution.lower_bound),
+                ratio_lower: ratio(record.best_cost, own.map(|g| g.solution.lower_bound)),
                 bracket: own.and_then(|g| {
-                    g.cost
+                    g.solution
+                        .cost
                         .filter(|c| c.abs() > ZERO_OPTIMUM)
-                        .map(|c| (c - g.lower_bound) / c)
+                        .map(|c| (c - g.solution.lower_bound) / c)
                 }),
                 relaxation: own.and_then(|g| g.relaxation),
-                local_trap: own.and_then(|g| g.local_from_relaxation),
+                local_trap: own.and_then(|g| g.local.cost),
                 local_trap_class: own.and_then(|g| g.local_class.clone()),
                 class: signature
                     .as_ref()
@@ -301,7 +395,7 @@ pub fn with_gaps<const NX: usize, const NU: usize, S: System<NX, NU>>(
                 anytime,
                 polish_gap,
                 qp_own,
-                qp_own_status: own.map(|g| g.status.name().to_string()),
+                qp_own_status: own.map(|g| g.solution.status.name().to_string()),
                 ratio_own: ratio(record.best_cost, qp_own),
                 best_horizon_status: bh
                     .map(|b| if b.2 { "optimal" } else { "gap_open" }.to_string()),

@@ -87,7 +87,9 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
     let runs = run_trials(&ctx, hooks.records.as_deref())?;
     crate::cancel::check()?;
     stages.lap("planner trials");
-    let (experiments, rows) = evaluate(&ctx, &runs)?;
+    // The global references among obstacles, shared by the gaps and the showcase.
+    let global_cache = super::obstacle_gaps::GlobalCache::default();
+    let (experiments, rows) = evaluate(&ctx, &runs, &global_cache)?;
     crate::cancel::check()?;
     stages.lap("references and gaps");
     let anytime_figures = anytime_figures(def, &experiments, &rows);
@@ -98,7 +100,7 @@ pub(super) fn run<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
             .find(|x| x.name == e)
             .and_then(|x| x.planners.iter().find(|r| r.summary.planner == p))
     });
-    let mut show = showcase(&ctx, &runs)?;
+    let mut show = showcase(&ctx, &runs, &global_cache)?;
     show.svgs.extend(super::summary_figures::summary_figures(
         def,
         local_ref::ReferenceKind::of(problem),
@@ -231,37 +233,60 @@ fn run_trials<'a, const NX: usize, const NU: usize, S: PontryaginReference<NX, N
     Ok(runs)
 }
 
+/// The iterations at which an experiment's anytime tables and checks read its trials: its
+/// checkpoints and the checks' `at_iteration`, sorted, once each.
+fn checkpoint_iterations<const NX: usize>(
+    def: &ProblemDefinition,
+    run: &ExperimentRun<'_, NX>,
+) -> Vec<u64> {
+    let mut iterations: Vec<u64> = run.spec.checkpoints.clone();
+    iterations.extend(
+        def.spec
+            .checks
+            .iter()
+            .filter(|c| c.experiment == run.name)
+            .filter_map(|c| c.at_iteration),
+    );
+    iterations.sort_unstable();
+    iterations.dedup();
+    iterations
+}
+
+/// The file's `[collision] best_horizon_max_steps`.
+fn best_horizon_max_steps(def: &ProblemDefinition) -> Option<usize> {
+    def.spec
+        .collision
+        .as_ref()
+        .and_then(|c| c.best_horizon_max_steps)
+        .map(|n| n as usize)
+}
+
 /// Stage 2: gaps to the reference at each trial's own horizon and at the best horizon, and
-/// each experiment's result.
+/// each experiment's result. The global references among obstacles of every experiment are
+/// solved first, in one parallel batch into `global_cache` (see
+/// `obstacle_gaps::prefetch`); each experiment's gaps then read them.
 fn evaluate<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     ctx: &Ctx<'_, NX, NU, S>,
     runs: &[ExperimentRun<'_, NX>],
+    global_cache: &super::obstacle_gaps::GlobalCache<NX, NU>,
 ) -> Result<(Vec<ExperimentResult>, Vec<TrialRow>)> {
     let (def, problem) = (ctx.def, ctx.problem);
     let mut rows: Vec<TrialRow> = Vec::new();
     let mut experiments = Vec::new();
-    let global_cache = super::obstacle_gaps::GlobalCache::default();
-    for run in runs {
+    let checkpoints: Vec<Vec<u64>> = runs.iter().map(|r| checkpoint_iterations(def, r)).collect();
+    let needs: Vec<(&[crate::experiment::TrialRecord], &[u64])> = runs
+        .iter()
+        .zip(&checkpoints)
+        .map(|(r, c)| (r.records.as_slice(), c.as_slice()))
+        .collect();
+    super::obstacle_gaps::prefetch(problem, &needs, best_horizon_max_steps(def), global_cache)
+        .context("global references among the obstacles")?;
+    for (run, iterations) in runs.iter().zip(&checkpoints) {
         let exp = run.spec;
-        let mut iterations: Vec<u64> = exp.checkpoints.clone();
-        iterations.extend(
-            def.spec
-                .checks
-                .iter()
-                .filter(|c| c.experiment == run.name)
-                .filter_map(|c| c.at_iteration),
-        );
-        iterations.sort_unstable();
-        iterations.dedup();
         let among_obstacles = gaps::ObstacleGapOptions {
-            best_horizon_max_steps: def
-                .spec
-                .collision
-                .as_ref()
-                .and_then(|c| c.best_horizon_max_steps)
-                .map(|n| n as usize),
-            checkpoints: &iterations,
-            cache: Some(&global_cache),
+            best_horizon_max_steps: best_horizon_max_steps(def),
+            checkpoints: iterations,
+            cache: Some(global_cache),
         };
         let exp_rows = gaps::with_gaps(problem, run.records.clone(), &among_obstacles)
             .with_context(|| format!("references for experiment `{}`", run.name))?;
@@ -269,7 +294,7 @@ fn evaluate<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         let reference = local_ref::ReferenceKind::of(problem);
         let planners = names
             .iter()
-            .map(|name| planner_result(&run.name, name, &exp_rows, &iterations, reference))
+            .map(|name| planner_result(&run.name, name, &exp_rows, iterations, reference))
             .collect();
         // The fixed horizons of its planners, compared with the references at that T.
         let mut horizons: Vec<usize> = names
@@ -365,10 +390,12 @@ fn showcase_trial<'r, const NX: usize>(
 }
 
 /// Stage 4: the showcase run, every planner of its experiment re-run with the recorder
-/// attached; the references at its horizon; the phase and controls figures.
+/// attached; the references at its horizon (those among obstacles from `global_cache` when the
+/// gaps solved them); the phase and controls figures.
 fn showcase<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     ctx: &Ctx<'_, NX, NU, S>,
     runs: &[ExperimentRun<'_, NX>],
+    global_cache: &super::obstacle_gaps::GlobalCache<NX, NU>,
 ) -> Result<Showcase> {
     let mut show = Showcase {
         svgs: Vec::new(),
@@ -415,18 +442,13 @@ fn showcase<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
         .first()
         .and_then(|r| r.result.best.as_ref())
         .context("the showcase trial has no path")?;
-    let best_horizon_max_steps = def
-        .spec
-        .collision
-        .as_ref()
-        .and_then(|c| c.best_horizon_max_steps)
-        .map(|n| n as usize);
     let refs = showcase::references(
         problem,
         setup.start,
         best.steps,
         &best.controls,
-        best_horizon_max_steps,
+        best_horizon_max_steps(def),
+        Some(global_cache),
     )?;
     let desc = showcase::describe(exp_name, &setup, &runs, &refs);
     if let Some(rec) = &rec {

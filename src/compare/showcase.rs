@@ -100,13 +100,16 @@ pub fn fixed_horizon_references<
 ///
 /// Among obstacles, for a linear system, the certified global optimum at `n` (and over N <=
 /// `best_horizon_max_steps` for the best horizon) comes first; the QP and Pontryagin, which
-/// ignore the obstacles, are labelled relaxations (lower bounds), never the optimum.
+/// ignore the obstacles, are labelled relaxations (lower bounds), never the optimum. The
+/// global optimum, the local trap and the best horizon are taken from `cache` when the gaps
+/// already solved them from `start` (the same certified searches), else solved here.
 pub fn references<const NX: usize, const NU: usize, S: PontryaginReference<NX, NU>>(
     problem: &Problem<NX, NU, S>,
     start: SVector<f64, NX>,
     n: usize,
     path: &[SVector<f64, NU>],
     best_horizon_max_steps: Option<usize>,
+    cache: Option<&super::obstacle_gaps::GlobalCache<NX, NU>>,
 ) -> anyhow::Result<ShowcaseReferences<NX, NU>> {
     let p = problem.with_start(start);
     let ball = Terminal::goal_ball(problem.goal_tol);
@@ -116,14 +119,28 @@ pub fn references<const NX: usize, const NU: usize, S: PontryaginReference<NX, N
     let mut qp_best = None;
     match ReferenceKind::of(problem) {
         ReferenceKind::Qp if relaxation => {
-            ball_refs.push(local_ref::global(&p, n, ball, Some(path))?);
-            ball_refs.push(local_ref::local_trap(&p, n, ball)?);
+            match cache.and_then(|c| c.own(&start, n)) {
+                Some(g) => {
+                    ball_refs.push(local_ref::global_of(&g.solution, p.dt));
+                    ball_refs.push(local_ref::local_trap_of(&g.local, n, p.dt, g.local_seconds));
+                }
+                None => {
+                    ball_refs.push(local_ref::global(&p, n, ball, Some(path))?);
+                    ball_refs.push(local_ref::local_trap(&p, n, ball)?);
+                }
+            }
             ball_refs.push(local_ref::qp(&p, n, ball)?);
             if let Some(max) = best_horizon_max_steps {
-                let settings = super::obstacle_gaps::settings();
-                let b = reference::global_best_horizon(&p, 1..=max, ball, &settings)?;
-                if let Some(steps) = b.best_steps {
-                    let mut g = local_ref::global(&p, steps, ball, None)?;
+                let b = match cache.and_then(|c| c.best(&start)) {
+                    Some(b) => b,
+                    None => {
+                        let settings = super::obstacle_gaps::settings();
+                        reference::global_best_horizon(&p, 1..=max, ball, &settings)?
+                    }
+                };
+                // The search at the best N is the best horizon's optimum.
+                if let Some(at_best) = &b.best {
+                    let mut g = local_ref::global_of(at_best, p.dt);
                     g.solve_time = b.solve_time;
                     g.status = b.status.name().to_string();
                     qp_best = Some(g);

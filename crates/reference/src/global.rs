@@ -245,7 +245,8 @@ pub struct GlobalBestHorizon<const NX: usize, const NU: usize> {
     pub best: Option<GlobalSolution<NX, NU>>,
     /// Every N of the range, in increasing N.
     pub horizons: Vec<HorizonBracket>,
-    /// Node relaxations solved over all N.
+    /// Node relaxations solved over all N (those of the searches given to
+    /// [`global_best_horizon_given`] included).
     pub nodes: usize,
     /// Wall-clock seconds.
     pub solve_time: f64,
@@ -263,6 +264,23 @@ pub fn global_best_horizon<const NX: usize, const NU: usize, S: System<NX, NU>>(
     terminal: Terminal,
     settings: &GlobalSettings,
 ) -> Result<GlobalBestHorizon<NX, NU>, ReferenceError> {
+    global_best_horizon_given(problem, n_range, terminal, settings, &[])
+}
+
+/// [`global_best_horizon`] with the searches of some horizons already done: each of `known`
+/// (a [`global_optimum`] of this problem, `terminal` and `settings` at an N of the range) whose
+/// search finished (`optimal` or `infeasible`) enters the bracket as it is instead of being
+/// searched again, and the least of their costs is the first cutoff of the other horizons'
+/// searches. The bracket is as certified as [`global_best_horizon`]'s (every lower bound is a
+/// search's own); the searches skipped are the saving (a comparison has already solved the N
+/// of its planners' paths). A `gap_open` search is searched again, with the cutoff.
+pub fn global_best_horizon_given<const NX: usize, const NU: usize, S: System<NX, NU>>(
+    problem: &Problem<NX, NU, S>,
+    n_range: RangeInclusive<usize>,
+    terminal: Terminal,
+    settings: &GlobalSettings,
+    known: &[GlobalSolution<NX, NU>],
+) -> Result<GlobalBestHorizon<NX, NU>, ReferenceError> {
     let started = Instant::now();
     check_settings(settings)?;
     let (lo, hi) = (*n_range.start(), *n_range.end());
@@ -270,10 +288,47 @@ pub fn global_best_horizon<const NX: usize, const NU: usize, S: System<NX, NU>>(
         return Err(ReferenceError::ZeroSteps);
     }
     crate::check_steps(hi as f64)?;
-    // Root bounds: one relaxation per N (no face row).
+    if known.iter().any(|k| k.terminal != terminal) {
+        return Err(ReferenceError::BadProblem(
+            "a known search must have the best horizon's terminal",
+        ));
+    }
+    // The finished searches given, one per N (the first of an N), enter as they are.
+    let mut given: Vec<&GlobalSolution<NX, NU>> = Vec::new();
+    for k in known {
+        let finished = matches!(k.status, GlobalStatus::Optimal | GlobalStatus::Infeasible);
+        if finished && n_range.contains(&k.n_steps) && !given.iter().any(|g| g.n_steps == k.n_steps)
+        {
+            given.push(k);
+        }
+    }
+    let mut best: Option<GlobalSolution<NX, NU>> = None;
+    let mut horizons = Vec::new();
+    let mut nodes = 0;
+    for &k in &given {
+        nodes += k.nodes;
+        horizons.push(HorizonBracket {
+            n_steps: k.n_steps,
+            status: k.status,
+            lower_bound: k.lower_bound,
+            cost: k.cost,
+            dominated: false,
+            nodes: k.nodes,
+            solve_time: k.solve_time,
+        });
+        let cutoff = best.as_ref().and_then(|b| b.cost).unwrap_or(f64::INFINITY);
+        if k.cost.is_some_and(|c| c < cutoff) {
+            best = Some(k.clone());
+        }
+    }
+    // Root bounds: one relaxation per N (no face row) not given.
     let mut order = Vec::new();
     let mut assembled = Vec::new();
     for n in lo..=hi {
+        if given.iter().any(|g| g.n_steps == n) {
+            assembled.push(None);
+            continue;
+        }
         let qp = ObstacleQp::new(problem, n, terminal)?;
         let root = qp.solve(&[])?;
         let bound = if crate::qp::map_status(root.status).is_solved() {
@@ -286,9 +341,6 @@ pub fn global_best_horizon<const NX: usize, const NU: usize, S: System<NX, NU>>(
         assembled.push(Some(qp));
     }
     order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut best: Option<GlobalSolution<NX, NU>> = None;
-    let mut horizons = Vec::new();
-    let mut nodes = 0;
     for &(root_bound, n, infeasible) in &order {
         let qp = assembled[n - lo].take().expect("each N once");
         let cutoff = best.as_ref().and_then(|b| b.cost).unwrap_or(f64::INFINITY);
@@ -332,6 +384,12 @@ pub fn global_best_horizon<const NX: usize, const NU: usize, S: System<NX, NU>>(
         });
         if better {
             best = Some(sol);
+        }
+    }
+    // A given horizon that does not hold the minimum is dominated when its bound reaches it.
+    if let Some((best_n, c)) = best.as_ref().and_then(|b| b.cost.map(|c| (b.n_steps, c))) {
+        for h in horizons.iter_mut().take(given.len()) {
+            h.dominated = h.n_steps != best_n && h.lower_bound >= c - settings.rel_gap * c.abs();
         }
     }
     horizons.sort_by_key(|h| h.n_steps);

@@ -115,7 +115,7 @@ pub use free_time::{FreeTimeOptimum, FreeTimeOptions, minimise_over_horizon};
 pub use global::{
     FACE_MARGIN, FaceAssignment, GlobalBestHorizon, GlobalSettings, GlobalSolution, GlobalStatus,
     HeldFace, HorizonBracket, LOCAL_TRAP_ROUNDS, LocalTrap, face_assignment, global_best_horizon,
-    global_optimum, local_from_relaxation, restricted_optimum,
+    global_best_horizon_given, global_optimum, local_from_relaxation, restricted_optimum,
 };
 pub use horizon::{
     BestHorizon, HorizonCheck, HorizonSearch, MAX_BEST_HORIZON_QPS, QpCache, best_horizon,

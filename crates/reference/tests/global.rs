@@ -10,7 +10,7 @@ use ocp::obstacles::{Obstacle, Obstacles, Shape};
 use ocp::{BoxBounds, IntegratorKind, Oscillator, Pendulum, Problem};
 use reference::{
     FaceAssignment, GlobalSettings, GlobalStatus, HeldFace, QpOptions, Terminal, face_assignment,
-    global_best_horizon, global_optimum, restricted_optimum, solve_qp,
+    global_best_horizon, global_best_horizon_given, global_optimum, restricted_optimum, solve_qp,
 };
 
 fn boxed(min: [f64; 2], max: [f64; 2]) -> Obstacle {
@@ -466,15 +466,11 @@ fn the_best_horizon_is_bracketed_by_the_per_horizon_optima() {
     let settings = GlobalSettings::default();
     let range = 19..=27;
     let best = global_best_horizon(&p, range.clone(), ball, &settings).unwrap();
-    let per_n: Vec<f64> = range
+    let per_n_solutions: Vec<_> = range
         .clone()
-        .map(|n| {
-            global_optimum(&p, n, ball, None, &settings)
-                .unwrap()
-                .cost
-                .unwrap()
-        })
+        .map(|n| global_optimum(&p, n, ball, None, &settings).unwrap())
         .collect();
+    let per_n: Vec<f64> = per_n_solutions.iter().map(|s| s.cost.unwrap()).collect();
     let (n_min, j_min) = per_n
         .iter()
         .enumerate()
@@ -503,6 +499,46 @@ fn the_best_horizon_is_bracketed_by_the_per_horizon_optima() {
         }
         assert!(h.dominated || h.cost.is_some());
     }
+    // The searches already done at some N (the minimum's and two others) enter as they are:
+    // the same certified bracket, fewer nodes solved afresh.
+    let known: Vec<_> = per_n_solutions
+        .iter()
+        .filter(|s| [19, 22, n_min].contains(&s.n_steps))
+        .cloned()
+        .collect();
+    let given = global_best_horizon_given(&p, range.clone(), ball, &settings, &known).unwrap();
+    assert_eq!(given.status, GlobalStatus::Optimal);
+    assert_eq!(given.best_steps, Some(n_min));
+    assert_eq!(
+        given.cost,
+        Some(j_min),
+        "the given search at N* is the minimum"
+    );
+    assert!(given.lower_bound <= j_min);
+    assert!(rel(given.lower_bound, best.lower_bound) < 1e-6);
+    assert_eq!(given.horizons.len(), 9);
+    let fresh: usize = given
+        .horizons
+        .iter()
+        .filter(|h| !known.iter().any(|k| k.n_steps == h.n_steps))
+        .map(|h| h.nodes)
+        .sum();
+    let before: usize = best
+        .horizons
+        .iter()
+        .filter(|h| !known.iter().any(|k| k.n_steps == h.n_steps))
+        .map(|h| h.nodes)
+        .sum();
+    assert!(fresh <= before, "{fresh} nodes searched afresh > {before}");
+    for h in &given.horizons {
+        let j = per_n[h.n_steps - 19];
+        assert!(h.lower_bound <= j * (1.0 + 1e-9), "N = {}", h.n_steps);
+        assert!(h.dominated || h.cost.is_some() || h.n_steps == n_min);
+    }
+    // A given search of another terminal is refused.
+    let mut exact = per_n_solutions[0].clone();
+    exact.terminal = Terminal::Exact;
+    assert!(global_best_horizon_given(&p, range, ball, &settings, &[exact]).is_err());
 }
 
 #[test]
