@@ -91,6 +91,21 @@ impl<const D: usize> MetricIndex<D> {
         }
     }
 
+    /// Call `f(item, point)` for every point inside the closed box [`lo`, `hi`].
+    #[inline]
+    pub(crate) fn in_box<F: FnMut(u32, &[f64; D])>(&self, lo: &[f64; D], hi: &[f64; D], mut f: F) {
+        match self {
+            Self::Kd(kd) => kd.in_box(lo, hi, f),
+            Self::Linear(v) => {
+                for (i, p) in v {
+                    if (0..D).all(|k| p[k] >= lo[k] && p[k] <= hi[k]) {
+                        f(*i, p);
+                    }
+                }
+            }
+        }
+    }
+
     /// Replace the contents with `points`.
     pub(crate) fn build_from(&mut self, points: impl IntoIterator<Item = (u32, [f64; D])>) {
         match self {
@@ -142,6 +157,13 @@ mod tests {
             let (mut a, mut b) = (Vec::new(), Vec::new());
             kd.within(&q, 0.6, |i, d| a.push((i, d.to_bits())));
             lin.within(&q, 0.6, |i, d| b.push((i, d.to_bits())));
+            a.sort_unstable();
+            b.sort_unstable();
+            assert_eq!(a, b);
+            let (lo, hi) = ([q[0] - 0.5, 0.0, 0.5], [q[0] + 0.5, 1.5, 2.5]);
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            kd.in_box(&lo, &hi, |i, _| a.push(i));
+            lin.in_box(&lo, &hi, |i, _| b.push(i));
             a.sort_unstable();
             b.sort_unstable();
             assert_eq!(a, b);

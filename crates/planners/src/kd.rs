@@ -42,6 +42,12 @@ impl<const D: usize> Bounds<D> {
         }
     }
 
+    /// Whether the box meets the closed box [`lo`, `hi`].
+    #[inline]
+    fn meets(&self, lo: &[f64; D], hi: &[f64; D]) -> bool {
+        (0..D).all(|i| self.lo[i] <= hi[i] && self.hi[i] >= lo[i])
+    }
+
     fn union(&self, other: &Self) -> Self {
         let mut b = *self;
         for i in 0..D {
@@ -100,6 +106,12 @@ impl<const D: usize> Leaf<D> {
             bounds: Bounds::empty(),
         }
     }
+}
+
+/// Whether `p` is inside the closed box [`lo`, `hi`].
+#[inline]
+fn inside<const D: usize>(p: &[f64; D], lo: &[f64; D], hi: &[f64; D]) -> bool {
+    (0..D).all(|i| p[i] >= lo[i] && p[i] <= hi[i])
 }
 
 /// Squared Euclidean distance.
@@ -482,6 +494,39 @@ impl<const D: usize> KdIndex<D> {
         }
     }
 
+    /// Call `f(item, point)` for every point inside the closed box [`lo`, `hi`].
+    pub fn in_box<F: FnMut(u32, &[f64; D])>(&self, lo: &[f64; D], hi: &[f64; D], mut f: F) {
+        self.in_box_in(self.root, lo, hi, &mut f);
+        for (i, p) in &self.overflow {
+            if inside(p, lo, hi) {
+                f(*i, p);
+            }
+        }
+    }
+
+    fn in_box_in<F: FnMut(u32, &[f64; D])>(&self, r: u32, lo: &[f64; D], hi: &[f64; D], f: &mut F) {
+        if !self.bounds_of(r).meets(lo, hi) {
+            return;
+        }
+        if r & LEAF != 0 {
+            let l = &self.leaves[(r & !LEAF) as usize];
+            for k in 0..l.len as usize {
+                if inside(&l.points[k], lo, hi) {
+                    f(l.items[k], &l.points[k]);
+                }
+            }
+            return;
+        }
+        let s = &self.stems[r as usize];
+        let dim = s.dim as usize;
+        if lo[dim] < s.split {
+            self.in_box_in(s.left, lo, hi, f);
+        }
+        if hi[dim] >= s.split {
+            self.in_box_in(s.right, lo, hi, f);
+        }
+    }
+
     fn within_in<F: FnMut(u32, f64)>(
         &self,
         r: u32,
@@ -581,6 +626,19 @@ mod tests {
                     .map(|(i, _)| *i)
                     .collect();
                 want.sort_unstable();
+                assert_eq!(got, want);
+                // The closed box: points on its faces (the grid) are inside.
+                let lo = [q[0] - 0.25, 0.0, q[2] - 0.3];
+                let hi = [q[0] + 0.25, 1.0, q[2] + 0.1];
+                let mut got = Vec::new();
+                idx.in_box(&lo, &hi, |i, p| got.push((i, *p)));
+                got.sort_unstable_by_key(|e| e.0);
+                let mut want: Vec<(u32, [f64; 3])> = live
+                    .iter()
+                    .filter(|(_, p)| (0..3).all(|d| p[d] >= lo[d] && p[d] <= hi[d]))
+                    .copied()
+                    .collect();
+                want.sort_unstable_by_key(|e| e.0);
                 assert_eq!(got, want);
             }
         }

@@ -6,21 +6,32 @@
 //! (those inside an obstacle are discarded and counted in `rejected_collision`) plus the goal
 //! state; the root is the only open vertex. Every iteration then expands the open vertex z
 //! of least cost:
-//! 1. for each unvisited sample x among z's neighbours (the k_n = ceil(k ln n) nearest,
-//!    Euclidean in x, or those within r_n = radius (ln n / n)^(1/NX)), the open neighbour y
-//!    of x with the least g(y) + exact steering cost to x is its only candidate parent
-//!    (FMT*'s laziness): if that edge is valid (controls in bounds, each step through the
-//!    [`crate::Stepper`]) x joins the tree, else it stays unvisited;
+//! 1. for each unvisited sample x among z's neighbours (by `steering.near`: the k_n =
+//!    ceil(k ln n) nearest, Euclidean in x, or those within r_n = radius (ln n / n)^(1/NX);
+//!    or the k_n cheapest to steer to from z, `"cost-to-go"`), the open neighbour y of x
+//!    (Euclidean, or the k_n cheapest to steer from to x) with the least g(y) + exact
+//!    steering cost to x is its only candidate parent (FMT*'s laziness): if that edge is
+//!    valid (controls in bounds, each step through the [`crate::Stepper`]) x joins the
+//!    tree, else it stays unvisited;
 //! 2. each new vertex tries the goal connection (the least-cost ZOH transfer into the goal
 //!    ball);
 //! 3. z is closed and the new vertices open.
 //!
-//! The run is exhausted when no vertex is open, or when the cheapest open vertex costs at
-//! least the best goal vertex (every later vertex costs at least as much, so nothing
-//! cheaper can follow). Iterations are expansions: `max_iter` must reach about n for the
-//! wave to cover the batch.
+//! A wave ends when no vertex is open, or when the cheapest open vertex costs at least the
+//! best goal vertex (every later vertex costs at least as much, so nothing cheaper can
+//! follow). With `steering.batches` = 1 (FMT*) the run is then exhausted. With more, the
+//! next iteration draws another batch of `samples` states — informed (a state through
+//! which no path can beat the best goal vertex is discarded, counted in `pruned`), a share
+//! `steering.path_bias` of them near a knot of the best path
+//! ([`crate::settings::PATH_BIAS_SCALES`]; one outside the state box is discarded, counted
+//! in `rejected_out_of_bounds`) — and the wave starts afresh from the root over every state
+//! so far (the goal vertices found stay: each is a path). Iterations are expansions and
+//! draws: `max_iter` must reach about the states of every batch for the waves to cover
+//! them.
 //!
-//! Random numbers: the first iteration draws the batch, NX per sample; the others none.
+//! Random numbers: a drawing iteration takes NX per uniform sample, or the path-bias coin
+//! (only if path_bias > 0 and there is a path) and then NX or the path-biased draw (knot,
+//! scale, NX offsets); the others none.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -30,13 +41,14 @@ use ocp::{Problem, System};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::PlanError;
+use crate::executor::RESERVE_LIMIT;
 use crate::executor::{Executor, Iteration, Termination};
 use crate::index::MetricIndex;
-use crate::kino::{Graph, KinoCore, NONE, NewVertex};
+use crate::kino::{Graph, KinoCore, NONE, NearScratch, NewVertex};
 use crate::observer::Observer;
 use crate::planner::{Outcome, Planner, Step};
 use crate::result::{PlanResult, Solution};
-use crate::settings::{PlannerAlgorithm, PlannerSettings};
+use crate::settings::{NearRule, PlannerAlgorithm, PlannerSettings};
 use crate::tree::Tree;
 
 /// Kinodynamic FMT* for one linear problem and settings, validated up front.
@@ -102,6 +114,14 @@ pub struct KfmtSearch<const NX: usize, const NU: usize> {
     opened: Vec<u32>,
     r2_z: f64,
     r2_x: f64,
+    /// Cost-to-go scratch over the samples, and the wave's cost radius (`"cost-to-go"`:
+    /// one radius for the whole wave, so that x is a forward neighbour of y exactly when y
+    /// is a backward neighbour of x, as FMT*'s lazy connection assumes).
+    scratch: NearScratch,
+    wave_r: f64,
+    /// Batches drawn, and the best path's states when the last was drawn.
+    batches: u32,
+    knots: Vec<SVector<f64, NX>>,
 }
 
 impl<const NX: usize, const NU: usize, S: System<NX, NU>> KfmtStarPlanner<NX, NU, S> {
@@ -130,6 +150,75 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KfmtStarPlanner<NX, NU
         search.vertex[0] = 0;
         search.open.push(Open { g: 0.0, sample: 0 });
         search.sampled = true;
+        search.batches = 1;
+        self.calibrate(search);
+    }
+
+    /// The wave's cost radius (`"cost-to-go"` only): the median over up to 32 samples
+    /// (evenly spaced, no random numbers) of the cost to their k_n-th cheapest forward
+    /// neighbour.
+    fn calibrate(&self, search: &mut KfmtSearch<NX, NU>) {
+        let core = &self.core;
+        if core.params.near != NearRule::CostToGo {
+            return;
+        }
+        let n = search.samples.len();
+        let probes = n.min(32);
+        let mut kth = [0.0f64; 32];
+        for (j, slot) in kth.iter_mut().enumerate().take(probes) {
+            let x = search.samples[j * n / probes];
+            core.near_by_cost(
+                &search.index,
+                &x,
+                n,
+                &mut search.around_x,
+                &mut search.r2_x,
+                true,
+                f64::INFINITY,
+                &mut search.scratch,
+            );
+            *slot = search.around_x.iter().map(|e| e.0).fold(0.0, f64::max);
+        }
+        let kth = &mut kth[..probes];
+        kth.sort_unstable_by(f64::total_cmp);
+        search.wave_r = kth[probes / 2];
+    }
+
+    /// Draw the next batch (informed, a share near the best path), index it, and restart
+    /// the wave from the root over every sample.
+    fn next_batch(&self, search: &mut KfmtSearch<NX, NU>, rng: &mut ChaCha8Rng) {
+        let core = &self.core;
+        let p = &core.problem;
+        let best_g = search.graph.best_goal_g();
+        core.best_knots(&search.graph, &mut search.knots);
+        for _ in 0..core.params.samples() {
+            let x = core.sample_state(&search.knots, rng);
+            let counters = &mut search.graph.counters;
+            if !p.state_box.contains(&x) {
+                counters.rejected_out_of_bounds += 1;
+            } else if !p.is_valid(&x) {
+                counters.rejected_collision += 1;
+            } else if best_g < f64::INFINITY
+                && core.informed_bound(&search.graph, &x, best_g) >= best_g
+            {
+                search.graph.counters.pruned += 1;
+            } else {
+                let i = search.samples.len() as u32;
+                search.samples.push(x);
+                search.index.insert(i, &crate::kino::point(&x));
+            }
+        }
+        let n = search.samples.len();
+        search.status.clear();
+        search.status.resize(n, Status::Unvisited);
+        search.vertex.clear();
+        search.vertex.resize(n, NONE);
+        search.status[0] = Status::Open;
+        search.vertex[0] = 0;
+        search.open.clear();
+        search.open.push(Open { g: 0.0, sample: 0 });
+        search.batches += 1;
+        self.calibrate(search);
     }
 }
 
@@ -139,9 +228,11 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
     type Search = KfmtSearch<NX, NU>;
 
     fn start(&self, x0: &SVector<f64, NX>, _termination: &Termination) -> Self::Search {
-        let n = self.core.params.samples() as usize + 2;
-        // Every sample may become a vertex, each with a goal vertex.
-        let graph = self.core.start_graph(x0, 2 * n);
+        let params = &self.core.params;
+        let batches = params.batches() as usize;
+        let n = (params.samples() as usize * batches + 2).min(RESERVE_LIMIT);
+        // Every wave may make each sample so far a vertex, each with a goal vertex.
+        let graph = self.core.start_graph(x0, (2 * n).saturating_mul(batches));
         let mut samples = Vec::with_capacity(n);
         samples.push(*x0);
         KfmtSearch {
@@ -157,6 +248,10 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
             opened: Vec::with_capacity(n),
             r2_z: self.core.initial_r2(),
             r2_x: self.core.initial_r2(),
+            scratch: NearScratch::with_capacity(n),
+            wave_r: f64::INFINITY,
+            batches: 0,
+            knots: Vec::with_capacity(if batches > 1 { 1024 } else { 0 }),
         }
     }
 
@@ -177,22 +272,40 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
         if let Some(step) = core.connect_root(&mut search.graph, it.best_cost, it.index, observer) {
             return step;
         }
-        // The open vertex of least cost.
-        let Some(Open { g: g_z, sample: z }) = search.open.pop() else {
+        // The open vertex of least cost; at a wave's end the next batch, if any.
+        let next = search.open.pop();
+        let Some(Open { g: _, sample: z }) = next.filter(|o| o.g < search.graph.best_goal_g())
+        else {
+            if search.batches < core.params.batches() {
+                self.next_batch(search, rng);
+                return Step::Continue;
+            }
             return Step::Exhausted;
         };
-        if g_z >= search.graph.best_goal_g() {
-            return Step::Exhausted;
-        }
         let lb = core.steer.lower_bound();
         let x_z = search.samples[z as usize];
-        core.near(
-            &search.index,
-            &x_z,
-            n,
-            &mut search.around_z,
-            &mut search.r2_z,
-        );
+        let by_cost = core.params.near == NearRule::CostToGo;
+        if by_cost {
+            core.within_cost(
+                &search.index,
+                &x_z,
+                search.wave_r,
+                true,
+                &mut search.around_z,
+                &mut search.scratch,
+            );
+        } else {
+            core.near(
+                &search.index,
+                &x_z,
+                n,
+                &mut search.around_z,
+                &mut search.r2_z,
+                true,
+                f64::INFINITY,
+                &mut search.scratch,
+            );
+        }
         search.opened.clear();
         for k in 0..search.around_z.len() {
             let x = search.around_z[k].1;
@@ -200,13 +313,27 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
                 continue;
             }
             let target = search.samples[x as usize];
-            core.near(
-                &search.index,
-                &target,
-                n,
-                &mut search.around_x,
-                &mut search.r2_x,
-            );
+            if by_cost {
+                core.within_cost(
+                    &search.index,
+                    &target,
+                    search.wave_r,
+                    false,
+                    &mut search.around_x,
+                    &mut search.scratch,
+                );
+            } else {
+                core.near(
+                    &search.index,
+                    &target,
+                    n,
+                    &mut search.around_x,
+                    &mut search.r2_x,
+                    false,
+                    f64::INFINITY,
+                    &mut search.scratch,
+                );
+            }
             // The cheapest open neighbour, by its exact steering cost.
             let best_g = search.graph.best_goal_g();
             let mut pick = None;

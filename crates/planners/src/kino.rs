@@ -26,6 +26,8 @@
 
 use nalgebra::SVector;
 use ocp::{IntegratorKind, Problem, System};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
 
 use crate::error::PlanError;
 use crate::executor::RESERVE_LIMIT;
@@ -33,7 +35,9 @@ use crate::index::MetricIndex;
 use crate::observer::{Observer, PlannerEvent};
 use crate::planner::{Counters, Outcome, Stepper};
 use crate::result::Solution;
-use crate::settings::{PlannerAlgorithm, PlannerSettings, SteeringParams};
+use crate::settings::{
+    NearRule, PATH_BIAS_SCALES, PlannerAlgorithm, PlannerSettings, SteeringParams,
+};
 use crate::steer::{Connection, GoalSteer};
 use crate::steering::{ZohEdge, ZohSteering};
 use crate::tree::Tree;
@@ -139,6 +143,37 @@ pub(crate) struct NewVertex<const NX: usize> {
 /// No vertex.
 pub(crate) const NONE: u32 = u32::MAX;
 
+/// Scratch of cost-to-go near queries: a point may lie in the boxes of several N, and its
+/// entry keeps the least cost (`seen[i]` is the query that last saw item i, `pos[i]` its
+/// entry). Reserved up front; grows only with the items.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct NearScratch {
+    seen: Vec<u32>,
+    pos: Vec<u32>,
+    query: u32,
+}
+
+impl NearScratch {
+    /// Room for items below `capacity`.
+    pub(crate) fn with_capacity(capacity: usize) -> Self {
+        Self {
+            seen: Vec::with_capacity(capacity),
+            pos: Vec::with_capacity(capacity),
+            query: 0,
+        }
+    }
+
+    /// Start a query: a fresh stamp.
+    fn next_query(&mut self) -> u32 {
+        self.query = self.query.wrapping_add(1);
+        if self.query == 0 {
+            self.seen.fill(0);
+            self.query = 1;
+        }
+        self.query
+    }
+}
+
 /// The validated core of a kinodynamic planner.
 #[derive(Debug, Clone)]
 pub(crate) struct KinoCore<const NX: usize, const NU: usize, S: System<NX, NU>> {
@@ -199,6 +234,9 @@ pub(crate) struct Graph<const NX: usize, const NU: usize> {
     /// Near queries: (squared distance, vertex), and the last radius^2 that sufficed.
     pub(crate) near: Vec<(f64, u32)>,
     pub(crate) near_r2: f64,
+    /// The radius the last forward (rewire) query needed, and the cost-to-go scratch.
+    pub(crate) near_r2_forward: f64,
+    pub(crate) scratch: NearScratch,
     /// Walks of paths and subtrees.
     stack: Vec<u32>,
     /// Whether the root's goal connection was tried.
@@ -338,6 +376,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KinoCore<NX, NU, S> {
             chain: Vec::with_capacity(self.params.max_steps as usize),
             near: Vec::with_capacity(vertices + 1),
             near_r2: self.initial_r2(),
+            near_r2_forward: self.initial_r2(),
+            scratch: NearScratch::with_capacity(vertices + 1),
             stack: Vec::with_capacity(vertices + 1),
             root_tried: false,
         }
@@ -354,11 +394,14 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KinoCore<NX, NU, S> {
         ((self.params.k * (n.max(2) as f64).ln()).ceil() as usize).max(1)
     }
 
-    /// The candidates near `q` among the `n` states of `index`, into `near` as (squared
-    /// distance, item): the k_n nearest, or those within r_n with `steering.radius`.
-    /// Euclidean in x (the exact steering cost then prices each). `r2` is the radius^2 the
-    /// last query needed, adapted here (the k-d tree answers radius queries without
+    /// The candidates near `q` among the `n` states of `index`, into `near` as (key, item),
+    /// by `steering.near`: with [`NearRule::Euclidean`] the k_n nearest (key: squared
+    /// distance), or those within r_n with `steering.radius`, the exact steering cost then
+    /// pricing each; with [`NearRule::CostToGo`] see [`Self::near_by_cost`] (`forward`,
+    /// `cap` and `scratch` apply to it alone). `r2` is the radius (squared, or of cost) the
+    /// last query needed, adapted here (the k-d tree answers radius and box queries without
     /// allocating; k nearest are found by growing the radius).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn near(
         &self,
         index: &MetricIndex<NX>,
@@ -366,7 +409,14 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KinoCore<NX, NU, S> {
         n: usize,
         near: &mut Vec<(f64, u32)>,
         r2: &mut f64,
+        forward: bool,
+        cap: f64,
+        scratch: &mut NearScratch,
     ) {
+        if self.params.near == NearRule::CostToGo {
+            self.near_by_cost(index, q, n, near, r2, forward, cap, scratch);
+            return;
+        }
         let p = point(q);
         near.clear();
         if let Some(gamma) = self.params.radius {
@@ -392,6 +442,127 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KinoCore<NX, NU, S> {
             near.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             near.truncate(k);
         }
+    }
+
+    /// The k_n states of `index` cheapest to steer to from `q` (`forward`: rewire, FMT*'s
+    /// wave) or from to `q` (choose-parent, FMT*'s candidate parents), by the steering cost
+    /// rho N dt + energy with the control bounds ignored (a lower bound of the edge's cost,
+    /// the key in `near`), among the `n` in `index`. The cost-to-go ball of radius r is the
+    /// union over N of ellipsoids, each inside a box ([`ZohSteering::reach_boxes`]) the k-d
+    /// tree visits; r starts at the last query's (`radius`), doubles until the ball holds
+    /// k_n states or r reaches `cap` (a cost beyond which no candidate can help), and is
+    /// halved for the next query when it held far more than k_n.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn near_by_cost(
+        &self,
+        index: &MetricIndex<NX>,
+        q: &SVector<f64, NX>,
+        n: usize,
+        near: &mut Vec<(f64, u32)>,
+        radius: &mut f64,
+        forward: bool,
+        cap: f64,
+        scratch: &mut NearScratch,
+    ) {
+        let k = self.near_count(n).min(n);
+        // Below rho N_min dt no edge exists.
+        let floor = 1.5 * self.steer.lower_bound() + f64::EPSILON;
+        let mut r = radius.max(floor);
+        for _ in 0..64 {
+            self.within_cost(index, q, r, forward, near, scratch);
+            if near.len() >= k || r >= cap {
+                break;
+            }
+            r *= 2.0;
+        }
+        *radius = if near.len() > 8 * k { 0.5 * r } else { r };
+        if near.len() > k {
+            near.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            near.truncate(k);
+        }
+    }
+
+    /// Every state of `index` within steering cost `r` of `q` (from `q` if `forward`, else
+    /// to it; the control bounds ignored), into `near` as (cost, item), in the k-d tree's
+    /// order: the cost-to-go ball, symmetric in that y is within r of x forward exactly
+    /// when x is within r of y backward.
+    pub(crate) fn within_cost(
+        &self,
+        index: &MetricIndex<NX>,
+        q: &SVector<f64, NX>,
+        r: f64,
+        forward: bool,
+        near: &mut Vec<(f64, u32)>,
+        scratch: &mut NearScratch,
+    ) {
+        near.clear();
+        let stamp = scratch.next_query();
+        let NearScratch { seen, pos, .. } = scratch;
+        self.steer.reach_boxes(q, r, forward, |m, lo, hi| {
+            index.in_box(&point(lo), &point(hi), |i, p| {
+                let y = SVector::<f64, NX>::from_fn(|j, _| p[j]);
+                let c = if forward {
+                    self.steer.cost_at(q, &y, m)
+                } else {
+                    self.steer.cost_at(&y, q, m)
+                };
+                if c > r {
+                    return;
+                }
+                let iu = i as usize;
+                if iu >= seen.len() {
+                    seen.resize(iu + 1, 0);
+                    pos.resize(iu + 1, 0);
+                }
+                if seen[iu] == stamp {
+                    let e = &mut near[pos[iu] as usize];
+                    e.0 = e.0.min(c);
+                } else {
+                    seen[iu] = stamp;
+                    pos[iu] = near.len() as u32;
+                    near.push((c, i));
+                }
+            });
+        });
+    }
+
+    /// A state sample: with probability `steering.path_bias` (once `knots`, the best path's
+    /// states, holds more than the root) near a knot of the best path (see
+    /// [`PATH_BIAS_SCALES`]; it may leave the state box: the caller refuses it), else
+    /// uniform in the state box. Random numbers: the bias coin (only if path_bias > 0 and
+    /// there is a path), then the knot, the scale and NX offsets, or NX for a uniform state.
+    pub(crate) fn sample_state(
+        &self,
+        knots: &[SVector<f64, NX>],
+        rng: &mut ChaCha8Rng,
+    ) -> SVector<f64, NX> {
+        let bias = self.params.path_bias();
+        let b = &self.problem.state_box;
+        if bias > 0.0 && knots.len() > 1 && rng.random::<f64>() < bias {
+            let k = rng.random_range(1..knots.len());
+            let (lo, hi) = PATH_BIAS_SCALES;
+            let s = lo * (hi / lo).powf(rng.random::<f64>());
+            let ext = b.extent();
+            let c = knots[k];
+            return SVector::from_fn(|i, _| c[i] + s * ext[i] * (2.0 * rng.random::<f64>() - 1.0));
+        }
+        b.sample(rng)
+    }
+
+    /// The states of the best path of `graph` (root first) into `knots`, or none before the
+    /// first path (knots are kept only when `steering.path_bias` > 0).
+    pub(crate) fn best_knots(&self, graph: &Graph<NX, NU>, knots: &mut Vec<SVector<f64, NX>>) {
+        knots.clear();
+        if self.params.path_bias() == 0.0 || graph.best_goal == NONE {
+            return;
+        }
+        let mut i = Some(graph.v[graph.best_goal as usize].mat as usize);
+        while let Some(j) = i {
+            let node = graph.tree.node(j);
+            knots.push(node.x);
+            i = node.parent();
+        }
+        knots.reverse();
     }
 
     /// Simulate `edge` (steps, lam) from `x` through the stepper, its steps into
@@ -727,5 +898,91 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KinoCore<NX, NU, S> {
             best,
             counters: graph.counters,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::{NearRule, NearestKind};
+    use nalgebra::Vector2;
+    use rand::SeedableRng;
+
+    /// The cost-to-go near set is exactly the k_n states cheapest by the least cost over N
+    /// (the brute force over every state and N), forward and backward, whatever radius the
+    /// last query left; and within_cost's ball is symmetric.
+    #[test]
+    fn cost_to_go_near_sets_are_the_k_cheapest() {
+        let mut p = crate::steer::tests::problem(100.0);
+        p.cost = p.cost.with_time_weight(1.0);
+        let settings = PlannerSettings {
+            steering: Some(SteeringParams {
+                max_steps: 25,
+                k: 3.0,
+                near: NearRule::CostToGo,
+                ..SteeringParams::default()
+            }),
+            ..PlannerSettings::default()
+        };
+        let core = KinoCore::new(&p, &settings, PlannerAlgorithm::KrrtStar).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let states: Vec<SVector<f64, 2>> = (0..400).map(|_| p.state_box.sample(&mut rng)).collect();
+        let mut index = MetricIndex::new(NearestKind::KdTree, states.len());
+        for (i, x) in states.iter().enumerate() {
+            index.insert(i as u32, &point(x));
+        }
+        let least = |x: &SVector<f64, 2>, y: &SVector<f64, 2>| {
+            (1..=25)
+                .map(|n| core.steer.cost_at(x, y, n))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (mut near, mut scratch, mut r) = (Vec::new(), NearScratch::default(), 0.01);
+        for q in 0..60 {
+            let x = states[q * 6];
+            let forward = q % 2 == 0;
+            core.near(
+                &index,
+                &x,
+                states.len(),
+                &mut near,
+                &mut r,
+                forward,
+                f64::INFINITY,
+                &mut scratch,
+            );
+            let mut got: Vec<(u64, u32)> = near.iter().map(|e| (e.0.to_bits(), e.1)).collect();
+            got.sort_unstable_by(|a, b| {
+                f64::from_bits(a.0)
+                    .total_cmp(&f64::from_bits(b.0))
+                    .then(a.1.cmp(&b.1))
+            });
+            let mut want: Vec<(f64, u32)> = states
+                .iter()
+                .enumerate()
+                .map(|(i, y)| (if forward { least(&x, y) } else { least(y, &x) }, i as u32))
+                .collect();
+            want.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let k = core.near_count(states.len());
+            assert_eq!(got.len(), k);
+            for (g, w) in got.iter().zip(&want) {
+                assert_eq!(g.1, w.1, "query {q}");
+                assert!((f64::from_bits(g.0) - w.0).abs() <= 1e-12 * w.0);
+            }
+            // Symmetry of the ball: y within r of x forward iff x within r of y backward.
+            let radius = want[k].0;
+            core.within_cost(&index, &x, radius, true, &mut near, &mut scratch);
+            for &(_, j) in &near.clone() {
+                core.within_cost(
+                    &index,
+                    &states[j as usize],
+                    radius,
+                    false,
+                    &mut near,
+                    &mut scratch,
+                );
+                assert!(near.iter().any(|e| e.1 == (q * 6) as u32));
+            }
+        }
+        let _ = Vector2::<f64>::zeros();
     }
 }

@@ -195,7 +195,7 @@ pub use result::{FirstSolution, Improvement, PlanResult, Solution, StopReason};
 pub use sampler::{DrawKind, MixedControlSampler, ProbSchedule};
 pub use seed::trial_seed;
 pub use settings::{
-    AoRrtParams, NearestKind, PlannerAlgorithm, PlannerSettings, RankingHeuristic,
+    AoRrtParams, NearRule, NearestKind, PlannerAlgorithm, PlannerSettings, RankingHeuristic,
     ScheduleSettings, SstParams, SteeringParams,
 };
 pub use shipped::ShippedPlanner;

@@ -227,7 +227,46 @@ pub struct SteeringParams {
     /// required then, refused otherwise (the file's rho is the steering's).
     #[serde(default)]
     pub time_weight: Option<f64>,
+    /// What "near" means for choose-parent, rewire and FMT*'s neighbourhoods: Euclidean in x
+    /// (default) or the steering cost itself ([`NearRule::CostToGo`]).
+    #[serde(default)]
+    pub near: NearRule,
+    /// Probability in [0, 1) that a state sample is drawn near the best path once there is
+    /// one (see [`PATH_BIAS_SCALES`]), else uniform: `krrt-star`'s samples, and the batches
+    /// after the first of `kfmt-star`. Default 0: every sample uniform.
+    #[serde(default)]
+    pub path_bias: Option<f64>,
+    /// `kfmt-star` only: the number of batches of `samples` states. After the first, each
+    /// batch adds `samples` states (informed: only those through which a path can still
+    /// beat the best; a share `path_bias` near the best path) and runs the wave afresh over
+    /// every state so far. Default 1: FMT*'s single batch.
+    #[serde(default)]
+    pub batches: Option<u32>,
 }
+
+/// The near rule of `steering.near`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NearRule {
+    /// The k_n nearest states in Euclidean x (or those within `steering.radius`); the exact
+    /// steering cost then prices each.
+    #[default]
+    Euclidean,
+    /// The k_n states cheapest to steer to (choose-parent, FMT*'s candidate parents) or from
+    /// (rewire, FMT*'s wave) by the steering cost with the control bounds ignored, as Webb &
+    /// van den Berg's cost-to-go ball: found through the box that bounds each N's reach
+    /// ellipsoid in a k-d tree, then the exact cost.
+    CostToGo,
+}
+
+/// A path-biased sample (`steering.path_bias`) is a knot of the best path (uniform among
+/// them, the root excluded) moved by a uniform offset in a box of half-widths s times the
+/// state box's extent, with s log-uniform in [`PATH_BIAS_SCALES`]: local refinement at
+/// every scale from a millimetre-like to a tenth of the box, no scale to tune.
+pub const PATH_BIAS_SCALES: (f64, f64) = (1e-3, 1e-1);
+
+/// Most batches of `kfmt-star`.
+pub const MAX_FMT_BATCHES: u32 = 1000;
 
 impl SteeringParams {
     /// Default `max_steps`.
@@ -248,6 +287,16 @@ impl SteeringParams {
     pub fn samples(&self) -> u32 {
         self.samples.unwrap_or(Self::DEFAULT_SAMPLES)
     }
+
+    /// `batches`, or 1.
+    pub fn batches(&self) -> u32 {
+        self.batches.unwrap_or(1)
+    }
+
+    /// `path_bias`, or 0.
+    pub fn path_bias(&self) -> f64 {
+        self.path_bias.unwrap_or(0.0)
+    }
 }
 
 impl Default for SteeringParams {
@@ -258,6 +307,9 @@ impl Default for SteeringParams {
             radius: None,
             samples: None,
             time_weight: None,
+            near: NearRule::Euclidean,
+            path_bias: None,
+            batches: None,
         }
     }
 }
@@ -611,6 +663,61 @@ impl PlannerSettings {
                 format!("must be finite and > 0 (got {rho})"),
             );
         }
+        if p.near == NearRule::CostToGo && p.radius.is_some() {
+            return invalid(
+                "steering.radius",
+                "is a Euclidean radius: with near = \"cost-to-go\" the near set is the k_n \
+                 states cheapest by the steering cost (set k)"
+                    .into(),
+            );
+        }
+        if let Some(b) = p.path_bias
+            && !(b.is_finite() && (0.0..1.0).contains(&b))
+        {
+            return invalid(
+                "steering.path_bias",
+                format!(
+                    "must be in [0, 1) (got {b}): some samples must stay uniform, or the \
+                     search never leaves the best path's neighbourhood"
+                ),
+            );
+        }
+        if let Some(b) = p.batches {
+            if algorithm != PlannerAlgorithm::KfmtStar {
+                return invalid(
+                    "steering.batches",
+                    format!(
+                        "is the number of batches of \"kfmt-star\"; \"{}\" samples one state \
+                         per iteration (max_iter)",
+                        algorithm.name()
+                    ),
+                );
+            }
+            if !(1..=MAX_FMT_BATCHES).contains(&b) {
+                return invalid(
+                    "steering.batches",
+                    format!("must be in 1..={MAX_FMT_BATCHES} (got {b})"),
+                );
+            }
+            if u64::from(b) * u64::from(p.samples()) > u64::from(MAX_FMT_SAMPLES) {
+                return invalid(
+                    "steering.batches",
+                    format!(
+                        "{b} batches of {} samples exceed the {MAX_FMT_SAMPLES} states \
+                         kfmt-star holds",
+                        p.samples()
+                    ),
+                );
+            }
+        }
+        if algorithm == PlannerAlgorithm::KfmtStar && p.path_bias() > 0.0 && p.batches() == 1 {
+            return invalid(
+                "steering.path_bias",
+                "biases the batches after the first toward the best path, and \
+                 steering.batches is 1 (FMT*'s single batch is drawn before any path exists)"
+                    .into(),
+            );
+        }
         Ok(())
     }
 
@@ -818,6 +925,65 @@ mod tests {
         assert_eq!(
             field(with(|p| p.time_weight = Some(0.0)), KrrtStar),
             "steering.time_weight"
+        );
+        // Cost-to-go near sets, path bias and batches.
+        assert!(
+            with(|p| p.near = NearRule::CostToGo)
+                .validate(KfmtStar)
+                .is_ok()
+        );
+        assert!(with(|p| p.path_bias = Some(0.5)).validate(KrrtStar).is_ok());
+        let batched = |p: &mut SteeringParams| {
+            p.batches = Some(4);
+            p.path_bias = Some(0.5);
+        };
+        assert!(with(batched).validate(KfmtStar).is_ok());
+        assert_eq!(
+            field(
+                with(|p| {
+                    p.near = NearRule::CostToGo;
+                    p.radius = Some(1.0);
+                }),
+                KrrtStar
+            ),
+            "steering.radius"
+        );
+        for bad in [1.0, -0.1, f64::NAN] {
+            let s = PlannerSettings {
+                steering: Some(SteeringParams {
+                    path_bias: Some(bad),
+                    ..SteeringParams::default()
+                }),
+                ..PlannerSettings::default()
+            };
+            assert_eq!(field(s, KrrtStar), "steering.path_bias");
+        }
+        assert_eq!(
+            field(with(|p| p.path_bias = Some(0.5)), KfmtStar),
+            "steering.path_bias",
+            "one batch is drawn before any path"
+        );
+        assert_eq!(
+            field(with(|p| p.batches = Some(2)), KrrtStar),
+            "steering.batches"
+        );
+        assert_eq!(
+            field(with(|p| p.batches = Some(0)), KfmtStar),
+            "steering.batches"
+        );
+        assert_eq!(
+            field(with(|p| p.batches = Some(MAX_FMT_BATCHES + 1)), KfmtStar),
+            "steering.batches"
+        );
+        assert_eq!(
+            field(
+                with(|p| {
+                    p.batches = Some(100);
+                    p.samples = Some(20_000);
+                }),
+                KfmtStar
+            ),
+            "steering.batches"
         );
         // The keys of the random-control planners are refused, and the table elsewhere.
         let random = PlannerSettings {

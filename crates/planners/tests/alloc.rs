@@ -484,7 +484,7 @@ fn obstacles_allocate_nothing_per_iteration() {
 /// set-up.
 #[test]
 fn the_kinodynamic_planners_allocate_nothing_per_iteration() {
-    use planners::SteeringParams;
+    use planners::{NearRule, SteeringParams};
     let energy = common::oscillator_with(IntegratorKind::Exact);
     assert_eq!(energy.cost.time_weight(), 0.0);
     let path =
@@ -536,6 +536,32 @@ fn the_kinodynamic_planners_allocate_nothing_per_iteration() {
             },
             5_000,
         ),
+        // Cost-to-go near sets with path-biased samples, and batches of kfmt-star.
+        (
+            PlannerAlgorithm::KrrtStar,
+            PlannerSettings {
+                steering: steering(10.0, None, None).map(|p| SteeringParams {
+                    near: NearRule::CostToGo,
+                    path_bias: Some(0.3),
+                    ..p
+                }),
+                ..PlannerSettings::default()
+            },
+            5_000,
+        ),
+        (
+            PlannerAlgorithm::KfmtStar,
+            PlannerSettings {
+                steering: steering(5.0, None, Some(500)).map(|p| SteeringParams {
+                    near: NearRule::CostToGo,
+                    path_bias: Some(0.5),
+                    batches: Some(3),
+                    ..p
+                }),
+                ..PlannerSettings::default()
+            },
+            5_000,
+        ),
     ];
     for (label, problem) in [("energy", &energy), ("wall", &walled)] {
         for (algorithm, settings, iterations) in &configs {
@@ -549,9 +575,9 @@ fn the_kinodynamic_planners_allocate_nothing_per_iteration() {
             probe.last = allocations();
             let result = planner.plan(5, &Termination::iterations(*iterations), &mut probe);
             eprintln!(
-                "{label}, {algorithm:?} radius {:?}: {} nodes, {} node events, {} improvements, \
+                "{label}, {algorithm:?} {:?}: {} nodes, {} node events, {} improvements, \
                  allocating node events {:?}",
-                settings.steering.unwrap().radius,
+                settings.steering.unwrap(),
                 result.tree.len(),
                 probe.node_events,
                 probe.improvements,

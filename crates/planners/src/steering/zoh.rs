@@ -117,6 +117,13 @@ struct Horizon<const NX: usize> {
     /// The smallest eigenvalue of W_N^-1, 1 / lambda_max(W_N).
     p_min: f64,
     regular: bool,
+    /// A_d^-N.
+    ad_inv: SMatrix<f64, NX, NX>,
+    /// sqrt(diag W_N): the half-widths of the box around A_d^N x holding every state y
+    /// with (y - A_d^N x)^T W_N^-1 (y - A_d^N x) <= 1.
+    forward: SVector<f64, NX>,
+    /// sqrt(diag A_d^-N W_N A_d^-N^T): the same around A_d^-N y for the states x.
+    backward: SVector<f64, NX>,
 }
 
 /// One steered edge: its number of steps N, the multiplier lambda = W_N^-1 d (its controls
@@ -177,6 +184,9 @@ impl<const NX: usize, const NU: usize> ZohSteering<NX, NU> {
             w_inv: SMatrix::zeros(),
             p_min: 0.0,
             regular: false,
+            ad_inv: SMatrix::identity(),
+            forward: SVector::zeros(),
+            backward: SVector::zeros(),
         });
         let mut min_steps = None;
         let g = discrete_gramians(&zoh, &r_inv, max_steps, |n, gram| {
@@ -190,11 +200,18 @@ impl<const NX: usize, const NU: usize> ZohSteering<NX, NU> {
             if gram.regular && min_steps.is_none() {
                 min_steps = Some(n);
             }
+            let w = gram.q * SMatrix::from_diagonal(&gram.eigenvalues) * gram.q.transpose();
+            // A_d = e^(A dt) is always invertible.
+            let ad_inv = gram.ad_n.try_inverse().unwrap_or_else(SMatrix::zeros);
+            let back = ad_inv * w * ad_inv.transpose();
             horizons.push(Horizon {
                 ad_n: gram.ad_n,
                 w_inv,
                 p_min: if gram.regular { 1.0 / gram.hi } else { 0.0 },
                 regular: gram.regular,
+                ad_inv,
+                forward: SVector::from_fn(|i, _| w[(i, i)].max(0.0).sqrt()),
+                backward: SVector::from_fn(|i, _| back[(i, i)].max(0.0).sqrt()),
             });
         });
         let min_steps = min_steps.ok_or(SteerError::NotControllable {
@@ -334,6 +351,51 @@ impl<const NX: usize, const NU: usize> ZohSteering<NX, NU> {
         bound
     }
 
+    /// The cost rho N dt + energy of the least-energy transfer from `x` to `y` in `n` steps,
+    /// the control bounds ignored (+inf when W_n is singular or n out of range).
+    #[inline]
+    pub fn cost_at(&self, x: &SVector<f64, NX>, y: &SVector<f64, NX>, n: u32) -> f64 {
+        match self.horizons.get(n as usize).filter(|h| h.regular) {
+            Some(h) => {
+                let d = y - h.ad_n * x;
+                self.rho * f64::from(n) * self.dt + 0.5 * self.dt * d.dot(&(h.w_inv * d))
+            }
+            None => f64::INFINITY,
+        }
+    }
+
+    /// The boxes of the cost-to-go ball of radius `r` around `q`: for each N <=
+    /// `max_steps` with a regular W_N and rho N dt < r, `each(N, lo, hi)` with a box
+    /// holding every state y with [`Self::cost_at`](q, y, N) <= r (`forward`), or every
+    /// state x with [`Self::cost_at`](x, q, N) <= r (backward). The union of the boxes
+    /// holds the ball; the exact cost then sorts their points.
+    #[inline]
+    pub fn reach_boxes(
+        &self,
+        q: &SVector<f64, NX>,
+        r: f64,
+        forward: bool,
+        mut each: impl FnMut(u32, &SVector<f64, NX>, &SVector<f64, NX>),
+    ) {
+        for n in self.min_steps..=self.max_steps() {
+            let slack = r - self.rho * f64::from(n) * self.dt;
+            if slack <= 0.0 {
+                break;
+            }
+            let h = &self.horizons[n as usize];
+            if !h.regular {
+                continue;
+            }
+            let scale = (2.0 * slack / self.dt).sqrt();
+            let (centre, half) = if forward {
+                (h.ad_n * q, h.forward * scale)
+            } else {
+                (h.ad_inv * q, h.backward * scale)
+            };
+            each(n, &(centre - half), &(centre + half));
+        }
+    }
+
     /// Whether every control of `edge` is inside the control box.
     #[inline]
     pub fn within_bounds(&self, edge: &ZohEdge<NX>) -> bool {
@@ -379,5 +441,43 @@ mod tests {
         }
         assert!(st.steer(&x, &y, e.cost).is_none());
         assert!(st.edge_at(&x, &y, 1).is_none());
+    }
+
+    /// Every pair within cost r at some N lies in that N's reach box, forward from x and
+    /// backward from y; and cost_at agrees with edge_at.
+    #[test]
+    fn reach_boxes_hold_the_cost_to_go_ball() {
+        use rand::{Rng, SeedableRng};
+        let mut p = crate::steer::tests::problem(100.0);
+        p.cost = p.cost.with_time_weight(1.0);
+        let st = ZohSteering::new(&p, 1.0, 30).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let (mut inside, mut tested) = (0, 0);
+        for _ in 0..4000 {
+            let x = Vector2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let y = Vector2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let r = rng.random_range(0.3..4.0);
+            for n in st.min_steps()..=st.max_steps() {
+                let c = st.cost_at(&x, &y, n);
+                assert!((c - st.edge_at(&x, &y, n).unwrap().cost).abs() <= 1e-12 * c.max(1.0));
+                if c > r {
+                    continue;
+                }
+                tested += 1;
+                let within = |q: &Vector2<f64>, forward: bool| {
+                    let mut hit = false;
+                    st.reach_boxes(if forward { &x } else { &y }, r, forward, |m, lo, hi| {
+                        if m == n {
+                            hit = (0..2).all(|i| q[i] >= lo[i] && q[i] <= hi[i]);
+                        }
+                    });
+                    hit
+                };
+                assert!(within(&y, true), "y outside the forward box at N = {n}");
+                assert!(within(&x, false), "x outside the backward box at N = {n}");
+                inside += 1;
+            }
+        }
+        assert!(tested > 1000 && inside == tested, "{inside} of {tested}");
     }
 }
