@@ -2,8 +2,8 @@
 //! integrators: every path they report is a valid ZOH path of the problem (re-simulated from
 //! x0 with its controls, re-checked against the state box, the control bounds and the
 //! obstacles at the checked instants, ending in the goal ball, at the reported cost) whose
-//! cost is at least the reference optimum; they reach the free-time optimum without obstacles and come within 2% of the
-//! certified optimum among the wall; bad settings and unsuitable systems are refused with
+//! cost is at least the reference optimum; they reach the free-time optimum without obstacles
+//! and come within 2% of the certified optimum among the wall; bad settings and unsuitable systems are refused with
 //! the key or the reason named.
 
 use std::path::Path;
@@ -135,8 +135,8 @@ fn time_energy_oscillator_reaches_the_free_time_optimum() {
     }
 }
 
-/// Among the wall: valid paths, never below the certified lower bound; krrt-star's median
-/// within 2% of the certified optimum, kfmt-star's (one batch of 3000 samples) within 5%.
+/// Among the wall: valid paths, never below the certified lower bound; both medians within
+/// 2% of the certified optimum (kfmt-star: 6 informed batches, cost-to-go near sets).
 #[test]
 fn obstacle_oscillator_comes_within_two_percent_of_the_certified_optimum() {
     let p = oscillator("oscillator_obstacle");
@@ -152,8 +152,7 @@ fn obstacle_oscillator_comes_within_two_percent_of_the_certified_optimum() {
         let ratios: Vec<f64> = paths.iter().map(|(c, _)| c / OBSTACLE_UPPER).collect();
         eprintln!("{planner}: {paths:?}, ratios {ratios:?}");
         let m = median(ratios);
-        let max = if planner == "krrt-star" { 1.02 } else { 1.05 };
-        assert!(m <= max, "{planner}: median ratio {m}");
+        assert!(m <= 1.02, "{planner}: median ratio {m}");
     }
 }
 
