@@ -366,9 +366,9 @@ impl<const NX: usize, const NU: usize> ZohSteering<NX, NU> {
 
     /// The boxes of the cost-to-go ball of radius `r` around `q`: for each N <=
     /// `max_steps` with a regular W_N and rho N dt < r, `each(N, lo, hi)` with a box
-    /// holding every state y with [`Self::cost_at`](q, y, N) <= r (`forward`), or every
-    /// state x with [`Self::cost_at`](x, q, N) <= r (backward). The union of the boxes
-    /// holds the ball; the exact cost then sorts their points.
+    /// holding every state y with `cost_at(q, y, N)` <= r (`forward`), or every state x
+    /// with `cost_at(x, q, N)` <= r (backward; see [`Self::cost_at`]). The union of the
+    /// boxes holds the ball; the exact cost then sorts their points.
     #[inline]
     pub fn reach_boxes(
         &self,
