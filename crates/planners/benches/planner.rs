@@ -473,8 +473,9 @@ fn obstacles(c: &mut Criterion) {
 /// The kinodynamic planners on problems/oscillator_obstacle.toml (the wall, 4 checks per
 /// step), with its tables' settings, beside ao-rrt and sst at the same 10^4 iterations
 /// (`cargo bench -p planners --bench planner -- kinodynamic`): krrt-star's iterations are
-/// mostly informed rejections once it has a path; kfmt-star's are expansions of its batch of
-/// 1000 samples (it stops when the wave is exhausted).
+/// mostly informed rejections once it has a path; kfmt-star's are the expansions and draws of
+/// its batches of 1000 samples (the file's 6, cost-to-go near sets; it stops when the last
+/// wave is exhausted).
 fn kinodynamic(c: &mut Criterion) {
     use PlannerAlgorithm::{AoRrt, KfmtStar, KrrtStar, Sst};
     let path =
