@@ -21,34 +21,20 @@
 
 #[path = "../benches/support/cpu_time.rs"]
 mod cpu_time;
+#[path = "../benches/support/peer.rs"]
+mod peer;
 
 use std::fmt::Write as _;
-use std::hint::black_box;
 use std::path::Path;
-use std::time::Instant;
-
-use cpu_time::cpu_time;
 
 use ocp::nalgebra::SVector;
 use ocp::{ExpressionProblem, ExpressionSystem, Problem};
 use planners::rand::{Rng, SeedableRng};
-use planners::{
-    ChaCha8Rng, NoObserver, PlannerAlgorithm, PlannerSettings, Rejection, ShippedPlanner,
-    SstParams, Stepper, Termination,
-};
+use planners::{ChaCha8Rng, Rejection, ShippedPlanner, Stepper};
 
 const USAGE: &str = "usage: peer_forest rrt|sst forest ITERATIONS REPEATS | peer_forest verdicts N";
 
 type Forest = Problem<4, 2, ExpressionSystem<4, 2>>;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-fn minimum(v: &[f64]) -> f64 {
-    v.iter().copied().fold(f64::INFINITY, f64::min)
-}
 
 fn forest() -> Result<Forest, String> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -61,32 +47,6 @@ fn forest() -> Result<Forest, String> {
         ));
     };
     Ok(p)
-}
-
-/// The settings matched to OMPL's planner of `name`.
-fn settings(name: &str) -> Option<(PlannerAlgorithm, PlannerSettings)> {
-    let base = PlannerSettings {
-        prob_contr: 1.0,
-        goal_bias: 0.0,
-        controls_per_extension: 1,
-        ..PlannerSettings::default()
-    };
-    match name {
-        "rrt" => Some((PlannerAlgorithm::Paper, base)),
-        "sst" => Some((
-            PlannerAlgorithm::Sst,
-            PlannerSettings {
-                sst: Some(SstParams {
-                    selection_radius: 1.0,
-                    pruning_radius: 0.3,
-                    max_steps: 1,
-                    cost_weight: None,
-                }),
-                ..base
-            },
-        )),
-        _ => None,
-    }
 }
 
 /// N random steps and the project's verdict on each, one per line.
@@ -129,47 +89,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let [planner_name, propagator, iterations, repeats] = args.as_slice() else {
         return Err(USAGE.into());
     };
-    let (algorithm, settings) = settings(planner_name).ok_or(USAGE)?;
+    // The forest file's SST radii.
+    let (algorithm, settings) = peer::matched_settings(planner_name, 1.0, 0.3).ok_or(USAGE)?;
     if propagator != "forest" {
         return Err(USAGE.into());
     }
-    let iterations: usize = iterations.parse().map_err(|_| USAGE)?;
-    let repeats: u64 = repeats.parse().map_err(|_| USAGE)?;
-    if iterations == 0 || repeats == 0 {
-        return Err(USAGE.into());
-    }
+    let (iterations, repeats) = peer::counts(iterations, repeats).ok_or(USAGE)?;
     let planner = ShippedPlanner::new(algorithm, &problem, &settings)?;
-    let termination = Termination::iterations(iterations);
-    let (mut walls, mut cpus) = (Vec::new(), Vec::new());
-    let (mut nodes, mut best, mut rejected_box, mut rejected_collision) = (0, f64::INFINITY, 0, 0);
-    for seed in 1..=repeats {
-        let (c0, t0) = (cpu_time(), Instant::now());
-        let result = black_box(planner.plan(seed, &termination, &mut NoObserver));
-        let wall = t0.elapsed();
-        if let (Some(c0), Some(c1)) = (c0, cpu_time()) {
-            cpus.push((c1 - c0).as_secs_f64());
-        }
-        walls.push(wall.as_secs_f64());
-        if result.iterations != iterations {
-            return Err(format!("ran {} iterations, not {iterations}", result.iterations).into());
-        }
-        nodes = result.tree.len();
-        best = result.best_cost();
-        rejected_box = result.rejected_out_of_bounds;
-        rejected_collision = result.rejected_collision;
-    }
-    let (best_cpu, median_cpu) = if cpus.is_empty() {
-        (f64::NAN, f64::NAN)
-    } else {
-        (minimum(&cpus), median(cpus))
-    };
+    let timing = peer::time_runs(&planner, iterations, repeats)?;
     println!(
-        "side=project planner={planner_name} propagator={propagator} iterations={iterations} \
-         repeats={repeats} nodes={nodes} best_J={best:.4} best_wall_s={:.6e} median_wall_s={:.6e} \
-         best_cpu_s={best_cpu:.6e} median_cpu_s={median_cpu:.6e} rejected_box={rejected_box} \
-         rejected_collision={rejected_collision}",
-        minimum(&walls),
-        median(walls),
+        "{}",
+        timing.line(planner_name, propagator, iterations, repeats)
     );
     Ok(())
 }

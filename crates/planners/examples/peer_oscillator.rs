@@ -8,35 +8,22 @@
 //!
 //! `exact` is the closed-form zero-order-hold step, `rk4` one RK4 step of dt, `wall` the exact
 //! step among the obstacle of `problems/oscillator_obstacle.toml` at its 4 checked instants
-//! per step (as bench/ompl/oscillator.cpp's `wall`). Prints the same
-//! key=value line as bench/ompl/oscillator.cpp: best and median per-run wall and on-CPU
-//! (`CLOCK_THREAD_CPUTIME_ID`) times over REPEATS runs (seeds 1..=REPEATS), and the nodes
-//! and best cost of the last run.
+//! per step (as bench/ompl/oscillator.cpp's `wall`). Prints the key=value line of
+//! bench/ompl/oscillator.cpp (`benches/support/peer.rs`, shared with `peer_forest`): best and
+//! median per-run wall and on-CPU (`CLOCK_THREAD_CPUTIME_ID`) times over REPEATS runs (seeds
+//! 1..=REPEATS), and the nodes, best cost and rejected children of the last run.
 
 #[path = "../benches/support/cpu_time.rs"]
 mod cpu_time;
+#[path = "../benches/support/peer.rs"]
+mod peer;
 
-use std::hint::black_box;
 use std::path::Path;
-use std::time::Instant;
-
-use cpu_time::cpu_time;
 
 use ocp::{IntegratorKind, Oscillator, Problem};
-use planners::{
-    NoObserver, PlannerAlgorithm, PlannerSettings, ShippedPlanner, SstParams, Termination,
-};
+use planners::ShippedPlanner;
 
 const USAGE: &str = "usage: peer_oscillator rrt|sst exact|rk4|wall ITERATIONS REPEATS";
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-fn minimum(v: &[f64]) -> f64 {
-    v.iter().copied().fold(f64::INFINITY, f64::min)
-}
 
 fn load_oscillator(name: &str) -> Result<Problem<2, 1, Oscillator>, String> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../problems/{name}.toml"));
@@ -63,78 +50,25 @@ fn oscillator(integrator: IntegratorKind, wall: bool) -> Result<Problem<2, 1, Os
     })
 }
 
-/// The settings matched to OMPL's planner of `name`.
-fn settings(name: &str) -> Option<(PlannerAlgorithm, PlannerSettings)> {
-    let base = PlannerSettings {
-        prob_contr: 1.0,
-        goal_bias: 0.0,
-        controls_per_extension: 1,
-        ..PlannerSettings::default()
-    };
-    match name {
-        "rrt" => Some((PlannerAlgorithm::Paper, base)),
-        "sst" => Some((
-            PlannerAlgorithm::Sst,
-            PlannerSettings {
-                sst: Some(SstParams {
-                    selection_radius: 0.2,
-                    pruning_radius: 0.1,
-                    max_steps: 1,
-                    cost_weight: None,
-                }),
-                ..base
-            },
-        )),
-        _ => None,
-    }
-}
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [planner_name, propagator, iterations, repeats] = args.as_slice() else {
         return Err(USAGE.into());
     };
-    let (algorithm, settings) = settings(planner_name).ok_or(USAGE)?;
+    // OMPL's SST defaults.
+    let (algorithm, settings) = peer::matched_settings(planner_name, 0.2, 0.1).ok_or(USAGE)?;
     let integrator = match propagator.as_str() {
         "exact" | "wall" => IntegratorKind::Exact,
         "rk4" => IntegratorKind::Rk4 { steps: 1 },
         _ => return Err(USAGE.into()),
     };
-    let iterations: usize = iterations.parse().map_err(|_| USAGE)?;
-    let repeats: u64 = repeats.parse().map_err(|_| USAGE)?;
-    if iterations == 0 || repeats == 0 {
-        return Err(USAGE.into());
-    }
+    let (iterations, repeats) = peer::counts(iterations, repeats).ok_or(USAGE)?;
     let problem = oscillator(integrator, propagator == "wall")?;
     let planner = ShippedPlanner::new(algorithm, &problem, &settings)?;
-    let termination = Termination::iterations(iterations);
-    let (mut walls, mut cpus) = (Vec::new(), Vec::new());
-    let (mut nodes, mut best) = (0, f64::INFINITY);
-    for seed in 1..=repeats {
-        let (c0, t0) = (cpu_time(), Instant::now());
-        let result = black_box(planner.plan(seed, &termination, &mut NoObserver));
-        let wall = t0.elapsed();
-        if let (Some(c0), Some(c1)) = (c0, cpu_time()) {
-            cpus.push((c1 - c0).as_secs_f64());
-        }
-        walls.push(wall.as_secs_f64());
-        if result.iterations != iterations {
-            return Err(format!("ran {} iterations, not {iterations}", result.iterations).into());
-        }
-        nodes = result.tree.len();
-        best = result.best_cost();
-    }
-    let (best_cpu, median_cpu) = if cpus.is_empty() {
-        (f64::NAN, f64::NAN)
-    } else {
-        (minimum(&cpus), median(cpus))
-    };
+    let timing = peer::time_runs(&planner, iterations, repeats)?;
     println!(
-        "side=project planner={planner_name} propagator={propagator} iterations={iterations} \
-         repeats={repeats} nodes={nodes} best_J={best:.4} best_wall_s={:.6e} median_wall_s={:.6e} \
-         best_cpu_s={best_cpu:.6e} median_cpu_s={median_cpu:.6e}",
-        minimum(&walls),
-        median(walls),
+        "{}",
+        timing.line(planner_name, propagator, iterations, repeats)
     );
     Ok(())
 }

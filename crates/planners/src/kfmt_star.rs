@@ -201,6 +201,7 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KfmtStarPlanner<NX, NU
             } else if best_g < f64::INFINITY
                 && core.informed_bound(&search.graph, &x, best_g) >= best_g
             {
+                // `counters` is not held across the bound, which reads the graph.
                 search.graph.counters.pruned += 1;
             } else {
                 let i = search.samples.len() as u32;
