@@ -40,6 +40,12 @@ pub struct Checkpoint {
     pub cost_ci95: Option<(f64, f64)>,
     /// Median number of those paths' last steps driven by a goal connection (same rule).
     pub connected_steps: Option<f64>,
+    /// Median J / J*(N*), against each trial's best-horizon optimum (among obstacles the
+    /// certified global optimum), unsolved trials as +inf (same rule); None when no trial has
+    /// that reference.
+    pub ratio_best: Option<f64>,
+    /// 95% percentile-bootstrap interval of that median (as `ratio_ci95`).
+    pub ratio_best_ci95: Option<(f64, f64)>,
     /// Smallest ratio among the trials with a path.
     pub ratio_min: Option<f64>,
     /// Largest ratio among the trials with a path.
@@ -97,6 +103,15 @@ pub fn checkpoint(rows: &[&TrialRow], k: u64) -> Checkpoint {
         .collect();
     let costs = col(&|p| Some(p.cost));
     let ratio_values = col(&|p| p.ratio_own);
+    let with_best = rows.iter().any(|r| r.qp_best.is_some_and(|j| j > 0.0));
+    let best_values: Vec<f64> = rows
+        .iter()
+        .zip(&points)
+        .map(|(r, p)| match (p, r.qp_best) {
+            (Some(p), Some(j)) if j > 0.0 => p.cost / j,
+            _ => inf,
+        })
+        .collect();
     Checkpoint {
         iteration: k,
         solved: points.iter().filter(|p| p.is_some()).count(),
@@ -107,6 +122,16 @@ pub fn checkpoint(rows: &[&TrialRow], k: u64) -> Checkpoint {
         ratio: median_inf(&ratio_values),
         ratio_ci95: interval_of_finite_median(&ratio_values),
         connected_steps: median_inf(&col(&|p| Some(p.connected_steps as f64))),
+        ratio_best: if with_best {
+            median_inf(&best_values)
+        } else {
+            None
+        },
+        ratio_best_ci95: if with_best {
+            interval_of_finite_median(&best_values)
+        } else {
+            None
+        },
         ratio_min: ratios.iter().copied().reduce(f64::min),
         ratio_max: ratios.iter().copied().reduce(f64::max),
     }

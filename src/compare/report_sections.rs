@@ -63,6 +63,49 @@ fn goal_connections(
     }
 }
 
+/// The anytime table's companion: median J / J*(N*) with its interval at each checkpoint,
+/// against the best-horizon optimum (among obstacles the certified global optimum), when the
+/// trials have one.
+fn against_best_horizon(md: &mut String, e: &super::results::ExperimentResult, ks: &[u64]) {
+    let has = e
+        .planners
+        .iter()
+        .any(|p| p.checkpoints.iter().any(|c| c.ratio_best.is_some()));
+    if !has {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "\nThe same best paths against the best-horizon optimum J*(N*) of their start (the \
+         certified global optimum over every N among obstacles, the `best N*` rows of the gaps \
+         above): median J / J*(N*) with its 95% bootstrap interval, unsolved trials as +inf.\n"
+    );
+    let mut head = "| planner |".to_string();
+    let mut rule = "|---|".to_string();
+    for k in ks {
+        let _ = write!(head, " {k} it.: J / J* |");
+        rule.push_str("---:|");
+    }
+    let _ = writeln!(md, "{head}\n{rule}");
+    for p in &e.planners {
+        let mut line = format!("| {} |", p.summary.planner);
+        for k in ks {
+            match p.checkpoints.iter().find(|c| c.iteration == *k) {
+                Some(c) => {
+                    let _ = write!(
+                        line,
+                        " {}{} |",
+                        opt(c.ratio_best, 3),
+                        interval(c.ratio_best_ci95, 3)
+                    );
+                }
+                None => line.push_str(" - |"),
+            }
+        }
+        let _ = writeln!(md, "{line}");
+    }
+}
+
 /// `## Anytime` — per experiment with checkpoints: ratio / J (N) of each planner at each.
 pub fn anytime(md: &mut String, s: &CompareSummary) {
     let with: Vec<_> = s
@@ -91,21 +134,26 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
          solution keeps that path at later counts. Read ratio and J together: a longer path \
          has a lower optimum, so its ratio can rise while its cost falls. The brackets after \
          a ratio are the 95% percentile-bootstrap confidence interval of its median (2000 \
-         resamples of the trials, seeded; ∞ when too many resamples have no path).\n"
+         resamples of the trials, seeded; ∞ when too many resamples have no path). `s per \
+         trial` is the mean wall time of one trial's whole budget (its planner's `max_iter` \
+         or batches; trials run in parallel, one per core), so planners can be read at equal \
+         iterations across a row and at equal time by the curves against wall time.\n"
     );
     for e in with {
         let spec = &s.spec.experiments[&e.name];
         let ks = &spec.checkpoints;
         let _ = writeln!(md, "### `{}` ({} trials per planner)\n", e.name, e.trials);
-        let mut head = "| planner |".to_string();
-        let mut rule = "|---|".to_string();
+        let mut head = "| planner | s per trial |".to_string();
+        let mut rule = "|---|---:|".to_string();
         for k in ks {
             let _ = write!(head, " {k} it.: ratio / J (N) | solved |");
             rule.push_str("---:|---:|");
         }
         let _ = writeln!(md, "{head}\n{rule}");
         for p in &e.planners {
-            let mut line = format!("| {} |", p.summary.planner);
+            let ran = p.summary.success.trials + p.summary.unfinished;
+            let per_trial = (ran > 0).then(|| p.summary.plan_seconds / ran as f64);
+            let mut line = format!("| {} | {} |", p.summary.planner, opt(per_trial, 3));
             for k in ks {
                 match p.checkpoints.iter().find(|c| c.iteration == *k) {
                     Some(c) => {
@@ -132,7 +180,7 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
             }
         }
         for name in peer_names {
-            let mut line = format!("| *{name}* |");
+            let mut line = format!("| *{name}* | |");
             for k in ks {
                 match spec
                     .peers
@@ -167,6 +215,7 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
                 uniq.join("; ")
             );
         }
+        against_best_horizon(md, e, ks);
         goal_connections(md, s, e, ks);
         if !e.fixed_horizon_references.is_empty() {
             let _ = writeln!(

@@ -5,7 +5,7 @@
 //! (`cargo bench -p planners --bench planner -- anytime`), and the paper's planner on
 //! expression systems against the built-in ones (`-- expression_vs_builtin`), and the paper's
 //! planner with ten obstacles against none (`-- obstacles`), and the kinodynamic planners
-//! beside ao-rrt and sst among a wall (`-- kinodynamic`).
+//! beside ao-rrt and sst among a wall and in the forest (`-- kinodynamic`).
 //!
 //! Every row names its integrator and sets it on the problem (the problem file's integrator
 //! is `exact`; the `dopri5` rows run dopri5 at rtol 1e-8, atol 1e-10).
@@ -470,62 +470,68 @@ fn obstacles(c: &mut Criterion) {
     );
 }
 
-/// The kinodynamic planners on problems/oscillator_obstacle.toml (the wall, 4 checks per
-/// step), with its tables' settings, beside ao-rrt and sst at the same 10^4 iterations
-/// (`cargo bench -p planners --bench planner -- kinodynamic`): krrt-star's iterations are
-/// mostly informed rejections once it has a path; kfmt-star's are the expansions and draws of
-/// its batches of 1000 samples (the file's 6, cost-to-go near sets; it stops when the last
-/// wave is exhausted).
+/// The kinodynamic planners beside ao-rrt and sst among obstacles, each with its file's
+/// table, at the same cap of 10^4 iterations (`cargo bench -p planners --bench planner --
+/// kinodynamic`): problems/oscillator_obstacle.toml (the wall, 4 checks per step) and
+/// problems/double_integrator_2d_forest.toml (five rectangles, 8 checks per step).
+/// krrt-star's iterations are mostly informed rejections once it has a path; kfmt-star's are
+/// the expansions and draws of its batches (it stops when the last wave is exhausted, before
+/// the cap).
 fn kinodynamic(c: &mut Criterion) {
+    kinodynamic_scene(
+        c,
+        "oscillator_obstacle.toml",
+        "kinodynamic_obstacle_10000_iterations",
+    );
+    kinodynamic_scene(
+        c,
+        "double_integrator_2d_forest.toml",
+        "kinodynamic_forest_10000_iterations",
+    );
+}
+
+/// One criterion group: the four planners of `file`'s tables on its problem, seed 1.
+fn kinodynamic_scene(c: &mut Criterion, file: &str, group_name: &str) {
     use PlannerAlgorithm::{AoRrt, KfmtStar, KrrtStar, Sst};
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../problems/oscillator_obstacle.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../problems")
+        .join(file);
     let def = ocp::load_problem(&path).unwrap_or_else(|e| panic!("{e}"));
-    let ocp::AnyProblem::Oscillator(problem) = def.problem else {
-        panic!("problems/oscillator_obstacle.toml is not an oscillator problem")
-    };
     let table = |name: &str| -> PlannerSettings {
         let entry = planners::PlannerEntry::parse(&def.spec.planners[name], 1).unwrap();
         planners::registry::deserialize_settings(&entry.settings).unwrap()
     };
-    let kfmt = PlannerSettings {
-        steering: table("kfmt-star")
-            .steering
-            .map(|s| planners::SteeringParams {
-                samples: Some(1000),
-                ..s
-            }),
-        ..table("kfmt-star")
-    };
     let configs = [
         ("krrt-star", KrrtStar, table("krrt-star")),
-        ("kfmt-star-n1000", KfmtStar, kfmt),
+        ("kfmt-star", KfmtStar, table("kfmt-star")),
         ("ao-rrt", AoRrt, table("ao-rrt")),
         ("sst", Sst, table("sst")),
     ];
-    let iterations = 10_000;
-    let termination = Termination::iterations(iterations);
-    let mut group = c.benchmark_group("kinodynamic_obstacle_10000_iterations");
+    let termination = Termination::iterations(10_000);
+    let mut group = c.benchmark_group(group_name);
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(5));
-    for (name, algorithm, settings) in &configs {
-        let planner = ShippedPlanner::new(*algorithm, &problem, settings).expect("valid");
-        let r = planner.plan(1, &termination, &mut NoObserver);
-        println!(
-            "{name}: {} iterations, {} nodes, best J {:.4} ({} steps), {} pruned, {} collisions",
-            r.iterations,
-            r.tree.len(),
-            r.best_cost(),
-            r.best.as_ref().map_or(0, |b| b.steps),
-            r.pruned,
-            r.rejected_collision
-        );
-        group.throughput(Throughput::Elements(r.iterations as u64));
-        group.bench_function(BenchmarkId::new(*name, "exact"), |b| {
-            b.iter(|| black_box(planner.plan(1, &termination, &mut NoObserver)))
-        });
-    }
+    ocp::with_problem!(&def.problem, problem => {
+        for (name, algorithm, settings) in &configs {
+            let planner = ShippedPlanner::new(*algorithm, problem, settings).expect("valid");
+            let r = planner.plan(1, &termination, &mut NoObserver);
+            println!(
+                "{file} {name}: {} iterations, {} nodes, best J {:.4} ({} steps), {} pruned, \
+                 {} collisions",
+                r.iterations,
+                r.tree.len(),
+                r.best_cost(),
+                r.best.as_ref().map_or(0, |b| b.steps),
+                r.pruned,
+                r.rejected_collision
+            );
+            group.throughput(Throughput::Elements(r.iterations as u64));
+            group.bench_function(BenchmarkId::new(*name, "exact"), |b| {
+                b.iter(|| black_box(planner.plan(1, &termination, &mut NoObserver)))
+            });
+        }
+    });
     group.finish();
 }
 
