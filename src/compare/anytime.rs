@@ -394,6 +394,36 @@ mod tests {
         assert_eq!(at_iteration(&a, 500).map(|p| p.cost), Some(1.0));
         assert_eq!(at_iteration(&a, 499).map(|p| p.cost), Some(3.0));
         assert!(at_iteration(&a, 9).is_none());
+        // No trial has a best-horizon optimum: no J / J* column.
+        assert_eq!(k.ratio_best, None);
+        assert_eq!(k.ratio_best_ci95, None);
+    }
+
+    #[test]
+    fn checkpoints_price_the_best_paths_against_the_best_horizon_optimum() {
+        let with_best = |mut r: TrialRow, j: f64| {
+            r.qp_best = Some(j);
+            r
+        };
+        // J*(N*) 0.8 for every trial, as from one start.
+        let a = with_best(row(&[(10, 3.0, 20, 2.0), (500, 1.0, 30, 1.2)], 1000), 0.8);
+        let b = with_best(row(&[(100, 2.0, 25, 1.5)], 1000), 0.8);
+        let c = with_best(row(&[(900, 1.6, 25, 1.1)], 1000), 0.8);
+        let rows = [&a, &b, &c];
+        // At 1000: J / J* = {1.25, 2.5, 2.0} -> median 2.0, not the own-N ratio's 1.2.
+        let k = checkpoint(&rows, 1000);
+        assert_eq!(k.ratio_best, Some(2.0));
+        let (lo, hi) = k.ratio_best_ci95.unwrap();
+        assert!(
+            lo >= 1.25 && lo <= 2.0 && hi >= 2.0 && hi <= 2.5,
+            "{lo} {hi}"
+        );
+        // At 200 `c` has no path yet: {3.75, 2.5, inf} -> 3.75, its interval open above.
+        let k = checkpoint(&rows, 200);
+        assert_eq!(k.ratio_best, Some(3.75));
+        assert_eq!(k.ratio_best_ci95.unwrap().1, f64::INFINITY);
+        // At 50 only `a` has a path: no median.
+        assert_eq!(checkpoint(&rows, 50).ratio_best, None);
     }
 
     #[test]
