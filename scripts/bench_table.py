@@ -69,7 +69,7 @@ README_ROWS = [
 PLANNER_GROUPS = ("paper_", "grow_", "anytime_", "expression_", "obstacles_", "kinodynamic_")
 
 # The kinodynamic group's seed-1 runs: "NAME: N iterations, M nodes, best J ...".
-KINO_LINE = re.compile(r"^\S+: \d+ iterations, \d+ nodes, best J ")
+KINO_LINE = re.compile(r"^(?:\S+\.toml )?\S+: \d+ iterations, \d+ nodes, best J ")
 
 ROW = re.compile(r"^\| `([^`]+)` \|")
 

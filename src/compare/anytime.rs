@@ -415,7 +415,7 @@ mod tests {
         assert_eq!(k.ratio_best, Some(2.0));
         let (lo, hi) = k.ratio_best_ci95.unwrap();
         assert!(
-            lo >= 1.25 && lo <= 2.0 && hi >= 2.0 && hi <= 2.5,
+            (1.25..=2.0).contains(&lo) && (2.0..=2.5).contains(&hi),
             "{lo} {hi}"
         );
         // At 200 `c` has no path yet: {3.75, 2.5, inf} -> 3.75, its interval open above.
