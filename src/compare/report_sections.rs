@@ -134,7 +134,7 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
          solution keeps that path at later counts. Read ratio and J together: a longer path \
          has a lower optimum, so its ratio can rise while its cost falls. The brackets after \
          a ratio are the 95% percentile-bootstrap confidence interval of its median (2000 \
-         resamples of the trials, seeded; ∞ when too many resamples have no path). `s per \
+         resamples of the trials, seeded; ∞ when too many resamples have no path). `time per \
          trial` is the mean wall time of one trial's whole budget (its planner's `max_iter` \
          or batches; trials run in parallel, one per core), so planners can be read at equal \
          iterations across a row and at equal time by the curves against wall time.\n"
@@ -143,17 +143,17 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
         let spec = &s.spec.experiments[&e.name];
         let ks = &spec.checkpoints;
         let _ = writeln!(md, "### `{}` ({} trials per planner)\n", e.name, e.trials);
-        let mut head = "| planner | s per trial |".to_string();
-        let mut rule = "|---|---:|".to_string();
+        let mut head = "| planner |".to_string();
+        let mut rule = "|---|".to_string();
         for k in ks {
             let _ = write!(head, " {k} it.: ratio / J (N) | solved |");
             rule.push_str("---:|---:|");
         }
+        head.push_str(" time per trial |");
+        rule.push_str("---:|");
         let _ = writeln!(md, "{head}\n{rule}");
         for p in &e.planners {
-            let ran = p.summary.success.trials + p.summary.unfinished;
-            let per_trial = (ran > 0).then(|| p.summary.plan_seconds / ran as f64);
-            let mut line = format!("| {} | {} |", p.summary.planner, opt(per_trial, 3));
+            let mut line = format!("| {} |", p.summary.planner);
             for k in ks {
                 match p.checkpoints.iter().find(|c| c.iteration == *k) {
                     Some(c) => {
@@ -171,6 +171,14 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
                     None => line.push_str(" - | - |"),
                 }
             }
+            // Last, ending in " s |" as every timing of the report.
+            let ran = p.summary.success.trials + p.summary.unfinished;
+            match (ran > 0).then(|| p.summary.plan_seconds / ran as f64) {
+                Some(s) => {
+                    let _ = write!(line, " {s:.3} s |");
+                }
+                None => line.push_str(" - |"),
+            }
             let _ = writeln!(md, "{line}");
         }
         let mut peer_names: Vec<&str> = Vec::new();
@@ -180,7 +188,7 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
             }
         }
         for name in peer_names {
-            let mut line = format!("| *{name}* | |");
+            let mut line = format!("| *{name}* |");
             for k in ks {
                 match spec
                     .peers
@@ -199,6 +207,7 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
                     None => line.push_str(" | |"),
                 }
             }
+            line.push_str(" |");
             let _ = writeln!(md, "{line}");
         }
         let sources: Vec<&str> = spec

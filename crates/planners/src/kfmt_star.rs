@@ -238,6 +238,11 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> KfmtStarPlanner<NX, NU
     }
 }
 
+/// Most (cost, sample) entries the per-wave near-set cache holds (16 bytes each: 256 MiB);
+/// beyond it a sample's backward set is recomputed each time it is asked for, as without the
+/// cache (same picks, only slower).
+const NEAR_CACHE_LIMIT: usize = 1 << 24;
+
 /// Forget every sample's cached backward near set (a new wave: new states, a new radius).
 fn forget_near_sets<const NX: usize, const NU: usize>(search: &mut KfmtSearch<NX, NU>) {
     let n = search.samples.len();
@@ -354,9 +359,11 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
                         &mut search.around_x,
                         &mut search.scratch,
                     );
-                    search.back_start[xi] = search.back_pool.len();
-                    search.back_len[xi] = search.around_x.len() as u32;
-                    search.back_pool.extend_from_slice(&search.around_x);
+                    if search.back_pool.len() + search.around_x.len() <= NEAR_CACHE_LIMIT {
+                        search.back_start[xi] = search.back_pool.len();
+                        search.back_len[xi] = search.around_x.len() as u32;
+                        search.back_pool.extend_from_slice(&search.around_x);
+                    }
                 }
             } else {
                 core.near(
@@ -377,8 +384,8 @@ impl<const NX: usize, const NU: usize, S: System<NX, NU>> Planner<NX, NU>
             // same, as `steer` only returns edges cheaper than its budget).
             let best_g = search.graph.best_goal_g();
             search.candidates.clear();
-            let near: &[(f64, u32)] = if by_cost {
-                let s = search.back_start[x as usize];
+            let s = search.back_start[x as usize];
+            let near: &[(f64, u32)] = if by_cost && s != usize::MAX {
                 &search.back_pool[s..s + search.back_len[x as usize] as usize]
             } else {
                 &search.around_x
