@@ -63,6 +63,36 @@ fn goal_connections(
     }
 }
 
+/// A table's head and rule: `| planner |`, then for each checkpoint k the `columns` titles
+/// `title(k)` gives (right-aligned).
+fn checkpoint_head(ks: &[u64], columns: usize, title: impl Fn(u64) -> String) -> (String, String) {
+    let mut head = "| planner |".to_string();
+    let mut rule = "|---|".to_string();
+    for &k in ks {
+        head.push_str(&title(k));
+        rule.push_str(&"---:|".repeat(columns));
+    }
+    (head, rule)
+}
+
+/// A planner's row start and its cells at each checkpoint: `cell(c)` where it has one, else
+/// `missing`.
+fn checkpoint_row(
+    p: &super::results::PlannerResult,
+    ks: &[u64],
+    missing: &str,
+    cell: impl Fn(&super::anytime::Checkpoint) -> String,
+) -> String {
+    let mut line = format!("| {} |", p.summary.planner);
+    for k in ks {
+        match p.checkpoints.iter().find(|c| c.iteration == *k) {
+            Some(c) => line.push_str(&cell(c)),
+            None => line.push_str(missing),
+        }
+    }
+    line
+}
+
 /// The anytime table's companion: median J / J*(N*) with its interval at each checkpoint,
 /// against the best-horizon optimum (among obstacles the certified global optimum), when the
 /// trials have one.
@@ -80,28 +110,16 @@ fn against_best_horizon(md: &mut String, e: &super::results::ExperimentResult, k
          certified global optimum over every N among obstacles, the `best N*` rows of the gaps \
          above): median J / J*(N*) with its 95% bootstrap interval, unsolved trials as +inf.\n"
     );
-    let mut head = "| planner |".to_string();
-    let mut rule = "|---|".to_string();
-    for k in ks {
-        let _ = write!(head, " {k} it.: J / J* |");
-        rule.push_str("---:|");
-    }
+    let (head, rule) = checkpoint_head(ks, 1, |k| format!(" {k} it.: J / J* |"));
     let _ = writeln!(md, "{head}\n{rule}");
     for p in &e.planners {
-        let mut line = format!("| {} |", p.summary.planner);
-        for k in ks {
-            match p.checkpoints.iter().find(|c| c.iteration == *k) {
-                Some(c) => {
-                    let _ = write!(
-                        line,
-                        " {}{} |",
-                        opt(c.ratio_best, 3),
-                        interval(c.ratio_best_ci95, 3)
-                    );
-                }
-                None => line.push_str(" - |"),
-            }
-        }
+        let line = checkpoint_row(p, ks, " - |", |c| {
+            format!(
+                " {}{} |",
+                opt(c.ratio_best, 3),
+                interval(c.ratio_best_ci95, 3)
+            )
+        });
         let _ = writeln!(md, "{line}");
     }
 }
@@ -143,34 +161,21 @@ pub fn anytime(md: &mut String, s: &CompareSummary) {
         let spec = &s.spec.experiments[&e.name];
         let ks = &spec.checkpoints;
         let _ = writeln!(md, "### `{}` ({} trials per planner)\n", e.name, e.trials);
-        let mut head = "| planner |".to_string();
-        let mut rule = "|---|".to_string();
-        for k in ks {
-            let _ = write!(head, " {k} it.: ratio / J (N) | solved |");
-            rule.push_str("---:|---:|");
-        }
-        head.push_str(" time per trial |");
-        rule.push_str("---:|");
-        let _ = writeln!(md, "{head}\n{rule}");
+        let (head, rule) =
+            checkpoint_head(ks, 2, |k| format!(" {k} it.: ratio / J (N) | solved |"));
+        let _ = writeln!(md, "{head} time per trial |\n{rule}---:|");
         for p in &e.planners {
-            let mut line = format!("| {} |", p.summary.planner);
-            for k in ks {
-                match p.checkpoints.iter().find(|c| c.iteration == *k) {
-                    Some(c) => {
-                        let _ = write!(
-                            line,
-                            " {}{} / {} ({}) | {}/{} |",
-                            opt(c.ratio, 3),
-                            interval(c.ratio_ci95, 3),
-                            opt(c.cost, 3),
-                            opt(c.steps, 0),
-                            c.solved,
-                            c.trials
-                        );
-                    }
-                    None => line.push_str(" - | - |"),
-                }
-            }
+            let mut line = checkpoint_row(p, ks, " - | - |", |c| {
+                format!(
+                    " {}{} / {} ({}) | {}/{} |",
+                    opt(c.ratio, 3),
+                    interval(c.ratio_ci95, 3),
+                    opt(c.cost, 3),
+                    opt(c.steps, 0),
+                    c.solved,
+                    c.trials
+                )
+            });
             // Last, ending in " s |" as every timing of the report.
             let ran = p.summary.success.trials + p.summary.unfinished;
             match (ran > 0).then(|| p.summary.plan_seconds / ran as f64) {
